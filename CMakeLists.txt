@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.20)
+project(fieldvol VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FIELDVOL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FIELDVOL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(FIELDVOL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FIELDVOL_NATIVE_ARCH "Compile for this machine's CPU (-march=native)" OFF)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+add_compile_options(-Wall -Wextra -fno-math-errno)
+if(FIELDVOL_NATIVE_ARCH)
+  add_compile_options(-march=native)
+endif()
+if(FIELDVOL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_compile_definitions(FIELDVOL_VERSION="${PROJECT_VERSION}")
+
+find_package(CLI11 CONFIG REQUIRED)
+
+add_subdirectory(libfield)
+add_subdirectory(voxelize)
+add_subdirectory(render)
+add_subdirectory(vdbtools)
+
+if(FIELDVOL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FIELDVOL_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

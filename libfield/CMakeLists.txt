@@ -1,0 +1,23 @@
+# libfield: the model. Scene language, expression DAG and tapes, evaluators, spatial
+# objects and CVG. No OpenVDB headers here.
+add_library(field STATIC
+  src/ops.cpp
+  src/dag.cpp
+  src/diagnostics.cpp
+  src/spatial_object.cpp
+  src/cvg.cpp
+  src/transform.cpp
+  src/program.cpp
+  src/tape.cpp
+  src/batch_eval.cpp
+  src/interval.cpp
+  src/interval_eval.cpp
+  src/gradient_eval.cpp
+  src/lexer.cpp
+  src/parser.cpp
+  src/scene_builder.cpp
+)
+target_include_directories(field PUBLIC include)
+# The evaluator kernels are plain loops over SoA blocks: let GCC vectorise them.
+set_source_files_properties(src/batch_eval.cpp src/gradient_eval.cpp
+  PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

@@ -1,0 +1,34 @@
+// The batch evaluator: runs a tape over blocks of points in structure-of-arrays form,
+// one op over the whole block at a time, so every kernel is a plain loop GCC vectorises.
+// This is how the voxeliser and the direct renderer evaluate fields.
+#pragma once
+#include "field/tape.h"
+
+#include <cstddef>
+#include <vector>
+
+namespace field {
+
+class BatchEvaluator {
+ public:
+  static constexpr size_t kLanes = 256;
+
+  explicit BatchEvaluator(const Tape& tape);
+
+  // Evaluates n points (any n; processed kLanes at a time) into out[0..n).
+  // Non-finite results are replaced (NaN -> 0, +-inf -> +-FLT_MAX); returns how many.
+  size_t eval(const float* x, const float* y, const float* z, float* out, size_t n);
+
+  const Tape& tape() const { return *tape_; }
+
+ private:
+  size_t evalBlock(const float* x, const float* y, const float* z, float* out, size_t n);
+  const Tape* tape_;
+  std::vector<float> storage_;
+  std::vector<float*> regs_;
+};
+
+// Replace non-finite values in place (NaN -> 0, +-inf -> +-FLT_MAX); returns the count.
+size_t sanitize(float* v, size_t n);
+
+}  // namespace field

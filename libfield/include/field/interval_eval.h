@@ -1,0 +1,38 @@
+// The interval evaluator: runs a Program over an axis-aligned box and returns a
+// conservative enclosure of the field's values there. It also records which min/max/
+// select branches the box decides, so the caller can shorten the program for that box
+// (Program::shorten) before sampling inside it.
+#pragma once
+#include "field/interval.h"
+#include "field/program.h"
+
+#include <vector>
+
+namespace field {
+
+struct Box {
+  double lo[3], hi[3];
+};
+
+class IntervalEvaluator {
+ public:
+  explicit IntervalEvaluator(const Program& program);
+
+  Interval eval(const Box& box);
+  Interval eval(const Interval& x, const Interval& y, const Interval& z);
+
+  // After eval(): the branch decisions, one per instruction of the program.
+  const std::vector<Choice>& choices() const { return choices_; }
+  // Number of branch ops decided by the last eval().
+  size_t decided() const { return decided_; }
+  // Convenience: the program shortened by the last eval()'s decisions.
+  Program shortened() const { return program_->shorten(choices_); }
+
+ private:
+  const Program* program_;
+  std::vector<Interval> slots_;
+  std::vector<Choice> choices_;
+  size_t decided_ = 0;
+};
+
+}  // namespace field

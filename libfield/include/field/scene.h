@@ -1,0 +1,70 @@
+// A parsed and elaborated .cvg scene: the root spatial object, the named fields and
+// objects, parameters, camera, lights and render settings.
+#pragma once
+#include "field/dag.h"
+#include "field/diagnostics.h"
+#include "field/spatial_object.h"
+#include "field/vec3.h"
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace field {
+
+struct Camera {
+  Vec3 eye{0, 0, 3};
+  Vec3 lookAt{0, 0, 0};
+  Vec3 up{0, 1, 0};
+  double fov = 40.0;  // vertical, degrees
+  bool specified = false;
+};
+
+struct Light {
+  enum class Kind { Directional, Point };
+  Kind kind = Kind::Directional;
+  Vec3 direction{-1, -1, -1};  // directional: direction the light travels
+  Vec3 position{0, 0, 0};      // point
+  Vec3 color{1, 1, 1};
+  double intensity = 1.0;
+};
+
+struct RenderSettings {
+  double samplingDistance = 0.01;  // the global Delta of section 4.2, world units
+  double step = 0.0;               // renderer step; 0: use samplingDistance
+  int width = 512, height = 512;
+  int spp = 1;
+  Vec3 background{0, 0, 0};
+  bool hasBounds = false;          // explicit scene bounds (voxelize, framing)
+  Vec3 boundsMin, boundsMax;
+};
+
+struct Scene {
+  std::shared_ptr<Dag> dag;
+  SpatialObject root;  // the `scene = ...` term (or the union of all objects)
+  std::map<std::string, NodeId> fields;
+  std::map<std::string, SpatialObject> objects;
+  std::map<std::string, double> params;  // final values after --set overrides
+  Camera camera;
+  std::vector<Light> lights;
+  RenderSettings render;
+  std::string path;  // the top-level file
+  std::vector<std::string> files;  // every file read (top-level first, then includes)
+};
+
+// name=value overrides from the command line (--set). An override naming no `param`
+// of the scene is an error.
+using ParamOverrides = std::map<std::string, std::string>;
+
+// Parse, resolve and elaborate a scene file. Throws SceneError (with file:line:column
+// and a caret) on every lexical, syntax, name, arity, cycle and type error.
+Scene loadScene(const std::string& path, const ParamOverrides& overrides = {});
+// Same, from text in memory (`path` is used for messages and relative includes).
+Scene parseScene(const std::string& path, const std::string& text,
+                 const ParamOverrides& overrides = {});
+
+// Parse "name=value" (as given to --set) into `out`; throws SceneError on bad syntax.
+void parseOverride(const std::string& arg, ParamOverrides& out);
+
+}  // namespace field

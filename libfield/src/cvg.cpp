@@ -1,0 +1,85 @@
+#include "field/cvg.h"
+
+#include <set>
+
+namespace field {
+
+namespace {
+
+std::set<std::string> attributeUnion(const SpatialObject& a, const SpatialObject& b) {
+  std::set<std::string> names;
+  for (const auto& kv : a.attributes) names.insert(kv.first);
+  for (const auto& kv : b.attributes) names.insert(kv.first);
+  return names;
+}
+
+// Opacity-weighted mix (w1 A1 + w2 A2) / (w1 + w2), A1 where w1 + w2 = 0.
+NodeId weightedMix(Dag& d, NodeId w1, NodeId a1, NodeId w2, NodeId a2) {
+  if (a1 == a2) return a1;
+  NodeId sum = d.add(w1, w2);
+  NodeId mix = d.div(d.add(d.mul(w1, a1), d.mul(w2, a2)), sum);
+  return d.select(d.make(Op::Gt, sum, d.constant(0)), mix, a1);
+}
+
+}  // namespace
+
+bool cvgOpFromName(const std::string& name, CvgOp& op) {
+  if (name == "union") op = CvgOp::Union;
+  else if (name == "intersection" || name == "intersect") op = CvgOp::Intersection;
+  else if (name == "difference") op = CvgOp::Difference;
+  else if (name == "blend") op = CvgOp::Blend;
+  else if (name == "fog_union") op = CvgOp::FogUnion;
+  else if (name == "trim") op = CvgOp::Trim;
+  else if (name == "cap") op = CvgOp::Cap;
+  else return false;
+  return true;
+}
+
+SpatialObject cvgCombine(Dag& d, CvgOp op, const SpatialObject& o1,
+                         const SpatialObject& o2) {
+  const NodeId O1 = o1.opacity, O2 = o2.opacity;
+  const NodeId zero = d.constant(0), one = d.constant(1);
+  SpatialObject r;
+  NodeId takeFirst = kNoNode;  // condition: attributes of o1 where non-zero
+  NodeId fogWeight2 = kNoNode;
+  switch (op) {
+    case CvgOp::Union:
+      r.opacity = d.max(O1, O2);
+      takeFirst = d.make(Op::Ge, O1, O2);
+      break;
+    case CvgOp::Intersection:
+      r.opacity = d.min(O1, O2);
+      takeFirst = d.make(Op::Le, O1, O2);
+      break;
+    case CvgOp::Difference:
+      r.opacity = d.max(zero, d.sub(O1, O2));
+      takeFirst = one;
+      break;
+    case CvgOp::Blend:
+      r.opacity = d.min(one, d.add(O1, O2));
+      break;
+    case CvgOp::FogUnion:
+      fogWeight2 = d.mul(d.sub(one, O1), O2);
+      r.opacity = d.add(O1, fogWeight2);
+      break;
+    case CvgOp::Trim:
+      r.opacity = d.select(d.make(Op::Gt, O2, zero), O1, zero);
+      takeFirst = one;
+      break;
+    case CvgOp::Cap:
+      r.opacity = O1;
+      takeFirst = d.make(Op::Le, O2, zero);
+      break;
+  }
+  for (const std::string& name : attributeUnion(o1, o2)) {
+    NodeId a1 = o1.getOrDefault(d, name), a2 = o2.getOrDefault(d, name);
+    NodeId v;
+    if (op == CvgOp::Blend) v = weightedMix(d, O1, a1, O2, a2);
+    else if (op == CvgOp::FogUnion) v = weightedMix(d, O1, a1, fogWeight2, a2);
+    else v = d.select(takeFirst, a1, a2);
+    r.attributes[name] = v;
+  }
+  return r;
+}
+
+}  // namespace field

@@ -1,0 +1,64 @@
+#include "field/interval_eval.h"
+
+#include <cmath>
+
+namespace field {
+
+IntervalEvaluator::IntervalEvaluator(const Program& program)
+    : program_(&program), slots_(program.size()), choices_(program.size(), Choice::Both) {}
+
+Interval IntervalEvaluator::eval(const Box& box) {
+  return eval({box.lo[0], box.hi[0]}, {box.lo[1], box.hi[1]}, {box.lo[2], box.hi[2]});
+}
+
+Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Interval& z) {
+  const auto& ins = program_->instrs();
+  const auto& levels = program_->levelSets();
+  decided_ = 0;
+  for (size_t i = 0; i < ins.size(); ++i) {
+    const Instr& in = ins[i];
+    Choice ch = Choice::Both;
+    Interval r;
+    switch (in.op) {
+      case Op::X: r = x; break;
+      case Op::Y: r = y; break;
+      case Op::Z: r = z; break;
+      case Op::Const: r = Interval(in.imm); break;
+      case Op::Min: {
+        const Interval &a = slots_[in.a], &b = slots_[in.b];
+        if (a.hi <= b.lo) { ch = Choice::First; r = a; }
+        else if (b.hi <= a.lo) { ch = Choice::Second; r = b; }
+        else r = intervalOp(in.op, a, b, {}, 0, nullptr);
+        break;
+      }
+      case Op::Max: {
+        const Interval &a = slots_[in.a], &b = slots_[in.b];
+        if (a.lo >= b.hi) { ch = Choice::First; r = a; }
+        else if (b.lo >= a.hi) { ch = Choice::Second; r = b; }
+        else r = intervalOp(in.op, a, b, {}, 0, nullptr);
+        break;
+      }
+      case Op::Select: {
+        const Interval& c = slots_[in.a];
+        if (c.surelyTrue()) { ch = Choice::First; r = slots_[in.b]; }
+        else if (c.surelyFalse()) { ch = Choice::Second; r = slots_[in.c]; }
+        else r = hull(slots_[in.b], slots_[in.c]);
+        break;
+      }
+      default: {
+        int k = arity(in.op);
+        static const Interval kNone;
+        r = intervalOp(in.op, k >= 1 ? slots_[in.a] : kNone, k >= 2 ? slots_[in.b] : kNone,
+                       k >= 3 ? slots_[in.c] : kNone, in.imm,
+                       in.op == Op::Isoband ? &levels[in.aux] : nullptr);
+      }
+    }
+    if (std::isnan(r.lo) || std::isnan(r.hi)) r = Interval::everything();
+    slots_[i] = r;
+    choices_[i] = ch;
+    decided_ += ch != Choice::Both;
+  }
+  return slots_[program_->output()];
+}
+
+}  // namespace field

@@ -1,0 +1,47 @@
+#include "field/spatial_object.h"
+
+namespace field {
+
+const std::vector<AttributeInfo>& standardAttributes() {
+  static const std::vector<AttributeInfo> kAttrs = {
+      {"opacity", 0.0, "opacity for the global sampling distance, in [0, 1]"},
+      {"red", 1.0, "red reflectance, [0, 1]"},
+      {"green", 1.0, "green reflectance, [0, 1]"},
+      {"blue", 1.0, "blue reflectance, [0, 1]"},
+      {"ambient", 0.2, "ambient coefficient ka"},
+      {"diffuse", 0.8, "diffuse coefficient kd"},
+      {"specular", 0.2, "specular coefficient ks"},
+      {"shininess", 20.0, "specular (Phong) exponent"},
+      {"reflection", 0.0, "proportion of light reflected, [0, 1]"},
+      {"refraction", 0.0, "proportion of light refracted, [0, 1]"},
+      {"geometry", 0.0, "field whose gradient gives normals (default: opacity)"},
+  };
+  return kAttrs;
+}
+
+bool isStandardAttribute(const std::string& name) {
+  for (const auto& a : standardAttributes())
+    if (name == a.name) return true;
+  return false;
+}
+
+double attributeDefault(const std::string& name) {
+  for (const auto& a : standardAttributes())
+    if (name == a.name) return a.defaultValue;
+  return 0.0;
+}
+
+std::optional<NodeId> SpatialObject::get(const std::string& name) const {
+  if (name == "opacity") return opacity;
+  auto it = attributes.find(name);
+  if (it == attributes.end()) return std::nullopt;
+  return it->second;
+}
+
+NodeId SpatialObject::getOrDefault(Dag& dag, const std::string& name) const {
+  if (auto n = get(name)) return *n;
+  if (name == "geometry") return opacity;
+  return dag.constant(attributeDefault(name));
+}
+
+}  // namespace field

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB FIELDVOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(fieldvol_tests ${FIELDVOL_TEST_SOURCES})
+target_link_libraries(fieldvol_tests PRIVATE field GTest::gtest GTest::gtest_main)
+target_compile_definitions(fieldvol_tests PRIVATE
+  FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+gtest_discover_tests(fieldvol_tests DISCOVERY_TIMEOUT 60)
+
+# Tests of the voxeliser (OpenVDB) live in their own binary so the core tests do not
+# pull OpenVDB headers.
+file(GLOB FIELDVOL_VDB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vdb/test_*.cpp)
+if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
+  add_executable(fieldvol_vdb_tests ${FIELDVOL_VDB_TEST_SOURCES})
+  target_link_libraries(fieldvol_vdb_tests PRIVATE voxel field GTest::gtest GTest::gtest_main)
+  target_compile_definitions(fieldvol_vdb_tests PRIVATE
+    FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(fieldvol_vdb_tests DISCOVERY_TIMEOUT 120)
+endif()
+
+# End-to-end checks of the command-line tools (exit codes, messages, no output files).
+file(GLOB FIELDVOL_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${FIELDVOL_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name}
+    COMMAND bash ${script} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR})
+endforeach()

@@ -1,0 +1,438 @@
+// Evaluators against the scalar reference: batch values, interval enclosures (with
+// tape shortening) and forward-mode gradients, on hand-picked and random expressions.
+#include "field/batch_eval.h"
+#include "field/dag.h"
+#include "field/gradient_eval.h"
+#include "field/interval_eval.h"
+#include "field/program.h"
+#include "field/tape.h"
+
+#include <gtest/gtest.h>
+
+#include <cfloat>
+#include <cmath>
+#include <random>
+
+using namespace field;
+
+namespace {
+
+// Relative-plus-absolute tolerance for float evaluation against the double reference.
+bool close(double a, double b, double tol = 2e-5) {
+  return std::fabs(a - b) <= tol * (1.0 + std::fabs(b));
+}
+
+struct Points {
+  std::vector<float> x, y, z;
+  explicit Points(size_t n, uint32_t seed, double lo = -2, double hi = 2) : x(n), y(n), z(n) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> u(static_cast<float>(lo), static_cast<float>(hi));
+    for (size_t i = 0; i < n; ++i) {
+      x[i] = u(rng);
+      y[i] = u(rng);
+      z[i] = u(rng);
+    }
+  }
+};
+
+// Random smooth-ish expression generator over the op set.
+class RandomExpr {
+ public:
+  RandomExpr(Dag& d, uint32_t seed) : d_(d), rng_(seed) {}
+  NodeId gen(int depth) {
+    std::uniform_int_distribution<int> pick(0, depth <= 0 ? 3 : 27);
+    int k = pick(rng_);
+    std::uniform_real_distribution<double> cst(-2, 2);
+    switch (k) {
+      case 0: return d_.x();
+      case 1: return d_.y();
+      case 2: return d_.z();
+      case 3: return d_.constant(std::round(cst(rng_) * 8) / 8);
+      case 4: return d_.add(gen(depth - 1), gen(depth - 1));
+      case 5: return d_.sub(gen(depth - 1), gen(depth - 1));
+      case 6: return d_.mul(gen(depth - 1), gen(depth - 1));
+      case 7: return d_.div(gen(depth - 1), d_.add(d_.make(Op::Square, gen(depth - 1)), d_.constant(0.5)));
+      case 8: return d_.min(gen(depth - 1), gen(depth - 1));
+      case 9: return d_.max(gen(depth - 1), gen(depth - 1));
+      case 10: return d_.make(Op::Abs, gen(depth - 1));
+      case 11: return d_.make(Op::Square, gen(depth - 1));
+      case 12: return d_.make(Op::Sqrt, d_.make(Op::Abs, gen(depth - 1)));
+      case 13: return d_.make(Op::Sin, gen(depth - 1));
+      case 14: return d_.make(Op::Cos, gen(depth - 1));
+      case 15: return d_.make(Op::Exp, d_.mul(d_.constant(0.25), gen(depth - 1)));
+      case 16: return d_.make(Op::Log, d_.add(d_.make(Op::Square, gen(depth - 1)), d_.constant(0.1)));
+      case 17: return d_.make(Op::Wyvill, gen(depth - 1));
+      case 18: return d_.select(d_.make(Op::Lt, gen(depth - 1), gen(depth - 1)), gen(depth - 1), gen(depth - 1));
+      case 19: return d_.make(Op::Atan, gen(depth - 1));
+      case 20: return d_.make(Op::PowI, gen(depth - 1), kNoNode, kNoNode, 3);
+      case 21: return d_.make(Op::Neg, gen(depth - 1));
+      case 22: return d_.make(Op::Smoothstep, d_.constant(-0.5), d_.constant(0.5), gen(depth - 1));
+      case 23: return d_.make(Op::Tan, d_.mul(d_.constant(0.3), gen(depth - 1)));
+      case 24: return d_.make(Op::Atan2, gen(depth - 1), gen(depth - 1));
+      case 25: return d_.make(Op::Asin, d_.mul(d_.constant(0.4), gen(depth - 1)));
+      case 26: return d_.add(d_.mul(gen(depth - 1), d_.constant(1.5)), d_.constant(0.25));
+      default: return d_.make(Op::Square, d_.add(gen(depth - 1), d_.constant(-0.75)));
+    }
+  }
+
+ private:
+  Dag& d_;
+  std::mt19937 rng_;
+};
+
+NodeId sphereField(Dag& d, double cx, double cy, double cz, double r) {
+  NodeId dx = d.sub(d.x(), d.constant(cx)), dy = d.sub(d.y(), d.constant(cy)),
+         dz = d.sub(d.z(), d.constant(cz));
+  NodeId len = d.make(Op::Sqrt, d.add(d.add(d.make(Op::Square, dx), d.make(Op::Square, dy)),
+                                      d.make(Op::Square, dz)));
+  return d.sub(d.constant(1), d.mul(d.constant(1.0 / r), len));
+}
+
+void expectBatchMatchesReference(const Dag& d, NodeId root, const Points& pts, double tol = 2e-5) {
+  Program prog = Program::compile(d, root);
+  Tape tape = Tape::compile(prog);
+  BatchEvaluator be(tape);
+  std::vector<float> out(pts.x.size());
+  be.eval(pts.x.data(), pts.y.data(), pts.z.data(), out.data(), out.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    double ref = d.evalReference(root, pts.x[i], pts.y[i], pts.z[i]);
+    ASSERT_TRUE(close(out[i], ref, tol))
+        << "point " << i << " (" << pts.x[i] << "," << pts.y[i] << "," << pts.z[i]
+        << "): batch " << out[i] << " reference " << ref << "\n" << tape.dump();
+  }
+}
+
+}  // namespace
+
+TEST(Dag, HashConsingSharesSubexpressions) {
+  Dag d;
+  NodeId a = d.add(d.x(), d.constant(1));
+  NodeId b = d.add(d.constant(1), d.x());  // commutative: same node
+  EXPECT_EQ(a, b);
+  size_t before = d.size();
+  sphereField(d, 0.25, 0, 0, 0.5);
+  size_t once = d.size();
+  sphereField(d, 0.25, 0, 0, 0.5);
+  EXPECT_EQ(d.size(), once);
+  EXPECT_GT(once, before);
+}
+
+TEST(Dag, ConstantFoldingAndIdentities) {
+  Dag d;
+  EXPECT_TRUE(d.isConst(d.add(d.constant(2), d.constant(3)), 5));
+  EXPECT_EQ(d.add(d.x(), d.constant(0)), d.x());
+  EXPECT_EQ(d.mul(d.x(), d.constant(1)), d.x());
+  EXPECT_TRUE(d.isConst(d.mul(d.y(), d.constant(0)), 0));
+  EXPECT_EQ(d.min(d.z(), d.z()), d.z());
+  EXPECT_EQ(d.select(d.constant(1), d.x(), d.y()), d.x());
+  EXPECT_EQ(d.select(d.constant(0), d.x(), d.y()), d.y());
+  EXPECT_TRUE(d.isConst(d.div(d.constant(1), d.constant(0)), 0));   // a / 0 = 0
+  EXPECT_TRUE(d.isConst(d.make(Op::Sqrt, d.constant(-4)), 0));       // sqrt(<0) = 0
+  EXPECT_EQ(d.node(d.pow(d.x(), d.constant(2))).op, Op::Square);
+  EXPECT_EQ(d.node(d.pow(d.x(), d.constant(6))).op, Op::PowI);
+}
+
+TEST(Tape, RegistersAreReused) {
+  Dag d;
+  // A long chain of independent terms summed: live values stay few.
+  NodeId acc = d.constant(0);
+  for (int i = 0; i < 50; ++i)
+    acc = d.add(acc, d.make(Op::Sin, d.add(d.x(), d.constant(i * 0.1))));
+  Program prog = Program::compile(d, acc);
+  Tape tape = Tape::compile(prog);
+  EXPECT_LT(tape.numRegisters(), 10) << tape.dump();
+  EXPECT_GT(prog.size(), 100u);
+}
+
+TEST(Batch, SphereMatchesReference) {
+  Dag d;
+  NodeId f = sphereField(d, 0.25, -0.1, 0.3, 0.5);
+  expectBatchMatchesReference(d, f, Points(1000, 1));
+}
+
+TEST(Batch, EveryOpMatchesReference) {
+  Dag d;
+  NodeId x = d.x(), y = d.y(), z = d.z();
+  std::vector<NodeId> roots;
+  for (int op = static_cast<int>(Op::Neg); op < static_cast<int>(Op::Count); ++op) {
+    Op o = static_cast<Op>(op);
+    if (o == Op::Isoband) roots.push_back(d.isoband(x, {0.2, 0.35, 0.5}, 0.05));
+    else if (o == Op::PowI) {
+      for (int e : {-3, -2, 3, 4, 5}) roots.push_back(d.make(Op::PowI, x, kNoNode, kNoNode, e));
+    } else if (arity(o) == 1) roots.push_back(d.make(o, x));
+    else if (arity(o) == 2) {
+      roots.push_back(d.make(o, x, y));
+      roots.push_back(d.make(o, x, d.constant(0.75)));   // immediate variants
+      roots.push_back(d.make(o, d.constant(0.75), y));
+    } else roots.push_back(d.make(o, x, y, z));
+  }
+  Points pts(512, 7, -3, 3);
+  // Exact zeros and integers exercise the defined results (x / 0, sqrt(0), floor).
+  for (size_t i = 0; i < 32; ++i) {
+    pts.x[i] = static_cast<float>(int(i % 7) - 3);
+    pts.y[i] = static_cast<float>(int(i % 5) - 2);
+  }
+  for (NodeId r : roots) {
+    SCOPED_TRACE(opName(d.node(r).op));
+    // Division near zero amplifies float rounding of the inputs: relax there.
+    double tol = (d.node(r).op == Op::Pow || d.node(r).op == Op::Tan) ? 1e-4 : 2e-5;
+    expectBatchMatchesReference(d, r, pts, tol);
+  }
+}
+
+TEST(Batch, NoNaNLeaks) {
+  Dag d;
+  // inf - inf inside the tape: exp overflows in float.
+  NodeId e = d.make(Op::Exp, d.mul(d.x(), d.constant(1000)));
+  NodeId bad = d.sub(e, e);  // folded to 0 by the DAG (a - a)
+  EXPECT_TRUE(d.isConst(bad, 0));
+  NodeId bad2 = d.mul(e, d.y());  // inf * 0 at y = 0
+  Program prog = Program::compile(d, bad2);
+  Tape tape = Tape::compile(prog);
+  BatchEvaluator be(tape);
+  float xs[2] = {1, 1}, ys[2] = {0, 1}, zs[2] = {0, 0}, out[2];
+  size_t replaced = be.eval(xs, ys, zs, out, 2);
+  EXPECT_EQ(replaced, 2u);
+  EXPECT_EQ(out[0], 0.f);       // NaN -> 0
+  EXPECT_EQ(out[1], FLT_MAX);   // inf -> FLT_MAX
+}
+
+TEST(Batch, RandomExpressionsMatchReference) {
+  for (uint32_t seed = 0; seed < 200; ++seed) {
+    Dag d;
+    RandomExpr gen(d, seed);
+    NodeId root = gen.gen(5);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Points pts(300, seed + 1000, -1.5, 1.5);
+    Program prog = Program::compile(d, root);
+    Tape tape = Tape::compile(prog);
+    BatchEvaluator be(tape);
+    std::vector<float> out(pts.x.size());
+    be.eval(pts.x.data(), pts.y.data(), pts.z.data(), out.data(), out.size());
+    size_t mismatches = 0;
+    for (size_t i = 0; i < out.size(); ++i) {
+      double ref = d.evalReference(root, pts.x[i], pts.y[i], pts.z[i]);
+      // Discontinuous ops (select on a comparison) may flip on float rounding of an
+      // input that sits within an ulp of the threshold: allow a rare mismatch.
+      if (!close(out[i], ref, 1e-3)) ++mismatches;
+    }
+    EXPECT_LE(mismatches, 1u) << tape.dump();
+  }
+}
+
+// ---- interval evaluation ----
+
+namespace {
+
+void expectEnclosure(const Dag& d, NodeId root, uint32_t seed, int boxes, double span) {
+  Program prog = Program::compile(d, root);
+  IntervalEvaluator ie(prog);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> c(-1.5, 1.5), w(0.0, span);
+  for (int b = 0; b < boxes; ++b) {
+    Box box;
+    for (int k = 0; k < 3; ++k) {
+      double lo = c(rng), wd = w(rng);
+      box.lo[k] = lo;
+      box.hi[k] = lo + wd;
+    }
+    Interval r = ie.eval(box);
+    Program shorter = ie.shortened();
+    Tape st = Tape::compile(shorter);
+    BatchEvaluator be(st);
+    // Samples inside the box, corners included.
+    std::vector<float> xs, ys, zs;
+    std::uniform_real_distribution<double> t(0, 1);
+    for (int s = 0; s < 64; ++s) {
+      double u[3];
+      for (int k = 0; k < 3; ++k)
+        u[k] = s < 8 ? ((s >> k) & 1) : t(rng);
+      xs.push_back(static_cast<float>(box.lo[0] + u[0] * (box.hi[0] - box.lo[0])));
+      ys.push_back(static_cast<float>(box.lo[1] + u[1] * (box.hi[1] - box.lo[1])));
+      zs.push_back(static_cast<float>(box.lo[2] + u[2] * (box.hi[2] - box.lo[2])));
+    }
+    std::vector<float> out(xs.size());
+    be.eval(xs.data(), ys.data(), zs.data(), out.data(), out.size());
+    for (size_t i = 0; i < xs.size(); ++i) {
+      // Clamp the float sample back into the box (float rounding of the coordinate).
+      double px = std::min(std::max<double>(xs[i], box.lo[0]), box.hi[0]);
+      double py = std::min(std::max<double>(ys[i], box.lo[1]), box.hi[1]);
+      double pz = std::min(std::max<double>(zs[i], box.lo[2]), box.hi[2]);
+      double ref = d.evalReference(root, px, py, pz);
+      double eps = 1e-9 * (1 + std::fabs(ref));
+      ASSERT_GE(ref, r.lo - eps) << "box " << b;
+      ASSERT_LE(ref, r.hi + eps) << "box " << b;
+      // The shortened tape computes the same field inside its box.
+      ASSERT_TRUE(close(out[i], ref, 1e-3))
+          << "shortened tape differs inside its box: " << out[i] << " vs " << ref;
+    }
+  }
+}
+
+}  // namespace
+
+TEST(Interval, RandomExpressionsEncloseSamples) {
+  for (uint32_t seed = 0; seed < 150; ++seed) {
+    Dag d;
+    RandomExpr gen(d, seed * 7 + 3);
+    NodeId root = gen.gen(4);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    expectEnclosure(d, root, seed, 20, 0.6);
+  }
+}
+
+TEST(Interval, ExactForMonotoneOps) {
+  Dag d;
+  struct Case { Op op; double lo, hi; };
+  const Case cases[] = {{Op::Sqrt, 0.25, 4}, {Op::Exp, -1, 2}, {Op::Log, 0.5, 3},
+                        {Op::Atan, -2, 1},   {Op::Neg, -1, 3}, {Op::Floor, -1.5, 2.5},
+                        {Op::Ceil, -1.5, 2.5}, {Op::Asin, -0.5, 0.7}, {Op::Acos, -0.5, 0.7}};
+  for (const Case& c : cases) {
+    NodeId f = d.make(c.op, d.x());
+    Program prog = Program::compile(d, f);
+    IntervalEvaluator ie(prog);
+    Interval r = ie.eval({c.lo, c.hi}, {0, 0}, {0, 0});
+    double a = d.evalReference(f, c.lo, 0, 0), b = d.evalReference(f, c.hi, 0, 0);
+    EXPECT_DOUBLE_EQ(r.lo, std::min(a, b)) << opName(c.op);
+    EXPECT_DOUBLE_EQ(r.hi, std::max(a, b)) << opName(c.op);
+  }
+  // Sums of monotone terms in separate variables: x + 2y - z is exact too.
+  NodeId lin = d.sub(d.add(d.x(), d.mul(d.constant(2), d.y())), d.z());
+  Program prog = Program::compile(d, lin);
+  IntervalEvaluator ie(prog);
+  Interval r = ie.eval({0, 1}, {-1, 1}, {2, 3});
+  EXPECT_DOUBLE_EQ(r.lo, 0 - 2 - 3);
+  EXPECT_DOUBLE_EQ(r.hi, 1 + 2 - 2);
+  // Squares and abs straddling zero are exact.
+  NodeId sq = d.make(Op::Square, d.x());
+  Program ps = Program::compile(d, sq);
+  IntervalEvaluator is(ps);
+  Interval rs = is.eval({-3, 2}, {0, 0}, {0, 0});
+  EXPECT_DOUBLE_EQ(rs.lo, 0);
+  EXPECT_DOUBLE_EQ(rs.hi, 9);
+}
+
+TEST(Interval, WyvillAndIsobandAreExact) {
+  Dag d;
+  NodeId c = d.make(Op::Wyvill, d.x());
+  Program pc = Program::compile(d, c);
+  IntervalEvaluator ic(pc);
+  Interval r = ic.eval({0.2, 0.6}, {0, 0}, {0, 0});
+  EXPECT_DOUBLE_EQ(r.lo, wyvillKernel(0.6));
+  EXPECT_DOUBLE_EQ(r.hi, wyvillKernel(0.2));
+  r = ic.eval({-0.5, 2}, {0, 0}, {0, 0});
+  EXPECT_DOUBLE_EQ(r.lo, 0);
+  EXPECT_DOUBLE_EQ(r.hi, 1);
+  r = ic.eval({1, 3}, {0, 0}, {0, 0});
+  EXPECT_EQ(r.lo, 0);
+  EXPECT_EQ(r.hi, 0);
+
+  NodeId b = d.isoband(d.x(), {0.2, 0.5}, 0.01);
+  Program pb = Program::compile(d, b);
+  IntervalEvaluator ib(pb);
+  Interval in = ib.eval({0.195, 0.205}, {0, 0}, {0, 0});
+  EXPECT_EQ(in.lo, 1);
+  Interval out = ib.eval({0.25, 0.45}, {0, 0}, {0, 0});
+  EXPECT_EQ(out.lo, 0);
+  EXPECT_EQ(out.hi, 0);
+  Interval part = ib.eval({0.15, 0.3}, {0, 0}, {0, 0});
+  EXPECT_EQ(part.lo, 0);
+  EXPECT_EQ(part.hi, 1);
+}
+
+TEST(Interval, SingularitiesStayConservative) {
+  Dag d;
+  // 1/x around 0, sqrt and log at 0, large powers: bounds must still enclose samples.
+  std::vector<NodeId> roots = {
+      d.div(d.constant(1), d.x()),
+      d.div(d.y(), d.sub(d.x(), d.constant(0.1))),
+      d.make(Op::Sqrt, d.x()),
+      d.make(Op::Log, d.x()),
+      d.make(Op::PowI, d.x(), kNoNode, kNoNode, 31),
+      d.make(Op::PowI, d.x(), kNoNode, kNoNode, -4),
+      d.make(Op::Pow, d.make(Op::Abs, d.x()), d.y()),
+      d.make(Op::Pow, d.x(), d.constant(0.5)),
+      d.make(Op::Tan, d.mul(d.x(), d.constant(3))),
+      d.make(Op::Mod, d.x(), d.constant(0.3)),
+      d.make(Op::Mod, d.x(), d.y()),
+  };
+  for (NodeId r : roots) {
+    SCOPED_TRACE(opName(d.node(r).op));
+    expectEnclosure(d, r, 99, 200, 1.0);
+  }
+}
+
+TEST(Interval, ShorteningDropsDecidedBranches) {
+  Dag d;
+  // union of two spheres far apart: over a box around the first, max picks it.
+  NodeId s1 = sphereField(d, -1, 0, 0, 0.5), s2 = sphereField(d, 1, 0, 0, 0.5);
+  NodeId u = d.max(s1, s2);
+  Program prog = Program::compile(d, u);
+  IntervalEvaluator ie(prog);
+  ie.eval({-1.2, -0.8}, {-0.2, 0.2}, {-0.2, 0.2});
+  EXPECT_EQ(ie.decided(), 1u);
+  Program shorter = ie.shortened();
+  EXPECT_LT(shorter.size(), prog.size());
+  // The shortened program is exactly the first sphere's program.
+  EXPECT_EQ(shorter.size(), Program::compile(d, s1).size());
+  // Undecided box keeps everything.
+  ie.eval({-1.5, 1.5}, {-0.2, 0.2}, {-0.2, 0.2});
+  EXPECT_EQ(ie.decided(), 0u);
+  EXPECT_EQ(ie.shortened().size(), prog.size());
+}
+
+// ---- gradients ----
+
+TEST(Gradient, MatchesCentralDifferences) {
+  for (uint32_t seed = 0; seed < 120; ++seed) {
+    Dag d;
+    RandomExpr gen(d, seed * 13 + 5);
+    NodeId root = gen.gen(4);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    Program prog = Program::compile(d, root);
+    Tape tape = Tape::compile(prog);
+    GradientEvaluator ge(tape);
+    Points pts(100, seed, -1.2, 1.2);
+    size_t n = pts.x.size();
+    std::vector<float> v(n), gx(n), gy(n), gz(n);
+    ge.eval(pts.x.data(), pts.y.data(), pts.z.data(), v.data(), gx.data(), gy.data(),
+            gz.data(), n);
+    size_t bad = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double h = 1e-5;
+      double p[3] = {pts.x[i], pts.y[i], pts.z[i]};
+      double g[3] = {gx[i], gy[i], gz[i]};
+      for (int k = 0; k < 3; ++k) {
+        double a[3] = {p[0], p[1], p[2]}, b[3] = {p[0], p[1], p[2]};
+        a[k] += h;
+        b[k] -= h;
+        double fa = d.evalReference(root, a[0], a[1], a[2]);
+        double fb = d.evalReference(root, b[0], b[1], b[2]);
+        double fd = (fa - fb) / (2 * h);
+        // A kink or jump between p-h and p+h makes the difference meaningless: only
+        // count points where the reference is smooth (second difference small).
+        double f0 = d.evalReference(root, p[0], p[1], p[2]);
+        double curv = std::fabs(fa - 2 * f0 + fb) / (h * h);
+        if (curv > 1e4 || std::fabs(fd) > 1e4) continue;
+        if (std::fabs(fd - g[k]) > 2e-2 * (1 + std::fabs(fd))) ++bad;
+      }
+      EXPECT_TRUE(close(v[i], d.evalReference(root, p[0], p[1], p[2]), 1e-3));
+    }
+    EXPECT_LE(bad, 2u) << tape.dump();
+  }
+}
+
+TEST(Gradient, SphereGradientIsRadial) {
+  Dag d;
+  NodeId f = sphereField(d, 0, 0, 0, 1);  // 1 - |p|
+  Tape tape = Tape::compile(Program::compile(d, f));
+  GradientEvaluator ge(tape);
+  float x[2] = {0.6f, 0.f}, y[2] = {0.8f, 0.f}, z[2] = {0.f, 0.f}, v[2], gx[2], gy[2], gz[2];
+  ge.eval(x, y, z, v, gx, gy, gz, 2);
+  EXPECT_NEAR(gx[0], -0.6, 1e-6);
+  EXPECT_NEAR(gy[0], -0.8, 1e-6);
+  EXPECT_NEAR(gz[0], 0, 1e-6);
+  // At the centre sqrt has no derivative: defined as 0, never NaN.
+  EXPECT_EQ(gx[1], 0.f);
+  EXPECT_FALSE(std::isnan(gy[1]));
+}
