@@ -1,0 +1,979 @@
+// Elaborates parsed .cvg programs into a Scene: collects every declaration (across
+// includes) first, then elaborates lazily with memoisation, so declarations may appear
+// in any order. See docs/scene-language.md.
+#include "field/cvg.h"
+#include "field/lexer.h"
+#include "field/parser.h"
+#include "field/scene.h"
+#include "field/transform.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+namespace field {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+enum class Type { Scalar, Vec3, Object, List };
+
+const char* typeName(Type t) {
+  switch (t) {
+    case Type::Scalar: return "scalar";
+    case Type::Vec3: return "vec3";
+    case Type::Object: return "object";
+    case Type::List: return "list";
+  }
+  return "?";
+}
+
+struct Value {
+  Type type = Type::Scalar;
+  NodeId s = kNoNode;
+  NodeId v[3] = {kNoNode, kNoNode, kNoNode};
+  SpatialObject obj;
+
+  static Value scalar(NodeId n) {
+    Value r;
+    r.s = n;
+    return r;
+  }
+  static Value vec(NodeId a, NodeId b, NodeId c) {
+    Value r;
+    r.type = Type::Vec3;
+    r.v[0] = a;
+    r.v[1] = b;
+    r.v[2] = c;
+    return r;
+  }
+  static Value object(const SpatialObject& o) {
+    Value r;
+    r.type = Type::Object;
+    r.obj = o;
+    return r;
+  }
+};
+
+// Bindings of a user fn's parameters while its body is inlined.
+struct Scope {
+  std::map<std::string, Value> vars;
+};
+
+struct Decl {
+  enum class Kind { Param, Fn, Field, Object };
+  Kind kind = Kind::Param;
+  const Stmt* stmt = nullptr;
+  int state = 0;  // 0: not elaborated, 1: in progress, 2: done
+  Value value;
+};
+
+const char* kindWord(Decl::Kind k) {
+  switch (k) {
+    case Decl::Kind::Param: return "param";
+    case Decl::Kind::Fn: return "fn";
+    case Decl::Kind::Field: return "field";
+    case Decl::Kind::Object: return "object";
+  }
+  return "?";
+}
+
+const std::set<std::string>& builtinConstants() {
+  static const std::set<std::string> s = {"p", "x", "y", "z", "pi"};
+  return s;
+}
+
+const std::set<std::string>& builtinFunctions() {
+  static const std::set<std::string> s = {
+      "sqrt", "exp", "log", "sin", "cos", "tan", "asin", "acos", "atan", "atan2",
+      "abs", "floor", "ceil", "min", "max", "clamp", "pow", "mod", "smoothstep",
+      "select", "wyvill", "isoband", "sign", "lerp", "mix", "step", "vec3",
+      "length", "dot", "cross", "normalize", "distance", "union", "intersection",
+      "intersect", "difference", "blend", "fog_union", "trim", "cap", "translate",
+      "scale", "rotate"};
+  return s;
+}
+
+std::string locString(const SourceLoc& l) {
+  if (!l.file) return "<command line>";
+  return l.file->path + ":" + std::to_string(l.line) + ":" + std::to_string(l.column);
+}
+
+size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string suggestion(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t bestD = 3;
+  for (const std::string& c : candidates) {
+    size_t d = editDistance(name, c);
+    bool close = (d == 1 && name.size() >= 2) || (d == 2 && name.size() >= 5);
+    if (d < bestD && close) {
+      bestD = d;
+      best = c;
+    }
+  }
+  return best.empty() ? std::string() : "; did you mean '" + best + "'?";
+}
+
+bool parseNumber(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  const char* b = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  double v = std::strtod(b, &end);
+  if (end == b || *end != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+  out = v;
+  return true;
+}
+
+std::string trim(const std::string& s) {
+  size_t b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return {};
+  size_t e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+std::string plural(size_t n, const char* word) {
+  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+}
+
+class Builder {
+ public:
+  explicit Builder(const ParamOverrides& overrides) : overrides_(overrides) {}
+
+  Scene build(const std::string& path, const std::string& text) {
+    scene_.dag = std::make_shared<Dag>();
+    dag_ = scene_.dag.get();
+    scene_.path = path;
+    addFile(path, text, nullptr);
+    checkOverrides();
+    for (const Decl& d : decls_)
+      if (d.kind == Decl::Kind::Fn) checkFnNames(*d.stmt);
+    for (size_t i = 0; i < decls_.size(); ++i)
+      if (decls_[i].kind != Decl::Kind::Fn) force(i, decls_[i].stmt->nameLoc);
+    for (size_t i = 0; i < decls_.size(); ++i) {
+      const Decl& d = decls_[i];
+      if (d.kind == Decl::Kind::Field) scene_.fields[d.stmt->name] = d.value.s;
+      if (d.kind == Decl::Kind::Object) scene_.objects[d.stmt->name] = d.value.obj;
+    }
+    if (cameraStmt_) buildCamera(*cameraStmt_);
+    for (const Stmt* l : lightStmts_) buildLight(*l);
+    if (renderStmt_) buildRender(*renderStmt_);
+    buildRoot();
+    return std::move(scene_);
+  }
+
+ private:
+  const ParamOverrides& overrides_;
+  std::map<std::string, double> overrideValues_;
+  Scene scene_;
+  Dag* dag_ = nullptr;
+  std::vector<std::unique_ptr<Program>> programs_;
+  std::vector<std::string> includeStack_;  // canonical paths
+  std::vector<std::string> includeStackShown_;
+  std::set<std::string> loaded_;
+  std::map<std::string, size_t> declIndex_;
+  std::vector<Decl> decls_;
+  std::vector<size_t> inProgress_;
+  std::vector<std::string> fnStack_;
+  const Stmt* sceneStmt_ = nullptr;
+  const Stmt* cameraStmt_ = nullptr;
+  const Stmt* renderStmt_ = nullptr;
+  std::vector<const Stmt*> lightStmts_;
+
+  // ---------------------------------------------------------------- files, declarations
+
+  static std::string canonicalKey(const std::string& path) {
+    std::error_code ec;
+    fs::path c = fs::weakly_canonical(fs::absolute(fs::path(path), ec), ec);
+    if (ec) return fs::path(path).lexically_normal().string();
+    return c.string();
+  }
+
+  void addFile(const std::string& path, const std::string& text, const Stmt* includedBy) {
+    std::string key = canonicalKey(path);
+    if (includedBy && loaded_.count(key)) return;  // included before: include-once
+    loaded_.insert(key);
+    scene_.files.push_back(path);
+    auto file = std::make_shared<const SourceFile>(path, text);
+    programs_.push_back(std::make_unique<Program>(parseProgram(file)));
+    const Program& prog = *programs_.back();
+    includeStack_.push_back(key);
+    includeStackShown_.push_back(path);
+    for (const Stmt& st : prog.stmts) {
+      switch (st.kind) {
+        case Stmt::Kind::Include: include(st, path); break;
+        case Stmt::Kind::Param: declare(st, Decl::Kind::Param); break;
+        case Stmt::Kind::Fn: declare(st, Decl::Kind::Fn); break;
+        case Stmt::Kind::Field: declare(st, Decl::Kind::Field); break;
+        case Stmt::Kind::ObjectBlock:
+        case Stmt::Kind::ObjectTerm: declare(st, Decl::Kind::Object); break;
+        case Stmt::Kind::Scene: single(sceneStmt_, st, "scene = ..."); break;
+        case Stmt::Kind::Camera: single(cameraStmt_, st, "camera"); break;
+        case Stmt::Kind::Render: single(renderStmt_, st, "render"); break;
+        case Stmt::Kind::Light: lightStmts_.push_back(&st); break;
+      }
+    }
+    includeStack_.pop_back();
+    includeStackShown_.pop_back();
+  }
+
+  void include(const Stmt& st, const std::string& fromPath) {
+    fs::path target(st.name);
+    if (target.is_relative()) target = fs::path(fromPath).parent_path() / target;
+    std::string shown = target.lexically_normal().string();
+    std::string key = canonicalKey(shown);
+    for (size_t i = 0; i < includeStack_.size(); ++i) {
+      if (includeStack_[i] == key) {
+        std::string chain;
+        for (size_t j = i; j < includeStackShown_.size(); ++j) chain += includeStackShown_[j] + " -> ";
+        throw SceneError(st.nameLoc, "include cycle: " + chain + shown);
+      }
+    }
+    if (loaded_.count(key)) return;
+    std::ifstream in(shown, std::ios::binary);
+    if (!in) {
+      int err = errno;
+      throw SceneError(st.nameLoc, "cannot read included file '" + shown + "': " +
+                                       std::strerror(err ? err : ENOENT));
+    }
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    addFile(shown, ss.str(), &st);
+  }
+
+  void single(const Stmt*& slot, const Stmt& st, const char* what) {
+    if (slot)
+      throw SceneError(st.loc, std::string("duplicate '") + what + "' statement (first at " +
+                                   locString(slot->loc) + ")");
+    slot = &st;
+  }
+
+  void declare(const Stmt& st, Decl::Kind kind) {
+    if (builtinConstants().count(st.name) || builtinFunctions().count(st.name))
+      throw SceneError(st.nameLoc, "'" + st.name + "' is a builtin and cannot be redefined");
+    auto it = declIndex_.find(st.name);
+    if (it != declIndex_.end()) {
+      const Decl& first = decls_[it->second];
+      throw SceneError(st.nameLoc, "duplicate declaration of '" + st.name + "' (first declared as " +
+                                       kindWord(first.kind) + " at " +
+                                       locString(first.stmt->nameLoc) + ")");
+    }
+    Decl d;
+    d.kind = kind;
+    d.stmt = &st;
+    declIndex_[st.name] = decls_.size();
+    decls_.push_back(d);
+  }
+
+  void checkOverrides() {
+    std::vector<std::string> params;
+    for (const Decl& d : decls_)
+      if (d.kind == Decl::Kind::Param) params.push_back(d.stmt->name);
+    for (const auto& kv : overrides_) {
+      auto it = declIndex_.find(kv.first);
+      if (it == declIndex_.end() || decls_[it->second].kind != Decl::Kind::Param) {
+        std::string list;
+        for (const std::string& p : params) list += (list.empty() ? "" : ", ") + p;
+        throw SceneError("--set: the scene has no param '" + kv.first + "' (" +
+                         (params.empty() ? std::string("it declares no params")
+                                         : "params: " + list) +
+                         ")");
+      }
+      double v;
+      if (!parseNumber(trim(kv.second), v))
+        throw SceneError("--set " + kv.first + "=" + kv.second + ": '" + kv.second +
+                         "' is not a number");
+      overrideValues_[kv.first] = v;
+    }
+  }
+
+  // Unused fns are still checked for unknown names.
+  void checkFnNames(const Stmt& fn) {
+    std::set<std::string> locals(fn.fnParams.begin(), fn.fnParams.end());
+    std::function<void(const Expr&)> walk = [&](const Expr& e) {
+      if (e.kind == Expr::Kind::Name) {
+        if (!locals.count(e.name) && !declIndex_.count(e.name) &&
+            !builtinConstants().count(e.name))
+          unknownName(e, &locals);
+      } else if (e.kind == Expr::Kind::Call) {
+        if (!declIndex_.count(e.name) && !builtinFunctions().count(e.name)) unknownFunction(e);
+      }
+      for (const ExprPtr& a : e.args) walk(*a);
+    };
+    walk(*fn.expr);
+  }
+
+  // ---------------------------------------------------------------- lazy elaboration
+
+  const Value& force(size_t idx, const SourceLoc& refLoc) {
+    Decl& d = decls_[idx];
+    if (d.state == 2) return d.value;
+    if (d.state == 1) {
+      size_t start = 0;
+      while (inProgress_[start] != idx) ++start;
+      std::string chain;
+      bool sameKind = true;
+      for (size_t i = start; i < inProgress_.size(); ++i) {
+        chain += decls_[inProgress_[i]].stmt->name + " -> ";
+        if (decls_[inProgress_[i]].kind != d.kind) sameKind = false;
+      }
+      chain += d.stmt->name;
+      std::string what = sameKind ? std::string(kindWord(d.kind)) + "s" : "declarations";
+      throw SceneError(refLoc, "cycle between " + what + ": " + chain);
+    }
+    d.state = 1;
+    inProgress_.push_back(idx);
+    const Stmt& st = *d.stmt;
+    Value v;
+    switch (d.kind) {
+      case Decl::Kind::Param: {
+        auto ov = overrideValues_.find(st.name);
+        double value;
+        if (ov != overrideValues_.end()) {
+          value = ov->second;
+        } else {
+          value = constScalar(*st.expr, nullptr, "param '" + st.name + "'");
+        }
+        scene_.params[st.name] = value;
+        v = Value::scalar(dag_->constant(value));
+        break;
+      }
+      case Decl::Kind::Field: {
+        v = eval(*st.expr, nullptr);
+        if (v.type != Type::Scalar)
+          throw SceneError(st.expr->loc, "field '" + st.name + "' must be a scalar expression, found " +
+                                             typeName(v.type));
+        break;
+      }
+      case Decl::Kind::Object:
+        v = st.kind == Stmt::Kind::ObjectBlock ? objectBlock(st) : objectTerm(st);
+        break;
+      case Decl::Kind::Fn: break;  // never forced
+    }
+    inProgress_.pop_back();
+    Decl& dd = decls_[idx];  // decls_ does not grow during elaboration, but be safe
+    dd.value = v;
+    dd.state = 2;
+    return dd.value;
+  }
+
+  Value objectBlock(const Stmt& st) {
+    SpatialObject o;
+    std::map<std::string, const BlockEntry*> seen;
+    for (const BlockEntry& e : st.entries) {
+      auto it = seen.find(e.key);
+      if (it != seen.end())
+        throw SceneError(e.keyLoc, "attribute '" + e.key + "' set twice in object '" + st.name +
+                                       "' (first at " + locString(it->second->keyLoc) + ")");
+      seen[e.key] = &e;
+      Value v = eval(*e.value, nullptr);
+      if (v.type != Type::Scalar)
+        throw SceneError(e.value->loc, "attribute '" + e.key + "' must be a scalar field, found " +
+                                           typeName(v.type));
+      if (e.key == "opacity") o.opacity = v.s;
+      else o.attributes[e.key] = v.s;
+    }
+    if (o.opacity == kNoNode)
+      throw SceneError(st.nameLoc, "object '" + st.name + "' has no 'opacity' attribute");
+    return Value::object(o);
+  }
+
+  Value objectTerm(const Stmt& st) {
+    Value v = eval(*st.expr, nullptr);
+    if (v.type != Type::Object)
+      throw SceneError(st.expr->loc, "object '" + st.name + "' must be an object term, found " +
+                                         typeName(v.type));
+    return v;
+  }
+
+  void buildRoot() {
+    if (sceneStmt_) {
+      Value v = eval(*sceneStmt_->expr, nullptr);
+      if (v.type != Type::Object)
+        throw SceneError(sceneStmt_->expr->loc,
+                         std::string("'scene' must be an object term, found ") + typeName(v.type));
+      scene_.root = v.obj;
+      return;
+    }
+    bool any = false;
+    for (const Decl& d : decls_) {
+      if (d.kind != Decl::Kind::Object) continue;
+      scene_.root = any ? cvgCombine(*dag_, CvgOp::Union, scene_.root, d.value.obj) : d.value.obj;
+      any = true;
+    }
+    if (!any) throw SceneError("scene '" + scene_.path + "' declares no objects");
+  }
+
+  // ---------------------------------------------------------------- constants
+
+  bool constOf(NodeId n, double& out) const {
+    if (dag_->isConst(n)) {
+      out = dag_->constValue(n);
+      return true;
+    }
+    for (NodeId id : dag_->topoOrder({n})) {
+      Op op = dag_->node(id).op;
+      if (op == Op::X || op == Op::Y || op == Op::Z) return false;
+    }
+    out = dag_->evalReference(n, 0, 0, 0);
+    return true;
+  }
+
+  double constScalar(const Expr& e, const Scope* sc, const std::string& what) {
+    Value v = eval(e, sc);
+    if (v.type != Type::Scalar)
+      throw SceneError(e.loc, what + " must be a scalar, found " + typeName(v.type));
+    double out;
+    if (!constOf(v.s, out))
+      throw SceneError(e.loc, what + " must be a constant expression (it depends on the point p)");
+    return out;
+  }
+
+  Vec3 constVec(const Expr& e, const Scope* sc, const std::string& what) {
+    Value v = eval(e, sc);
+    if (v.type != Type::Vec3)
+      throw SceneError(e.loc, what + " must be a vec3, found " + typeName(v.type));
+    double c[3];
+    for (int i = 0; i < 3; ++i)
+      if (!constOf(v.v[i], c[i]))
+        throw SceneError(e.loc, what + " must be a constant expression (it depends on the point p)");
+    return {c[0], c[1], c[2]};
+  }
+
+  // ---------------------------------------------------------------- expressions
+
+  [[noreturn]] void unknownName(const Expr& e, const std::set<std::string>* locals) {
+    std::vector<std::string> cands(builtinConstants().begin(), builtinConstants().end());
+    for (const auto& kv : declIndex_)
+      if (decls_[kv.second].kind != Decl::Kind::Fn) cands.push_back(kv.first);
+    if (locals) cands.insert(cands.end(), locals->begin(), locals->end());
+    throw SceneError(e.loc, "unknown name '" + e.name + "'" + suggestion(e.name, cands));
+  }
+
+  [[noreturn]] void unknownFunction(const Expr& e) {
+    std::vector<std::string> cands(builtinFunctions().begin(), builtinFunctions().end());
+    for (const auto& kv : declIndex_)
+      if (decls_[kv.second].kind == Decl::Kind::Fn) cands.push_back(kv.first);
+    throw SceneError(e.loc, "unknown function '" + e.name + "'" + suggestion(e.name, cands));
+  }
+
+  Value lookup(const Expr& e, const Scope* sc) {
+    if (sc) {
+      auto it = sc->vars.find(e.name);
+      if (it != sc->vars.end()) return it->second;
+    }
+    auto it = declIndex_.find(e.name);
+    if (it != declIndex_.end()) {
+      if (decls_[it->second].kind == Decl::Kind::Fn)
+        throw SceneError(e.loc, "'" + e.name + "' is a fn; call it as " + e.name + "(...)");
+      return force(it->second, e.loc);
+    }
+    if (e.name == "p") return Value::vec(dag_->x(), dag_->y(), dag_->z());
+    if (e.name == "x") return Value::scalar(dag_->x());
+    if (e.name == "y") return Value::scalar(dag_->y());
+    if (e.name == "z") return Value::scalar(dag_->z());
+    if (e.name == "pi") return Value::scalar(dag_->constant(M_PI));
+    if (builtinFunctions().count(e.name))
+      throw SceneError(e.loc, "'" + e.name + "' is a builtin function; call it as " + e.name + "(...)");
+    std::set<std::string> locals;
+    if (sc)
+      for (const auto& kv : sc->vars) locals.insert(kv.first);
+    unknownName(e, &locals);
+  }
+
+  static void needNumeric(const Value& v, const Expr& at, const std::string& what) {
+    if (v.type != Type::Scalar && v.type != Type::Vec3)
+      throw SceneError(at.loc, what + " needs a scalar or vec3 operand, found " + typeName(v.type));
+  }
+  static void needScalar(const Value& v, const Expr& at, const std::string& what) {
+    if (v.type != Type::Scalar)
+      throw SceneError(at.loc, what + " needs a scalar operand, found " + typeName(v.type));
+  }
+
+  Value eval(const Expr& e, const Scope* sc) {
+    switch (e.kind) {
+      case Expr::Kind::Number: return Value::scalar(dag_->constant(e.number));
+      case Expr::Kind::Name: return lookup(e, sc);
+      case Expr::Kind::Call: return call(e, sc);
+      case Expr::Kind::Unary: {
+        Value a = eval(*e.args[0], sc);
+        std::string what = "unary '" + e.op + "'";
+        if (e.op == "!") {
+          needScalar(a, *e.args[0], what);
+          return Value::scalar(dag_->make(Op::Not, a.s));
+        }
+        needNumeric(a, *e.args[0], what);
+        if (e.op == "+") return a;
+        if (a.type == Type::Vec3)
+          return Value::vec(dag_->neg(a.v[0]), dag_->neg(a.v[1]), dag_->neg(a.v[2]));
+        return Value::scalar(dag_->neg(a.s));
+      }
+      case Expr::Kind::Binary: return binary(e, sc);
+      case Expr::Kind::Ternary: {
+        Value c = eval(*e.args[0], sc);
+        needScalar(c, *e.args[0], "the condition of '?:'");
+        Value a = eval(*e.args[1], sc);
+        Value b = eval(*e.args[2], sc);
+        double cv;
+        if (constOf(c.s, cv)) return cv != 0 ? a : b;  // any type when decided statically
+        if (a.type != b.type)
+          throw SceneError(e.args[2]->loc, std::string("the branches of '?:' differ in type: ") +
+                                               typeName(a.type) + " and " + typeName(b.type));
+        if (a.type == Type::Scalar) return Value::scalar(dag_->select(c.s, a.s, b.s));
+        if (a.type == Type::Vec3)
+          return Value::vec(dag_->select(c.s, a.v[0], b.v[0]), dag_->select(c.s, a.v[1], b.v[1]),
+                            dag_->select(c.s, a.v[2], b.v[2]));
+        throw SceneError(e.args[1]->loc, std::string("a ") + typeName(a.type) +
+                                             " can only be chosen by a constant condition");
+      }
+      case Expr::Kind::Tuple: {
+        if (e.args.size() != 3)
+          throw SceneError(e.loc, "a tuple (a, b, c) is a vec3 and needs 3 components, found " +
+                                      std::to_string(e.args.size()));
+        NodeId c[3];
+        for (int i = 0; i < 3; ++i) {
+          Value v = eval(*e.args[i], sc);
+          if (v.type != Type::Scalar)
+            throw SceneError(e.args[i]->loc, std::string("a vec3 component must be a scalar, found ") +
+                                                 typeName(v.type));
+          c[i] = v.s;
+        }
+        return Value::vec(c[0], c[1], c[2]);
+      }
+      case Expr::Kind::List:
+        throw SceneError(e.loc, "a list [...] is only allowed as the levels argument of isoband");
+      case Expr::Kind::Member: {
+        Value a = eval(*e.args[0], sc);
+        if (a.type != Type::Vec3)
+          throw SceneError(e.args[0]->loc, "'." + e.name + "' needs a vec3, found " + typeName(a.type));
+        return Value::scalar(a.v[e.name == "x" ? 0 : e.name == "y" ? 1 : 2]);
+      }
+    }
+    throw SceneError(e.loc, "internal error: unknown expression kind");
+  }
+
+  Value binary(const Expr& e, const Scope* sc) {
+    const Expr& le = *e.args[0];
+    const Expr& re = *e.args[1];
+    Value a = eval(le, sc);
+    Value b = eval(re, sc);
+    const std::string& op = e.op;
+    std::string what = "operator '" + op + "'";
+    if (op == "+" || op == "-") {
+      needNumeric(a, le, what);
+      needNumeric(b, re, what);
+      if (a.type != b.type)
+        throw SceneError(e.loc, what + " cannot combine " + typeName(a.type) + " and " +
+                                    typeName(b.type));
+      Op o = op == "+" ? Op::Add : Op::Sub;
+      if (a.type == Type::Scalar) return Value::scalar(dag_->make(o, a.s, b.s));
+      return Value::vec(dag_->make(o, a.v[0], b.v[0]), dag_->make(o, a.v[1], b.v[1]),
+                        dag_->make(o, a.v[2], b.v[2]));
+    }
+    if (op == "*") {
+      needNumeric(a, le, what);
+      needNumeric(b, re, what);
+      if (a.type == Type::Scalar && b.type == Type::Scalar) return Value::scalar(dag_->mul(a.s, b.s));
+      if (a.type == Type::Vec3 && b.type == Type::Vec3)
+        throw SceneError(e.loc, "operator '*' cannot multiply two vec3s (use dot() or cross())");
+      const Value& v = a.type == Type::Vec3 ? a : b;
+      NodeId s = a.type == Type::Vec3 ? b.s : a.s;
+      return Value::vec(dag_->mul(v.v[0], s), dag_->mul(v.v[1], s), dag_->mul(v.v[2], s));
+    }
+    if (op == "/") {
+      needNumeric(a, le, what);
+      needScalar(b, re, what + " (divisor)");
+      if (a.type == Type::Scalar) return Value::scalar(dag_->div(a.s, b.s));
+      return Value::vec(dag_->div(a.v[0], b.s), dag_->div(a.v[1], b.s), dag_->div(a.v[2], b.s));
+    }
+    needScalar(a, le, what);
+    needScalar(b, re, what);
+    if (op == "^") return Value::scalar(dag_->pow(a.s, b.s));
+    static const std::map<std::string, Op> ops = {
+        {"%", Op::Mod}, {"<", Op::Lt}, {"<=", Op::Le}, {">", Op::Gt}, {">=", Op::Ge},
+        {"==", Op::Eq}, {"!=", Op::Ne}, {"&&", Op::And}, {"||", Op::Or}};
+    return Value::scalar(dag_->make(ops.at(op), a.s, b.s));
+  }
+
+  // ---------------------------------------------------------------- calls
+
+  Value call(const Expr& e, const Scope* sc) {
+    if (sc && sc->vars.count(e.name))
+      throw SceneError(e.loc, "'" + e.name + "' is a fn parameter, not a function");
+    auto it = declIndex_.find(e.name);
+    if (it != declIndex_.end()) {
+      const Decl& d = decls_[it->second];
+      if (d.kind != Decl::Kind::Fn)
+        throw SceneError(e.loc, "'" + e.name + "' is a " + kindWord(d.kind) + ", not a function");
+      return inlineFn(*d.stmt, e, sc);
+    }
+    if (builtinFunctions().count(e.name)) return builtin(e, sc);
+    unknownFunction(e);
+  }
+
+  Value inlineFn(const Stmt& fn, const Expr& e, const Scope* sc) {
+    if (e.args.size() != fn.fnParams.size())
+      throw SceneError(e.loc, "fn '" + fn.name + "' expects " +
+                                  plural(fn.fnParams.size(), "argument") + ", got " +
+                                  std::to_string(e.args.size()));
+    for (size_t i = 0; i < fnStack_.size(); ++i) {
+      if (fnStack_[i] == fn.name) {
+        std::string chain;
+        for (size_t j = i; j < fnStack_.size(); ++j) chain += fnStack_[j] + " -> ";
+        throw SceneError(e.loc, "recursive fn '" + fn.name + "' (" + chain + fn.name +
+                                    "): fns are inlined and cannot recurse");
+      }
+    }
+    Scope inner;
+    for (size_t i = 0; i < e.args.size(); ++i) {
+      Value v = eval(*e.args[i], sc);
+      inner.vars[fn.fnParams[i]] = v;
+    }
+    fnStack_.push_back(fn.name);
+    Value r = eval(*fn.expr, &inner);
+    fnStack_.pop_back();
+    return r;
+  }
+
+  Value builtin(const Expr& e, const Scope* sc) {
+    const std::string& n = e.name;
+    const size_t argc = e.args.size();
+    auto arityError = [&](const std::string& expected) {
+      throw SceneError(e.loc, "'" + n + "' expects " + expected + ", got " + std::to_string(argc));
+    };
+    auto exactly = [&](size_t k) {
+      if (argc != k) arityError(plural(k, "argument"));
+    };
+    auto atLeast = [&](size_t k) {
+      if (argc < k) arityError("at least " + plural(k, "argument"));
+    };
+    auto arg = [&](size_t i) { return eval(*e.args[i], sc); };
+    auto scalar = [&](size_t i) {
+      Value v = arg(i);
+      if (v.type != Type::Scalar)
+        throw SceneError(e.args[i]->loc, "argument " + std::to_string(i + 1) + " of '" + n +
+                                             "' must be a scalar, found " + typeName(v.type));
+      return v.s;
+    };
+    auto vec = [&](size_t i) {
+      Value v = arg(i);
+      if (v.type != Type::Vec3)
+        throw SceneError(e.args[i]->loc, "argument " + std::to_string(i + 1) + " of '" + n +
+                                             "' must be a vec3, found " + typeName(v.type));
+      return v;
+    };
+    auto object = [&](size_t i) {
+      Value v = arg(i);
+      if (v.type != Type::Object)
+        throw SceneError(e.args[i]->loc, "argument " + std::to_string(i + 1) + " of '" + n +
+                                             "' must be an object, found " + typeName(v.type));
+      return v.obj;
+    };
+    auto constArg = [&](size_t i) {
+      return constScalar(*e.args[i], sc, "argument " + std::to_string(i + 1) + " of '" + n + "'");
+    };
+    auto S = [](NodeId id) { return Value::scalar(id); };
+    Dag& d = *dag_;
+
+    static const std::map<std::string, Op> unary = {
+        {"sqrt", Op::Sqrt}, {"exp", Op::Exp},     {"log", Op::Log},     {"sin", Op::Sin},
+        {"cos", Op::Cos},   {"tan", Op::Tan},     {"asin", Op::Asin},   {"acos", Op::Acos},
+        {"atan", Op::Atan}, {"abs", Op::Abs},     {"floor", Op::Floor}, {"ceil", Op::Ceil},
+        {"wyvill", Op::Wyvill}};
+    auto u = unary.find(n);
+    if (u != unary.end()) {
+      exactly(1);
+      return S(d.make(u->second, scalar(0)));
+    }
+    if (n == "atan2") { exactly(2); NodeId a = scalar(0); return S(d.make(Op::Atan2, a, scalar(1))); }
+    if (n == "pow") { exactly(2); NodeId a = scalar(0); return S(d.pow(a, scalar(1))); }
+    if (n == "mod") { exactly(2); NodeId a = scalar(0); return S(d.make(Op::Mod, a, scalar(1))); }
+    if (n == "min" || n == "max") {
+      atLeast(2);
+      NodeId r = scalar(0);
+      for (size_t i = 1; i < argc; ++i) r = n == "min" ? d.min(r, scalar(i)) : d.max(r, scalar(i));
+      return S(r);
+    }
+    if (n == "clamp") {
+      exactly(3);
+      NodeId v = scalar(0), lo = scalar(1);
+      return S(d.clamp(v, lo, scalar(2)));
+    }
+    if (n == "smoothstep") {
+      exactly(3);
+      NodeId e0 = scalar(0), e1 = scalar(1);
+      return S(d.make(Op::Smoothstep, e0, e1, scalar(2)));
+    }
+    if (n == "select") {
+      exactly(3);
+      NodeId c = scalar(0), a = scalar(1);
+      return S(d.select(c, a, scalar(2)));
+    }
+    if (n == "sign") {
+      exactly(1);
+      NodeId v = scalar(0), zero = d.constant(0);
+      return S(d.sub(d.make(Op::Gt, v, zero), d.make(Op::Lt, v, zero)));
+    }
+    if (n == "lerp" || n == "mix") {
+      exactly(3);
+      NodeId a = scalar(0), b = scalar(1), t = scalar(2);
+      return S(d.add(a, d.mul(d.sub(b, a), t)));
+    }
+    if (n == "step") {
+      exactly(2);
+      NodeId edge = scalar(0);
+      return S(d.make(Op::Ge, scalar(1), edge));
+    }
+    if (n == "isoband") {
+      exactly(3);
+      NodeId f = scalar(0);
+      const Expr& le = *e.args[1];
+      if (le.kind != Expr::Kind::List)
+        throw SceneError(le.loc, "argument 2 of 'isoband' must be a list of levels [l1, l2, ...]");
+      if (le.args.empty()) throw SceneError(le.loc, "isoband needs at least one level");
+      std::vector<double> levels;
+      for (const ExprPtr& l : le.args) levels.push_back(constScalar(*l, sc, "an isoband level"));
+      double width = constArg(2);
+      if (!(width >= 0))
+        throw SceneError(e.args[2]->loc, "the isoband width must not be negative");
+      return S(d.isoband(f, levels, width / 2));
+    }
+    if (n == "vec3") {
+      exactly(3);
+      NodeId a = scalar(0), b = scalar(1);
+      return Value::vec(a, b, scalar(2));
+    }
+    auto dot = [&](const Value& a, const Value& b) {
+      return d.add(d.add(d.mul(a.v[0], b.v[0]), d.mul(a.v[1], b.v[1])), d.mul(a.v[2], b.v[2]));
+    };
+    auto len = [&](const Value& a) { return d.make(Op::Sqrt, dot(a, a)); };
+    if (n == "length") { exactly(1); return S(len(vec(0))); }
+    if (n == "dot") { exactly(2); Value a = vec(0); return S(dot(a, vec(1))); }
+    if (n == "distance") {
+      exactly(2);
+      Value a = vec(0), b = vec(1);
+      return S(len(Value::vec(d.sub(a.v[0], b.v[0]), d.sub(a.v[1], b.v[1]), d.sub(a.v[2], b.v[2]))));
+    }
+    if (n == "cross") {
+      exactly(2);
+      Value a = vec(0), b = vec(1);
+      return Value::vec(d.sub(d.mul(a.v[1], b.v[2]), d.mul(a.v[2], b.v[1])),
+                        d.sub(d.mul(a.v[2], b.v[0]), d.mul(a.v[0], b.v[2])),
+                        d.sub(d.mul(a.v[0], b.v[1]), d.mul(a.v[1], b.v[0])));
+    }
+    if (n == "normalize") {
+      exactly(1);
+      Value a = vec(0);
+      NodeId l = len(a);
+      return Value::vec(d.div(a.v[0], l), d.div(a.v[1], l), d.div(a.v[2], l));
+    }
+    CvgOp cop;
+    if (cvgOpFromName(n, cop)) {
+      bool variadic = cop == CvgOp::Union || cop == CvgOp::Intersection ||
+                      cop == CvgOp::Blend || cop == CvgOp::FogUnion;
+      if (variadic) atLeast(2);
+      else exactly(2);
+      SpatialObject r = object(0);
+      for (size_t i = 1; i < argc; ++i) r = cvgCombine(d, cop, r, object(i));
+      return Value::object(r);
+    }
+    // transforms: a vec3 argument or three scalars
+    auto vecOrScalars = [&](size_t first, const char* what) -> Vec3 {
+      if (argc == first + 1) return constVec(*e.args[first], sc, std::string(what) + " of '" + n + "'");
+      double a = constArg(first), b = constArg(first + 1), c = constArg(first + 2);
+      return {a, b, c};
+    };
+    if (n == "translate") {
+      if (argc != 2 && argc != 4) arityError("2 or 4 arguments (object, vec3) or (object, dx, dy, dz)");
+      SpatialObject o = object(0);
+      return Value::object(transformObject(d, o, Affine::translation(vecOrScalars(1, "the offset"))));
+    }
+    if (n == "scale") {
+      if (argc != 2 && argc != 4)
+        arityError("2 or 4 arguments (object, s), (object, vec3) or (object, sx, sy, sz)");
+      SpatialObject o = object(0);
+      Vec3 s;
+      if (argc == 2) {
+        Value v = arg(1);
+        if (v.type == Type::Scalar) {
+          double k = constArg(1);
+          s = {k, k, k};
+        } else {
+          s = vecOrScalars(1, "the scale");
+        }
+      } else {
+        s = vecOrScalars(1, "the scale");
+      }
+      if (s.x == 0 || s.y == 0 || s.z == 0)
+        throw SceneError(e.args[1]->loc, "scale factors must be non-zero");
+      return Value::object(transformObject(d, o, Affine::scaling(s)));
+    }
+    if (n == "rotate") {
+      if (argc != 3) arityError("3 arguments (object, angle in degrees, axis vec3)");
+      SpatialObject o = object(0);
+      double angle = constArg(1);
+      Vec3 axis = constVec(*e.args[2], sc, "the axis of 'rotate'");
+      if (!(axis.length() > 0)) throw SceneError(e.args[2]->loc, "the rotation axis must be non-zero");
+      return Value::object(transformObject(d, o, Affine::rotation(angle, axis)));
+    }
+    throw SceneError(e.loc, "internal error: builtin '" + n + "' not implemented");
+  }
+
+  // ---------------------------------------------------------------- blocks
+
+  using Handler = std::function<void(const BlockEntry&)>;
+
+  void runBlock(const Stmt& st, const std::string& blockName,
+                const std::vector<std::pair<std::string, Handler>>& keys) {
+    std::map<std::string, const BlockEntry*> seen;
+    for (const BlockEntry& e : st.entries) {
+      const Handler* h = nullptr;
+      std::string list;
+      for (const auto& k : keys) {
+        list += (list.empty() ? "" : ", ") + k.first;
+        if (k.first == e.key) h = &k.second;
+      }
+      if (!h) throw SceneError(e.keyLoc, "unknown key '" + e.key + "' in " + blockName + " (keys: " + list + ")");
+      auto it = seen.find(e.key);
+      if (it != seen.end())
+        throw SceneError(e.keyLoc, "key '" + e.key + "' set twice in " + blockName + " (first at " +
+                                       locString(it->second->keyLoc) + ")");
+      seen[e.key] = &e;
+      (*h)(e);
+    }
+  }
+
+  double num(const BlockEntry& e) { return constScalar(*e.value, nullptr, "'" + e.key + "'"); }
+  Vec3 vec3(const BlockEntry& e) { return constVec(*e.value, nullptr, "'" + e.key + "'"); }
+  double positive(const BlockEntry& e) {
+    double v = num(e);
+    if (!(v > 0)) throw SceneError(e.value->loc, "'" + e.key + "' must be positive");
+    return v;
+  }
+  int positiveInt(const BlockEntry& e) {
+    double v = num(e);
+    if (!(v >= 1) || v != std::floor(v) || v > 1e6)
+      throw SceneError(e.value->loc, "'" + e.key + "' must be a positive integer");
+    return static_cast<int>(v);
+  }
+  Vec3 nonZero(const BlockEntry& e) {
+    Vec3 v = vec3(e);
+    if (!(v.length() > 0)) throw SceneError(e.value->loc, "'" + e.key + "' must be non-zero");
+    return v;
+  }
+
+  void buildCamera(const Stmt& st) {
+    Camera& c = scene_.camera;
+    c.specified = true;
+    runBlock(st, "the camera block",
+             {{"eye", [&](const BlockEntry& e) { c.eye = vec3(e); }},
+              {"look_at", [&](const BlockEntry& e) { c.lookAt = vec3(e); }},
+              {"up", [&](const BlockEntry& e) { c.up = nonZero(e); }},
+              {"fov", [&](const BlockEntry& e) {
+                 c.fov = num(e);
+                 if (!(c.fov > 0 && c.fov < 180))
+                   throw SceneError(e.value->loc, "'fov' must be between 0 and 180 degrees");
+               }}});
+    if ((c.eye - c.lookAt).length() == 0)
+      throw SceneError(st.loc, "the camera's eye and look_at coincide");
+  }
+
+  void buildLight(const Stmt& st) {
+    Light l;
+    std::vector<std::pair<std::string, Handler>> keys;
+    if (st.name == "directional") {
+      l.kind = Light::Kind::Directional;
+      keys.push_back({"direction", [&](const BlockEntry& e) { l.direction = nonZero(e); }});
+    } else {
+      l.kind = Light::Kind::Point;
+      keys.push_back({"position", [&](const BlockEntry& e) { l.position = vec3(e); }});
+    }
+    keys.push_back({"color", [&](const BlockEntry& e) { l.color = vec3(e); }});
+    keys.push_back({"intensity", [&](const BlockEntry& e) { l.intensity = num(e); }});
+    runBlock(st, "the " + st.name + " light block", keys);
+    scene_.lights.push_back(l);
+  }
+
+  void buildRender(const Stmt& st) {
+    RenderSettings& r = scene_.render;
+    runBlock(st, "the render block",
+             {{"sampling_distance", [&](const BlockEntry& e) { r.samplingDistance = positive(e); }},
+              {"step", [&](const BlockEntry& e) {
+                 r.step = num(e);
+                 if (!(r.step >= 0)) throw SceneError(e.value->loc, "'step' must not be negative");
+               }},
+              {"width", [&](const BlockEntry& e) { r.width = positiveInt(e); }},
+              {"height", [&](const BlockEntry& e) { r.height = positiveInt(e); }},
+              {"spp", [&](const BlockEntry& e) { r.spp = positiveInt(e); }},
+              {"background", [&](const BlockEntry& e) { r.background = vec3(e); }},
+              {"bounds", [&](const BlockEntry& e) {
+                 const Expr& t = *e.value;
+                 if (t.kind != Expr::Kind::Tuple || t.args.size() != 6)
+                   throw SceneError(t.loc, "'bounds' must be 6 numbers (xmin, ymin, zmin, xmax, ymax, zmax)");
+                 double b[6];
+                 for (int i = 0; i < 6; ++i) b[i] = constScalar(*t.args[i], nullptr, "a 'bounds' value");
+                 if (!(b[0] < b[3] && b[1] < b[4] && b[2] < b[5]))
+                   throw SceneError(t.loc, "'bounds' minimum must be below its maximum on every axis");
+                 r.hasBounds = true;
+                 r.boundsMin = {b[0], b[1], b[2]};
+                 r.boundsMax = {b[3], b[4], b[5]};
+               }}});
+  }
+};
+
+}  // namespace
+
+Scene parseScene(const std::string& path, const std::string& text,
+                 const ParamOverrides& overrides) {
+  Builder b(overrides);
+  return b.build(path, text);
+}
+
+Scene loadScene(const std::string& path, const ParamOverrides& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    int err = errno;
+    throw SceneError("cannot read scene file '" + path + "': " + std::strerror(err ? err : ENOENT));
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw SceneError("cannot read scene file '" + path + "': read error");
+  return parseScene(path, ss.str(), overrides);
+}
+
+void parseOverride(const std::string& arg, ParamOverrides& out) {
+  size_t eq = arg.find('=');
+  if (eq == std::string::npos)
+    throw SceneError("--set expects name=value, got '" + arg + "'");
+  std::string name = trim(arg.substr(0, eq));
+  std::string value = trim(arg.substr(eq + 1));
+  bool ident = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
+  for (char c : name) ident = ident && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  if (!ident) throw SceneError("--set " + arg + ": '" + name + "' is not a param name");
+  double v;
+  if (!parseNumber(value, v))
+    throw SceneError("--set " + arg + ": '" + value + "' is not a number");
+  out[name] = value;
+}
+
+}  // namespace field
