@@ -1,2 +1,17 @@
+# librender: camera, integrator, field sources, image output. OpenVDB only in
+# grid_source.cpp.
+find_package(TBB REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
+add_library(renderlib STATIC
+  src/camera.cpp
+  src/image.cpp
+  src/live_source.cpp
+  src/occupancy.cpp
+  src/integrator.cpp
+)
+target_include_directories(renderlib PUBLIC include)
+target_link_libraries(renderlib PUBLIC field TBB::tbb PRIVATE OpenEXR::OpenEXR PNG::PNG)
+
 add_executable(render main.cpp)
-target_link_libraries(render PRIVATE field CLI11::CLI11)
+target_link_libraries(render PRIVATE renderlib field CLI11::CLI11)

@@ -1,36 +1,199 @@
-// render: direct (live fields) and indirect (voxelised grids) volume rendering.
-// This CLI is a thin layer over librender (issue 4). Until that lands it parses the
-// command line, validates the scene and says plainly that rendering is not available.
+// render: ray-march a .cvg scene directly from its live fields (the direct path).
+// A thin CLI over librender; the indirect path (--volume) and third-party .vdb files
+// come with the grid source.
 #include "field/scene.h"
+#include "render/camera.h"
+#include "render/integrator.h"
+#include "render/live_source.h"
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <mutex>
+#include <sstream>
+
+namespace {
+
+bool parseVec3(const std::string& s, render::dvec3& v) {
+  std::stringstream ss(s);
+  char c1, c2;
+  double a, b, c;
+  if (!(ss >> a >> c1 >> b >> c2 >> c) || c1 != ',' || c2 != ',') return false;
+  std::string rest;
+  if (ss >> rest) return false;
+  v = {a, b, c};
+  return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
+}
+
+// "dir=x,y,z[,color=r,g,b]" or "pos=x,y,z[,color=r,g,b]"; also "intensity=k".
+render::LightDesc parseLight(const std::string& spec) {
+  render::LightDesc L;
+  L.color = {1, 1, 1};
+  double intensity = 1;
+  bool kindSet = false;
+  size_t i = 0;
+  while (i < spec.size()) {
+    size_t eq = spec.find('=', i);
+    if (eq == std::string::npos) throw std::runtime_error("--light '" + spec + "': expected key=value");
+    std::string key = spec.substr(i, eq - i);
+    size_t end = spec.find('=', eq + 1);
+    // the value runs to the comma before the next key (or the end)
+    size_t stop = end == std::string::npos ? spec.size() : spec.rfind(',', end);
+    std::string val = spec.substr(eq + 1, stop - eq - 1);
+    i = stop == spec.size() ? stop : stop + 1;
+    render::dvec3 v;
+    if (key == "dir" || key == "direction") {
+      if (!parseVec3(val, v) || glm::length(v) == 0) throw std::runtime_error("--light: bad direction '" + val + "'");
+      L.kind = render::LightDesc::Kind::Directional;
+      L.direction = v;
+      kindSet = true;
+    } else if (key == "pos" || key == "position") {
+      if (!parseVec3(val, v)) throw std::runtime_error("--light: bad position '" + val + "'");
+      L.kind = render::LightDesc::Kind::Point;
+      L.position = v;
+      kindSet = true;
+    } else if (key == "color" || key == "colour") {
+      if (!parseVec3(val, v)) throw std::runtime_error("--light: bad color '" + val + "'");
+      L.color = v;
+    } else if (key == "intensity") {
+      intensity = std::stod(val);
+    } else {
+      throw std::runtime_error("--light: unknown key '" + key + "' (dir, pos, color, intensity)");
+    }
+  }
+  if (!kindSet) throw std::runtime_error("--light '" + spec + "': give dir=x,y,z or pos=x,y,z");
+  L.color *= intensity;
+  return L;
+}
+
+render::dvec3 toD(const field::Vec3& v) { return {v.x, v.y, v.z}; }
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "render: ray-march a .cvg scene directly from its live fields, or indirectly from\n"
-      "the grids voxelize wrote (--volume), or any third-party .vdb file.\n\n"
-      "STATUS: the integrator is not implemented yet in this version; this command\n"
-      "checks the scene and exits with status 2."};
-  std::string input, output;
-  std::vector<std::string> sets;
-  app.add_option("input", input, "Scene (.cvg) or grid file (.vdb)")->required();
-  app.add_option("-o,--output", output, "Output image (.exr or .png)");
+      "render: ray-march a .cvg scene directly from its live fields.\n"
+      "Camera, lights and render settings come from the scene; options override them.\n"
+      "Output: .exr (float RGBA, premultiplied, optional Z) or .png (8-bit sRGB + alpha)."};
+  std::string input, output, resStr, eyeS, lookS, upS, modeS = "dvr";
+  std::vector<std::string> sets, lightSpecs;
+  int spp = 0, threads = 0;
+  double step = 0, fov = 0;
+  bool quiet = false, noShadows = false, depth = false, flat = false;
+  app.add_option("scene", input, "Scene file (.cvg)")->required();
+  app.add_option("-o,--output", output, "Output image (.exr or .png)")->required();
+  app.add_option("--res", resStr, "Image size WxH (default: the scene's render block, else 512x512)");
+  app.add_option("--spp", spp, "Samples per pixel (default: scene, else 1)");
+  app.add_option("--step", step, "Ray-marching step in world units (default: scene step, else its sampling distance)");
+  app.add_option("--eye", eyeS, "Camera position x,y,z");
+  app.add_option("--look-at", lookS, "Camera target x,y,z");
+  app.add_option("--up", upS, "Camera up vector x,y,z");
+  app.add_option("--fov", fov, "Vertical field of view, degrees");
+  app.add_option("--light", lightSpecs,
+                 "Replace the scene's lights (repeatable): dir=x,y,z[,color=r,g,b][,intensity=k] "
+                 "or pos=x,y,z[,...]");
+  app.add_option("--mode", modeS, "dvr (default), mip, or iso=L1,L2,... (iso-surfaces of the geometry field)");
+  app.add_flag("--no-shadows", noShadows, "Do not attenuate lights by the volume");
+  app.add_flag("--flat", flat, "No Phong shading: emission-absorption with the albedo");
+  app.add_flag("--depth", depth, "Add a depth (Z) channel to EXR output");
+  app.add_option("--threads", threads, "Worker threads (default: all cores)");
   app.add_option("--set", sets, "Override a scene param: name=value (repeatable)");
+  app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
   CLI11_PARSE(app, argc, argv);
+
   try {
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
-    if (input.size() > 4 && input.substr(input.size() - 4) == ".cvg") {
-      field::Scene scene = field::loadScene(input, ov);
-      (void)scene;
+    field::Scene scene = field::loadScene(input, ov);
+
+    render::IntegratorSettings st;
+    st.width = scene.render.width;
+    st.height = scene.render.height;
+    if (!resStr.empty()) {
+      int w = 0, h = 0;
+      char x = 0, extra = 0;
+      if (std::sscanf(resStr.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' ||
+          w <= 0 || h <= 0 || w > 32768 || h > 32768)
+        throw std::runtime_error("--res '" + resStr + "': expected WxH with 1 <= W, H <= 32768");
+      st.width = w;
+      st.height = h;
     }
-  } catch (const std::exception& e) {
+    st.spp = spp > 0 ? spp : scene.render.spp;
+    st.step = step > 0 ? step : scene.render.step;
+    if (step < 0) throw std::runtime_error("--step must be positive");
+    if (modeS == "dvr") st.mode = render::RenderMode::Dvr;
+    else if (modeS == "mip") st.mode = render::RenderMode::Mip;
+    else if (modeS.rfind("iso=", 0) == 0) {
+      st.mode = render::RenderMode::Iso;
+      std::stringstream ss(modeS.substr(4));
+      std::string tok;
+      while (std::getline(ss, tok, ',')) st.isoLevels.push_back(std::stod(tok));
+      if (st.isoLevels.empty()) throw std::runtime_error("--mode iso=: give at least one level");
+    } else {
+      throw std::runtime_error("--mode '" + modeS + "': expected dvr, mip or iso=LEVELS");
+    }
+    st.shadows = !noShadows;
+    st.shading = !flat;
+    st.depth = depth;
+    st.threads = threads;
+    if (!lightSpecs.empty()) {
+      for (const auto& s : lightSpecs) st.lights.push_back(parseLight(s));
+    } else {
+      for (const field::Light& l : scene.lights) {
+        render::LightDesc L;
+        L.kind = l.kind == field::Light::Kind::Point ? render::LightDesc::Kind::Point
+                                                      : render::LightDesc::Kind::Directional;
+        L.direction = toD(l.direction);
+        L.position = toD(l.position);
+        L.color = toD(l.color) * l.intensity;
+        st.lights.push_back(L);
+      }
+      if (st.lights.empty()) st.lights.push_back(render::LightDesc());
+    }
+    render::dvec3 eye = toD(scene.camera.eye), look = toD(scene.camera.lookAt),
+                  up = toD(scene.camera.up);
+    if (!eyeS.empty() && !parseVec3(eyeS, eye)) throw std::runtime_error("--eye: expected x,y,z");
+    if (!lookS.empty() && !parseVec3(lookS, look)) throw std::runtime_error("--look-at: expected x,y,z");
+    if (!upS.empty() && !parseVec3(upS, up)) throw std::runtime_error("--up: expected x,y,z");
+    render::Camera cam(eye, look, up, fov > 0 ? fov : scene.camera.fov, st.width, st.height);
+
+    render::LiveSource source(scene);
+    bool tty = !quiet && ::isatty(2);
+    std::mutex mu;
+    int lastPct = -1;
+    if (tty)
+      st.progress = [&](double f) {
+        int pct = int(f * 100);
+        std::lock_guard<std::mutex> lock(mu);
+        if (pct == lastPct) return;
+        lastPct = pct;
+        int bar = pct / 2;
+        std::fprintf(stderr, "\rrender [%-50s] %3d%%", std::string(bar, '#').c_str(), pct);
+      };
+    render::RenderStats stats;
+    render::Image img = render::renderImage(source, cam, st, &stats);
+    if (tty) std::fprintf(stderr, "\n");
+    render::writeImage(img, output);
+    if (!quiet) {
+      std::fprintf(stderr,
+                   "render: wrote %s (%dx%d, %d spp, step %g, direct) in %.2f s: %llu rays, "
+                   "%llu opacity + %llu shading + %llu shadow samples, %.1f%% of space occupied\n",
+                   output.c_str(), st.width, st.height, st.spp,
+                   st.step > 0 ? st.step : source.defaultStep(), stats.seconds,
+                   (unsigned long long)stats.rays, (unsigned long long)stats.opacitySamples,
+                   (unsigned long long)stats.shadingSamples,
+                   (unsigned long long)stats.shadowSamples, 100 * stats.occupiedFraction);
+    }
+  } catch (const field::SceneError& e) {
     std::cerr << e.what() << "\n";
     return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "render: error: " << e.what() << "\n";
+    return 1;
   }
-  std::cerr << "render: error: rendering is not implemented in fieldvol " FIELDVOL_VERSION
-               " (scene parsed fine; no image written)\n";
-  return 2;
+  return 0;
 }

@@ -1,0 +1,56 @@
+// The one interface the integrator samples. A LiveSource evaluates a compiled scene's
+// fields (the direct path); a GridSource samples OpenVDB grids (the indirect path and
+// third-party files). Everything else — step control, opacity correction, shading,
+// shadows, early termination, empty-space skipping — lives in the shared integrator,
+// so direct-versus-indirect comparisons isolate the representation.
+#pragma once
+#include "render/geometry.h"
+
+#include <cstddef>
+#include <memory>
+#include <string>
+
+namespace render {
+
+// Shading attributes of n samples, structure of arrays (each pointer n floats).
+struct ShadingBlock {
+  float *r, *g, *b;            // albedo
+  float *ka, *kd, *ks, *shin;  // Phong coefficients and exponent
+  float *gx, *gy, *gz;         // gradient of the geometry field (unnormalised)
+};
+
+// Per-thread sampling state (evaluator scratch, grid accessors). Not thread-safe.
+class FieldSampler {
+ public:
+  virtual ~FieldSampler() = default;
+  // Opacity for the source's sampling distance Delta at n points, in [0, 1].
+  virtual void opacity(const float* x, const float* y, const float* z, float* out,
+                       size_t n) = 0;
+  // Shading attributes at n points (only called where opacity > 0).
+  virtual void shading(const float* x, const float* y, const float* z, size_t n,
+                       ShadingBlock& out) = 0;
+  // The scalar that iso-surface mode extracts levels of: the geometry field (the
+  // opacity where the object has none).
+  virtual void scalar(const float* x, const float* y, const float* z, float* out,
+                      size_t n) = 0;
+  // Conservative upper bound of the opacity over a box (used for empty-space skipping).
+  virtual double maxOpacity(const Aabb& box) = 0;
+};
+
+class FieldSource {
+ public:
+  virtual ~FieldSource() = default;
+  virtual std::unique_ptr<FieldSampler> makeSampler() const = 0;
+  // A box outside which opacity is zero.
+  virtual Aabb bounds() const = 0;
+  // The global sampling distance Delta the opacity is defined for.
+  virtual double samplingDistance() const = 0;
+  // A sensible default ray-marching step (Delta for live fields, about half a voxel
+  // for grids).
+  virtual double defaultStep() const = 0;
+  // The finest useful size of an empty-space cell (voxel-node size for grids).
+  virtual double minCellSize() const { return 0.0; }
+  virtual std::string describe() const = 0;
+};
+
+}  // namespace render

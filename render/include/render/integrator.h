@@ -1,0 +1,66 @@
+// The one ray marcher for the direct and the indirect path.
+//
+// Front-to-back emission-absorption compositing with the paper's opacity correction for
+// the actual step (O' = 1 - (1 - O)^(step/Delta), computed stably), a jittered first
+// sample per pixel sample, early ray termination, empty-space skipping over an
+// occupancy grid, Phong shading from the object's fields with normals from the gradient
+// of its geometry field, and shadows attenuated by every semi-transparent object between
+// the sample and each light. Modes: dvr (default), mip, iso (multiple semi-transparent
+// iso-surfaces of the geometry field).
+#pragma once
+#include "render/camera.h"
+#include "render/field_source.h"
+#include "render/image.h"
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace render {
+
+struct LightDesc {
+  enum class Kind { Directional, Point } kind = Kind::Directional;
+  dvec3 direction{-1, -1, -1};  // directional: the direction light travels
+  dvec3 position{0, 0, 0};      // point
+  dvec3 color{1, 1, 1};         // colour times intensity
+};
+
+enum class RenderMode { Dvr, Mip, Iso };
+
+struct IntegratorSettings {
+  int width = 512, height = 512;
+  int spp = 1;
+  double step = 0;          // world units; 0: the source's default step
+  RenderMode mode = RenderMode::Dvr;
+  std::vector<double> isoLevels;
+  float isoAlpha = 0.5f;    // opacity of each iso-surface
+  bool shading = true;      // Phong; off: emission-absorption with the albedo only
+  bool shadows = true;
+  double shadowStepFactor = 2.0;  // shadow rays march at this multiple of the step
+  double terminationAlpha = 0.995;
+  std::vector<LightDesc> lights;
+  dvec3 ambientLight{1, 1, 1};
+  bool depth = false;       // fill Image::depth
+  uint32_t seed = 1;
+  int threads = 0;          // 0: all cores
+  std::function<void(double)> progress;  // fraction done, from any thread
+};
+
+struct RenderStats {
+  double seconds = 0;
+  uint64_t rays = 0;
+  uint64_t opacitySamples = 0;   // field evaluations of opacity (primary rays)
+  uint64_t shadingSamples = 0;   // shading-attribute evaluations
+  uint64_t shadowSamples = 0;    // opacity evaluations on shadow rays
+  double occupiedFraction = 0;   // of the empty-space grid
+};
+
+Image renderImage(const FieldSource& source, const Camera& camera,
+                  const IntegratorSettings& settings, RenderStats* stats = nullptr);
+
+// Transmittance along a straight segment through the source (for tests): the product
+// of (1 - O') over samples at `step`.
+double transmittance(const FieldSource& source, const dvec3& from, const dvec3& to,
+                     double step);
+
+}  // namespace render

@@ -1,0 +1,35 @@
+// The direct path: a FieldSource over the live fields of a parsed scene. Each field the
+// integrator needs is compiled to a tape once; unset attributes are constants and are
+// never evaluated; normals come from the exact gradient (forward-mode AD) of the
+// geometry field (the opacity field when unset).
+#pragma once
+#include "field/scene.h"
+#include "render/field_source.h"
+
+namespace render {
+
+class LiveSource : public FieldSource {
+ public:
+  // `bounds`: where to look for the object; empty means "from the scene" (its render
+  // bounds, else an interval-analysis search, else an error).
+  explicit LiveSource(const field::Scene& scene, const Aabb& bounds = Aabb());
+  ~LiveSource() override;
+  std::unique_ptr<FieldSampler> makeSampler() const override;
+  Aabb bounds() const override { return bounds_; }
+  double samplingDistance() const override { return delta_; }
+  double defaultStep() const override { return delta_; }
+  std::string describe() const override { return "live fields"; }
+
+  struct Compiled;  // tapes, shared read-only by all samplers
+
+ private:
+  std::shared_ptr<const Compiled> compiled_;
+  Aabb bounds_;
+  double delta_;
+};
+
+// Bounds of the region where the object's opacity may be non-zero, found by interval
+// analysis inside `search` (subdividing to `depth` levels). Empty when provably empty.
+Aabb opacityBounds(const field::Scene& scene, const Aabb& search, int depth = 6);
+
+}  // namespace render

@@ -1,0 +1,409 @@
+#include "render/integrator.h"
+
+#include "field/sampling.h"
+#include "render/occupancy.h"
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+
+namespace render {
+
+namespace {
+
+constexpr int K = 64;  // samples evaluated per batch along a ray
+
+inline uint32_t hash32(uint32_t x) {  // lowbias32
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+inline float uniform(uint32_t a, uint32_t b, uint32_t c) {
+  uint32_t h = hash32(a * 0x9E3779B1u ^ hash32(b * 0x85EBCA77u ^ hash32(c + 0x165667B1u)));
+  return (h >> 8) * (1.0f / 16777216.0f);
+}
+
+struct Counters {
+  uint64_t rays = 0, opacity = 0, shading = 0, shadow = 0;
+};
+
+struct Context {
+  std::unique_ptr<FieldSampler> sampler;
+  float x[K], y[K], z[K], t[K], op[K], w[K];
+  float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
+  float sx[K], sy[K], sz[K], sop[K];
+  int idx[K];
+  Counters n;
+  ShadingBlock block() { return {r, g, b, ka, kd, ks, shin, gx, gy, gz}; }
+};
+
+class Marcher {
+ public:
+  Marcher(const FieldSource& src, const OccupancyGrid& occ, const IntegratorSettings& s)
+      : src_(src), occ_(occ), s_(s) {
+    step_ = s.step > 0 ? s.step : src.defaultStep();
+    delta_ = src.samplingDistance();
+    ratio_ = float(step_ / delta_);
+    shadowStep_ = step_ * std::max(1.0, s.shadowStepFactor);
+    shadowRatio_ = float(shadowStep_ / delta_);
+  }
+
+  double step() const { return step_; }
+
+  // Transmittance from p towards the light through the whole source.
+  float shadow(Context& c, const dvec3& p, const LightDesc& L) const {
+    dvec3 dir;
+    double tmax;
+    if (L.kind == LightDesc::Kind::Directional) {
+      dir = -glm::normalize(L.direction);
+      tmax = std::numeric_limits<double>::infinity();
+    } else {
+      dir = L.position - p;
+      tmax = glm::length(dir);
+      if (!(tmax > 0)) return 1.f;
+      dir /= tmax;
+    }
+    Ray ray{p, dir};
+    double t0, t1;
+    if (!intersect(ray, occ_.bounds(), 0.0, tmax, t0, t1)) return 1.f;
+    float T = 1.f;
+    double t = std::max(t0, 0.0) + shadowStep_;
+    while (t < t1 && T > 1e-3f) {
+      int m = 0;
+      while (m < K && t < t1) {
+        dvec3 q = ray.origin + t * ray.dir;
+        if (!occ_.occupied(q)) {
+          double te = occ_.cellExit(ray, t);
+          t += std::max(1.0, std::ceil((te - t) / shadowStep_)) * shadowStep_;
+          continue;
+        }
+        c.sx[m] = float(q.x);
+        c.sy[m] = float(q.y);
+        c.sz[m] = float(q.z);
+        ++m;
+        t += shadowStep_;
+      }
+      if (!m) break;
+      c.sampler->opacity(c.sx, c.sy, c.sz, c.sop, m);
+      c.n.shadow += m;
+      for (int i = 0; i < m; ++i) T *= 1.f - field::correctOpacityF(c.sop[i], shadowRatio_);
+    }
+    return T;
+  }
+
+  // Shade the samples listed in c.idx[0..m) (their attributes already in the block
+  // arrays at the same list positions); writes RGB into r/g/b.
+  void shade(Context& c, int m, const dvec3& viewDir) const {
+    if (!s_.shading) return;
+    for (int q = 0; q < m; ++q) {
+      int i = c.idx[q];
+      dvec3 p(c.x[i], c.y[i], c.z[i]);
+      vec3 albedo(c.r[q], c.g[q], c.b[q]);
+      vec3 grad(c.gx[q], c.gy[q], c.gz[q]);
+      float gl = glm::length(grad);
+      bool hasN = gl > 1e-12f && std::isfinite(gl);
+      vec3 N = hasN ? -grad / gl : vec3(0);
+      vec3 V = -vec3(viewDir);
+      if (hasN && glm::dot(N, V) < 0) N = -N;  // two-sided
+      vec3 diffuse(0), specular(0);
+      for (const LightDesc& L : s_.lights) {
+        vec3 Ld = L.kind == LightDesc::Kind::Directional
+                      ? -glm::normalize(vec3(L.direction))
+                      : glm::normalize(vec3(L.position - p));
+        float T = s_.shadows ? shadow(c, p, L) : 1.f;
+        vec3 lc = vec3(L.color) * T;
+        if (!hasN) {
+          diffuse += lc;  // no normal (zero gradient): lit as if facing the light
+          continue;
+        }
+        float nl = glm::dot(N, Ld);
+        if (nl <= 0) continue;
+        diffuse += lc * nl;
+        vec3 R = 2.f * nl * N - Ld;
+        float rv = glm::dot(R, V);
+        if (rv > 0) specular += lc * std::pow(rv, std::max(c.shin[q], 0.f));
+      }
+      vec3 col = albedo * (c.ka[q] * vec3(s_.ambientLight) + c.kd[q] * diffuse) +
+                 c.ks[q] * specular;
+      c.r[q] = col.r;
+      c.g[q] = col.g;
+      c.b[q] = col.b;
+    }
+  }
+
+  // Next batch of sample positions along the ray from t (occupied cells only).
+  int gather(Context& c, const Ray& ray, double& t, double tFar) const {
+    int m = 0;
+    while (m < K && t < tFar) {
+      dvec3 p = ray.origin + t * ray.dir;
+      if (!occ_.occupied(p)) {
+        double te = occ_.cellExit(ray, t);
+        t += std::max(1.0, std::ceil((te - t) / step_)) * step_;
+        continue;
+      }
+      c.x[m] = float(p.x);
+      c.y[m] = float(p.y);
+      c.z[m] = float(p.z);
+      c.t[m] = float(t);
+      ++m;
+      t += step_;
+    }
+    return m;
+  }
+
+  void dvr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+           float& depth) const {
+    double t = tNear + jitter * step_;
+    float A = 0.f, C[3] = {0, 0, 0};
+    while (t < tFar && A < s_.terminationAlpha) {
+      int m = gather(c, ray, t, tFar);
+      if (!m) break;
+      c.sampler->opacity(c.x, c.y, c.z, c.op, m);
+      c.n.opacity += m;
+      // Weights first (front to back), so only samples before termination are shaded.
+      float Acur = A;
+      int cnt = 0;
+      for (int i = 0; i < m && Acur < s_.terminationAlpha; ++i) {
+        float a = field::correctOpacityF(c.op[i], ratio_);
+        if (a <= 0.f) continue;
+        float w = (1.f - Acur) * a;
+        if (depth == INFINITY && Acur + w > 0.5f) depth = c.t[i];
+        Acur += w;
+        c.w[cnt] = w;
+        c.idx[cnt++] = i;
+      }
+      if (cnt) {
+        float px[K], py[K], pz[K];
+        for (int q = 0; q < cnt; ++q) {
+          px[q] = c.x[c.idx[q]];
+          py[q] = c.y[c.idx[q]];
+          pz[q] = c.z[c.idx[q]];
+        }
+        ShadingBlock blk = c.block();
+        c.sampler->shading(px, py, pz, cnt, blk);
+        c.n.shading += cnt;
+        shade(c, cnt, ray.dir);
+        for (int q = 0; q < cnt; ++q) {
+          C[0] += c.w[q] * c.r[q];
+          C[1] += c.w[q] * c.g[q];
+          C[2] += c.w[q] * c.b[q];
+        }
+      }
+      A = Acur;
+    }
+    out[0] = C[0];
+    out[1] = C[1];
+    out[2] = C[2];
+    out[3] = A;
+  }
+
+  void mip(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+           float& depth) const {
+    double t = tNear + jitter * step_;
+    float best = 0.f;
+    float bx = 0, by = 0, bz = 0, bt = 0;
+    while (t < tFar) {
+      int m = gather(c, ray, t, tFar);
+      if (!m) break;
+      c.sampler->opacity(c.x, c.y, c.z, c.op, m);
+      c.n.opacity += m;
+      for (int i = 0; i < m; ++i)
+        if (c.op[i] > best) {
+          best = c.op[i];
+          bx = c.x[i];
+          by = c.y[i];
+          bz = c.z[i];
+          bt = c.t[i];
+        }
+    }
+    out[0] = out[1] = out[2] = out[3] = 0.f;
+    if (best <= 0.f) return;
+    ShadingBlock blk = c.block();
+    c.sampler->shading(&bx, &by, &bz, 1, blk);
+    c.n.shading += 1;
+    out[0] = c.r[0] * best;
+    out[1] = c.g[0] * best;
+    out[2] = c.b[0] * best;
+    out[3] = best;
+    depth = bt;
+  }
+
+  void iso(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+           float& depth) const {
+    double t = tNear + jitter * step_;
+    float A = 0.f, C[3] = {0, 0, 0};
+    bool havePrev = false;
+    float prevS = 0, prevT = 0;
+    float sv[K];
+    while (t < tFar && A < s_.terminationAlpha) {
+      int m = gather(c, ray, t, tFar);
+      if (!m) break;
+      c.sampler->scalar(c.x, c.y, c.z, sv, m);
+      c.n.opacity += m;
+      // Crossings in ray order; a skipped (empty) region breaks the chain of
+      // consecutive samples.
+      float hx[K], hy[K], hz[K], ht[K];
+      int nh = 0;
+      for (int i = 0; i < m && nh < K; ++i) {
+        if (havePrev && c.t[i] - prevT < 1.5f * float(step_)) {
+          float s0 = prevS, s1 = sv[i];
+          // levels crossed between s0 and s1, nearest first
+          float lo = std::min(s0, s1), hi = std::max(s0, s1);
+          float cand[16];
+          int nc = 0;
+          for (double L : s_.isoLevels)
+            if (L > lo && L <= hi && nc < 16) cand[nc++] = float((L - s0) / (s1 - s0));
+          std::sort(cand, cand + nc);
+          for (int q = 0; q < nc && nh < K; ++q) {
+            float tt = prevT + cand[q] * (c.t[i] - prevT);
+            dvec3 p = ray.origin + double(tt) * ray.dir;
+            hx[nh] = float(p.x);
+            hy[nh] = float(p.y);
+            hz[nh] = float(p.z);
+            ht[nh++] = tt;
+          }
+        }
+        havePrev = true;
+        prevS = sv[i];
+        prevT = c.t[i];
+      }
+      if (!nh) continue;
+      for (int q = 0; q < nh; ++q) {
+        c.x[q] = hx[q];
+        c.y[q] = hy[q];
+        c.z[q] = hz[q];
+        c.idx[q] = q;
+      }
+      ShadingBlock blk = c.block();
+      c.sampler->shading(c.x, c.y, c.z, nh, blk);
+      c.n.shading += nh;
+      shade(c, nh, ray.dir);
+      for (int q = 0; q < nh && A < s_.terminationAlpha; ++q) {
+        float w = (1.f - A) * s_.isoAlpha;
+        if (depth == INFINITY) depth = ht[q];
+        C[0] += w * c.r[q];
+        C[1] += w * c.g[q];
+        C[2] += w * c.b[q];
+        A += w;
+      }
+    }
+    out[0] = C[0];
+    out[1] = C[1];
+    out[2] = C[2];
+    out[3] = A;
+  }
+
+ private:
+  const FieldSource& src_;
+  const OccupancyGrid& occ_;
+  const IntegratorSettings& s_;
+  double step_, delta_, shadowStep_;
+  float ratio_, shadowRatio_;
+};
+
+}  // namespace
+
+Image renderImage(const FieldSource& source, const Camera& camera,
+                  const IntegratorSettings& settings, RenderStats* stats) {
+  auto start = std::chrono::steady_clock::now();
+  Image img(settings.width, settings.height);
+  if (settings.depth)
+    img.depth.assign(size_t(settings.width) * settings.height, INFINITY);
+  int threads = settings.threads > 0 ? settings.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  std::unique_ptr<OccupancyGrid> occ;
+  arena.execute([&] { occ = std::make_unique<OccupancyGrid>(source); });
+  Marcher marcher(source, *occ, settings);
+  tbb::enumerable_thread_specific<Context> contexts([&] {
+    Context c;
+    c.sampler = source.makeSampler();
+    return c;
+  });
+  std::atomic<int> rowsDone{0};
+  const int spp = std::max(1, settings.spp);
+  const int sq = int(std::ceil(std::sqrt(double(spp))));
+  arena.execute([&] {
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, settings.height, 8, 0, settings.width, 8),
+        [&](const tbb::blocked_range2d<int>& r) {
+          Context& c = contexts.local();
+          for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
+            for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
+              float acc[4] = {0, 0, 0, 0};
+              float depth = INFINITY;
+              uint32_t pix = uint32_t(y) * uint32_t(settings.width) + uint32_t(x);
+              for (int s = 0; s < spp; ++s) {
+                // Stratified sub-pixel position, jittered first sample along the ray.
+                float jx = (float(s % sq) + uniform(pix, s, settings.seed)) / sq;
+                float jy = (float((s / sq) % sq) + uniform(pix, s, settings.seed + 7)) / sq;
+                if (spp == 1) jx = jy = 0.5f;
+                float jt = uniform(pix, s, settings.seed + 13);
+                Ray ray = camera.ray(x + jx, y + jy);
+                float out[4] = {0, 0, 0, 0};
+                float d = INFINITY;
+                double t0, t1;
+                ++c.n.rays;
+                if (intersect(ray, occ->bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1)) {
+                  switch (settings.mode) {
+                    case RenderMode::Dvr: marcher.dvr(c, ray, t0, t1, jt, out, d); break;
+                    case RenderMode::Mip: marcher.mip(c, ray, t0, t1, jt, out, d); break;
+                    case RenderMode::Iso: marcher.iso(c, ray, t0, t1, jt, out, d); break;
+                  }
+                }
+                for (int k = 0; k < 4; ++k) acc[k] += out[k];
+                depth = std::min(depth, d);
+              }
+              float* p = img.px(x, y);
+              for (int k = 0; k < 4; ++k) p[k] = acc[k] / spp;
+              if (settings.depth) img.depth[pix] = depth;
+            }
+            if (r.cols().end() == settings.width) {
+              int done = ++rowsDone;
+              if (settings.progress) settings.progress(double(done) / settings.height);
+            }
+          }
+        });
+  });
+  if (stats) {
+    *stats = RenderStats();
+    for (const Context& c : contexts) {
+      stats->rays += c.n.rays;
+      stats->opacitySamples += c.n.opacity;
+      stats->shadingSamples += c.n.shading;
+      stats->shadowSamples += c.n.shadow;
+    }
+    stats->occupiedFraction = occ->fractionOccupied();
+    stats->seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return img;
+}
+
+double transmittance(const FieldSource& source, const dvec3& from, const dvec3& to,
+                     double step) {
+  auto s = source.makeSampler();
+  dvec3 d = to - from;
+  double len = glm::length(d);
+  if (!(len > 0)) return 1.0;
+  double T = 1.0;
+  int n = int(std::ceil(len / step));
+  for (int i = 0; i < n; ++i) {
+    double seg = std::min(step, len - i * step);
+    dvec3 p = from + d * ((i * step + 0.5 * seg) / len);
+    float x = float(p.x), y = float(p.y), z = float(p.z), o;
+    s->opacity(&x, &y, &z, &o, 1);
+    T *= 1.0 - field::correctOpacity(o, seg, source.samplingDistance());
+  }
+  return T;
+}
+
+}  // namespace render

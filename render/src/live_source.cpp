@@ -1,0 +1,192 @@
+#include "render/live_source.h"
+
+#include "field/batch_eval.h"
+#include "field/gradient_eval.h"
+#include "field/interval_eval.h"
+#include "field/program.h"
+#include "field/tape.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <vector>
+
+namespace render {
+
+namespace {
+
+// One compiled field: a constant, or a program and its tape.
+struct CompiledField {
+  bool constant = true;
+  float value = 0.f;
+  field::Program program;
+  field::Tape tape;
+  static CompiledField make(const field::Dag& dag, field::NodeId node) {
+    CompiledField f;
+    f.program = field::Program::compile(dag, node);
+    if (f.program.isConstant()) {
+      f.value = static_cast<float>(f.program.constantValue());
+      return f;
+    }
+    f.constant = false;
+    f.tape = field::Tape::compile(f.program);
+    return f;
+  }
+  static CompiledField fixed(double v) {
+    CompiledField f;
+    f.value = static_cast<float>(v);
+    return f;
+  }
+};
+
+const char* kShadingNames[7] = {"red", "green", "blue", "ambient", "diffuse", "specular",
+                                "shininess"};
+
+}  // namespace
+
+struct LiveSource::Compiled {
+  CompiledField opacity;
+  CompiledField shading[7];
+  CompiledField geometry;  // its gradient gives the normal; its value is the iso scalar
+};
+
+namespace {
+
+class LiveSampler : public FieldSampler {
+ public:
+  explicit LiveSampler(std::shared_ptr<const LiveSource::Compiled> c) : c_(std::move(c)) {
+    if (!c_->opacity.constant) opacity_.emplace_back(c_->opacity.tape);
+    for (int i = 0; i < 7; ++i)
+      if (!c_->shading[i].constant) shadingEval_[i] = std::make_unique<field::BatchEvaluator>(c_->shading[i].tape);
+    if (!c_->geometry.constant) {
+      gradient_ = std::make_unique<field::GradientEvaluator>(c_->geometry.tape);
+      geometryValue_ = std::make_unique<field::BatchEvaluator>(c_->geometry.tape);
+    }
+    interval_ = std::make_unique<field::IntervalEvaluator>(c_->opacity.program);
+    scratch_.resize(field::BatchEvaluator::kLanes);
+  }
+
+  void opacity(const float* x, const float* y, const float* z, float* out, size_t n) override {
+    if (c_->opacity.constant) {
+      std::fill(out, out + n, std::clamp(c_->opacity.value, 0.f, 1.f));
+      return;
+    }
+    opacity_[0].eval(x, y, z, out, n);
+    for (size_t i = 0; i < n; ++i) out[i] = std::clamp(out[i], 0.f, 1.f);
+  }
+
+  void scalar(const float* x, const float* y, const float* z, float* out, size_t n) override {
+    if (c_->geometry.constant) std::fill(out, out + n, c_->geometry.value);
+    else geometryValue_->eval(x, y, z, out, n);
+  }
+
+  void shading(const float* x, const float* y, const float* z, size_t n,
+               ShadingBlock& o) override {
+    float* dst[7] = {o.r, o.g, o.b, o.ka, o.kd, o.ks, o.shin};
+    for (int i = 0; i < 7; ++i) {
+      if (c_->shading[i].constant) std::fill(dst[i], dst[i] + n, c_->shading[i].value);
+      else shadingEval_[i]->eval(x, y, z, dst[i], n);
+    }
+    if (gradient_) {
+      if (scratch_.size() < n) scratch_.resize(n);
+      gradient_->eval(x, y, z, scratch_.data(), o.gx, o.gy, o.gz, n);
+    } else {
+      std::fill(o.gx, o.gx + n, 0.f);
+      std::fill(o.gy, o.gy + n, 0.f);
+      std::fill(o.gz, o.gz + n, 0.f);
+    }
+  }
+
+  double maxOpacity(const Aabb& b) override {
+    if (c_->opacity.constant) return std::clamp<double>(c_->opacity.value, 0, 1);
+    field::Interval r = interval_->eval({b.lo.x, b.hi.x}, {b.lo.y, b.hi.y}, {b.lo.z, b.hi.z});
+    return std::clamp(r.hi, 0.0, 1.0);
+  }
+
+ private:
+  std::shared_ptr<const LiveSource::Compiled> c_;
+  std::vector<field::BatchEvaluator> opacity_;
+  std::unique_ptr<field::BatchEvaluator> shadingEval_[7];
+  std::unique_ptr<field::GradientEvaluator> gradient_;
+  std::unique_ptr<field::BatchEvaluator> geometryValue_;
+  std::unique_ptr<field::IntervalEvaluator> interval_;
+  std::vector<float> scratch_;
+};
+
+}  // namespace
+
+LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
+    : delta_(scene.render.samplingDistance) {
+  auto c = std::make_shared<Compiled>();
+  const field::Dag& dag = *scene.dag;
+  const field::SpatialObject& o = scene.root;
+  c->opacity = CompiledField::make(dag, o.opacity);
+  for (int i = 0; i < 7; ++i) {
+    auto n = o.get(kShadingNames[i]);
+    c->shading[i] = n ? CompiledField::make(dag, *n)
+                      : CompiledField::fixed(field::attributeDefault(kShadingNames[i]));
+  }
+  auto g = o.get("geometry");
+  c->geometry = CompiledField::make(dag, g ? *g : o.opacity);
+  compiled_ = c;
+
+  if (!bounds.empty()) {
+    bounds_ = bounds;
+  } else if (scene.render.hasBounds) {
+    bounds_.lo = {scene.render.boundsMin.x, scene.render.boundsMin.y, scene.render.boundsMin.z};
+    bounds_.hi = {scene.render.boundsMax.x, scene.render.boundsMax.y, scene.render.boundsMax.z};
+  } else {
+    const double R = 1e3;
+    Aabb search;
+    search.lo = dvec3(-R);
+    search.hi = dvec3(R);
+    bounds_ = opacityBounds(scene, search, 12);
+    if (!bounds_.empty()) {
+      bool touches = false;
+      for (int k = 0; k < 3; ++k)
+        touches |= bounds_.lo[k] <= -R || bounds_.hi[k] >= R;
+      if (touches)
+        throw std::runtime_error(
+            "the scene's opacity is not provably zero outside a finite box (searched "
+            "[-1000, 1000]^3); give the scene render { bounds = (x0,y0,z0, x1,y1,z1) }");
+    }
+  }
+}
+
+LiveSource::~LiveSource() = default;
+
+std::unique_ptr<FieldSampler> LiveSource::makeSampler() const {
+  return std::make_unique<LiveSampler>(compiled_);
+}
+
+Aabb opacityBounds(const field::Scene& scene, const Aabb& search, int depth) {
+  field::Program prog = field::Program::compile(*scene.dag, scene.root.opacity);
+  field::IntervalEvaluator ie(prog);
+  std::vector<Aabb> level{search}, next;
+  Aabb result;
+  for (int d = 0; d <= depth && !level.empty(); ++d) {
+    next.clear();
+    for (const Aabb& b : level) {
+      field::Interval r = ie.eval({b.lo.x, b.hi.x}, {b.lo.y, b.hi.y}, {b.lo.z, b.hi.z});
+      if (!(r.hi > 0)) continue;
+      if (d == depth || level.size() > 20000) {
+        result.extend(b.lo);
+        result.extend(b.hi);
+        continue;
+      }
+      dvec3 c = b.center();
+      for (int k = 0; k < 8; ++k) {
+        Aabb s;
+        for (int a = 0; a < 3; ++a) {
+          bool hi = (k >> a) & 1;
+          s.lo[a] = hi ? c[a] : b.lo[a];
+          s.hi[a] = hi ? b.hi[a] : c[a];
+        }
+        next.push_back(s);
+      }
+    }
+    level.swap(next);
+  }
+  return result;
+}
+
+}  // namespace render
