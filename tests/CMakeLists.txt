@@ -3,7 +3,7 @@ include(GoogleTest)
 
 file(GLOB FIELDVOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(fieldvol_tests ${FIELDVOL_TEST_SOURCES})
-target_link_libraries(fieldvol_tests PRIVATE field GTest::gtest GTest::gtest_main)
+target_link_libraries(fieldvol_tests PRIVATE field renderlib GTest::gtest GTest::gtest_main)
 target_compile_definitions(fieldvol_tests PRIVATE
   FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -1,0 +1,212 @@
+// The integrator against closed forms: homogeneous slab and sphere transmittance,
+// emission-absorption colour, step invariance, and the hard cases (camera inside,
+// axis-parallel and grazing rays, opacity exactly 1, zero gradient, empty scene).
+#include "field/sampling.h"
+#include "field/scene.h"
+#include "render/camera.h"
+#include "render/integrator.h"
+#include "render/live_source.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace render;
+
+namespace {
+
+field::Scene scene(const std::string& body) { return field::parseScene("test.cvg", body); }
+
+IntegratorSettings flat(int w, int h, double step, int spp = 1) {
+  IntegratorSettings s;
+  s.width = w;
+  s.height = h;
+  s.step = step;
+  s.spp = spp;
+  s.shading = false;  // colour = albedo: pure emission-absorption
+  s.shadows = false;
+  s.terminationAlpha = 1.0f;  // no early termination: compare with closed forms
+  return s;
+}
+
+// Orthographic-like check with a narrow pinhole: the centre pixel's ray is the axis.
+Camera axisCamera(const dvec3& eye, const dvec3& at, int w, int h, double fov = 1.0) {
+  return Camera(eye, at, {0, 1, 0}, fov, w, h);
+}
+
+bool allFinite(const Image& img) {
+  for (float v : img.rgba)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST(Sampling, OpacityCorrectionClosedFormAndEdges) {
+  const double Delta = 0.01;
+  for (double O : {0.0, 1e-8, 0.3, 0.9, 1 - 1e-7, 1.0}) {
+    for (double r : {1e-6, 0.01, 0.25, 1.0, 2.5, 100.0}) {
+      double c = field::correctOpacity(O, r * Delta, Delta);
+      ASSERT_TRUE(std::isfinite(c));
+      ASSERT_GE(c, 0.0);
+      ASSERT_LE(c, 1.0);
+      if (O < 1) {
+        double ref = 1 - std::pow(1 - O, r);
+        EXPECT_NEAR(c, ref, 1e-12 + 1e-9 * ref) << O << " " << r;
+      } else {
+        EXPECT_EQ(c, 1.0);
+      }
+    }
+  }
+  // Composing n corrected steps of delta = Delta / n gives O exactly (the paper's law).
+  double O = 0.37, T = 1;
+  for (int i = 0; i < 8; ++i) T *= 1 - field::correctOpacity(O, Delta / 8, Delta);
+  EXPECT_NEAR(1 - T, O, 1e-12);
+  EXPECT_EQ(field::correctOpacity(std::nan(""), Delta, Delta), 0.0);
+}
+
+TEST(Render, HomogeneousSlabMatchesClosedForm) {
+  // A slab |z| <= 0.25 of opacity 0.05 per Delta = 0.01, bounds = the slab in z.
+  auto sc = scene(
+      "object slab { opacity = 0.05  red = 0.8  green = 0.4  blue = 0.2 }\n"
+      "render { sampling_distance = 0.01  bounds = (-1,-1,-0.25, 1,1,0.25) }\n");
+  LiveSource src(sc);
+  const double L = 0.5;
+  double T = std::pow(1 - 0.05, L / 0.01);
+  for (double step : {0.01, 0.0025, 0.025, 0.05}) {  // steps dividing L: exact count
+    Camera cam = axisCamera({0, 0, 3}, {0, 0, 0}, 9, 9);
+    Image img = renderImage(src, cam, flat(9, 9, step));
+    const float* p = img.px(4, 4);
+    EXPECT_NEAR(p[3], 1 - T, 2e-4) << "step " << step;
+    EXPECT_NEAR(p[0], 0.8 * (1 - T), 2e-4);  // emission-absorption colour
+    EXPECT_NEAR(p[1], 0.4 * (1 - T), 2e-4);
+    EXPECT_NEAR(p[2], 0.2 * (1 - T), 2e-4);
+  }
+}
+
+TEST(Render, HomogeneousSphereMatchesChordLength) {
+  const double R = 0.5, O = 0.04, Delta = 0.01;
+  auto sc = scene(
+      "object ball { opacity = length(p) <= 0.5 ? 0.04 : 0 }\n"
+      "render { sampling_distance = 0.01  bounds = (-0.5,-0.5,-0.5, 0.5,0.5,0.5) }\n");
+  LiveSource src(sc);
+  const int W = 48;
+  Camera cam({0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 20, W, W);
+  Image img = renderImage(src, cam, flat(W, W, 0.0025, 16));
+  double se = 0;
+  int n = 0;
+  for (int y = 0; y < W; ++y)
+    for (int x = 0; x < W; ++x) {
+      // The renderer averages 16 stratified sub-pixel rays: average the closed form
+      // over the same 4x4 strata centres.
+      double ref = 0;
+      for (int sy = 0; sy < 4; ++sy)
+        for (int sx = 0; sx < 4; ++sx) {
+          Ray r = cam.ray(x + (sx + 0.5) / 4, y + (sy + 0.5) / 4);
+          double b = glm::dot(r.origin, r.dir), c = glm::dot(r.origin, r.origin) - R * R;
+          double disc = b * b - c;
+          double chord = disc > 0 ? 2 * std::sqrt(disc) : 0;  // chord through the sphere
+          ref += (1 - std::pow(1 - O, chord / Delta)) / 16;
+        }
+      double e = img.px(x, y)[3] - ref;
+      se += e * e;
+      ++n;
+    }
+  double rmse = std::sqrt(se / n);
+  EXPECT_LT(rmse, 0.006) << "RMSE of alpha against 1 - (1 - O)^(chord / Delta)";
+}
+
+TEST(Render, StepInvarianceOnASmoothField) {
+  auto sc = scene(
+      "object blob { opacity = 0.05 * exp(-8 * dot(p, p))  red = 0.5 + 0.5*x  green = 0.7  blue = 0.3 }\n"
+      "render { sampling_distance = 0.01  bounds = (-1,-1,-1, 1,1,1) }\n"
+      "light directional { direction = (-1, -1, -1) }\n");
+  LiveSource src(sc);
+  Camera cam({0.3, 0.2, 3}, {0, 0, 0}, {0, 1, 0}, 40, 40, 40);
+  IntegratorSettings a = flat(40, 40, 0.02, 4), b = flat(40, 40, 0.005, 4);
+  a.shading = b.shading = true;
+  a.shadows = b.shadows = true;
+  a.lights = b.lights = {LightDesc()};
+  Image ia = renderImage(src, cam, a), ib = renderImage(src, cam, b);
+  double se = 0, peak = 0;
+  for (size_t i = 0; i < ia.rgba.size(); ++i) {
+    se += (ia.rgba[i] - ib.rgba[i]) * (ia.rgba[i] - ib.rgba[i]);
+    peak = std::max<double>(peak, ib.rgba[i]);
+  }
+  double rmse = std::sqrt(se / ia.rgba.size());
+  EXPECT_GT(peak, 0.3);   // the blob is really there
+  EXPECT_LT(rmse, 0.004);  // delta and delta/4 agree
+}
+
+TEST(Render, CameraInsideTheVolume) {
+  auto sc = scene(
+      "object slab { opacity = 0.05 }\n"
+      "render { sampling_distance = 0.01  bounds = (-1,-1,-0.25, 1,1,0.25) }\n");
+  LiveSource src(sc);
+  // Eye at z = 0.1 inside the slab, looking down -z: 0.35 of medium ahead.
+  Camera cam = axisCamera({0, 0, 0.1}, {0, 0, -1}, 9, 9);
+  Image img = renderImage(src, cam, flat(9, 9, 0.0025));
+  EXPECT_NEAR(img.px(4, 4)[3], 1 - std::pow(0.95, 0.35 / 0.01), 3e-3);
+}
+
+TEST(Render, AxisParallelAndGrazingRays) {
+  auto sc = scene(
+      "object box { opacity = 0.1 }\n"
+      "render { sampling_distance = 0.01  bounds = (0,0,0, 1,1,1) }\n");
+  LiveSource src(sc);
+  // Rays exactly along the face x = 0 and the edge x = y = 0 of the bounds.
+  IntegratorSettings s = flat(1, 1, 0.01);
+  for (dvec3 o : {dvec3(0, 0.5, 3), dvec3(0, 0, 3), dvec3(1, 1, 3), dvec3(0.5, 0.5, 3)}) {
+    Camera cam(o, o - dvec3(0, 0, 1), {0, 1, 0}, 1e-3, 1, 1);
+    Image img = renderImage(src, cam, s);
+    ASSERT_TRUE(allFinite(img));
+    EXPECT_NEAR(img.px(0, 0)[3], 1 - std::pow(0.9, 100), 1e-3) << o.x << "," << o.y;
+  }
+  // A ray just outside the box sees nothing.
+  dvec3 o(-1e-6, 0.5, 3);
+  Camera cam(o, o - dvec3(0, 0, 1), {0, 1, 0}, 1e-4, 1, 1);
+  EXPECT_EQ(renderImage(src, cam, s).px(0, 0)[3], 0.f);
+}
+
+TEST(Render, OpacityOneAndZeroGradient) {
+  auto sc = scene(
+      "object solid { opacity = 1  red = 0.25  green = 0.5  blue = 1  geometry = 3 }\n"
+      "render { sampling_distance = 0.01  bounds = (-0.5,-0.5,-0.5, 0.5,0.5,0.5) }\n");
+  LiveSource src(sc);
+  Camera cam({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 30, 16, 16);
+  IntegratorSettings s = flat(16, 16, 0.01);
+  s.shading = true;  // constant geometry: zero gradient, no normal
+  s.shadows = true;
+  s.lights = {LightDesc()};
+  Image img = renderImage(src, cam, s);
+  ASSERT_TRUE(allFinite(img));
+  const float* p = img.px(8, 8);
+  EXPECT_EQ(p[3], 1.f);
+  // ka + kd (lit as if facing the light; the sample's own light path is opaque: the
+  // shadow ray starts one shadow step inside, so only the ambient term remains).
+  EXPECT_GT(p[2], 0.f);
+  EXPECT_NEAR(p[0] / p[2], 0.25, 1e-5);
+}
+
+TEST(Render, EmptySceneIsTransparent) {
+  auto sc = scene(
+      "object none { opacity = max(0, -1 - x*x) }\n"
+      "render { sampling_distance = 0.01  bounds = (-1,-1,-1, 1,1,1) }\n");
+  LiveSource src(sc);
+  Camera cam({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 40, 8, 8);
+  RenderStats st;
+  Image img = renderImage(src, cam, flat(8, 8, 0.01), &st);
+  for (float v : img.rgba) EXPECT_EQ(v, 0.f);
+  EXPECT_EQ(st.opacitySamples, 0u);  // interval analysis skipped everything
+  EXPECT_EQ(st.occupiedFraction, 0.0);
+}
+
+TEST(Render, ShadowThroughSemiTransparentSlabIsExpMinusTau) {
+  // transmittance() through a slab of opacity 0.05 per Delta, thickness 0.5.
+  auto sc = scene(
+      "object slab { opacity = abs(z) <= 0.25 ? 0.05 : 0 }\n"
+      "render { sampling_distance = 0.01  bounds = (-1,-1,-1, 1,1,1) }\n");
+  LiveSource src(sc);
+  double T = transmittance(src, {0, 0, -1}, {0, 0, 1}, 0.0025);
+  EXPECT_NEAR(T, std::pow(0.95, 50), 2e-3);
+}
