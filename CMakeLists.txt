@@ -29,6 +29,7 @@ endif()
 add_compile_definitions(FIELDVOL_VERSION="${PROJECT_VERSION}")
 
 find_package(CLI11 CONFIG REQUIRED)
+include(cmake/openvdb.cmake)  # the OpenVDB::openvdb target
 
 add_subdirectory(libfield)
 add_subdirectory(voxelize)

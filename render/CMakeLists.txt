@@ -9,9 +9,10 @@ add_library(renderlib STATIC
   src/live_source.cpp
   src/occupancy.cpp
   src/integrator.cpp
+  src/grid_source.cpp
 )
 target_include_directories(renderlib PUBLIC include)
-target_link_libraries(renderlib PUBLIC field TBB::tbb PRIVATE OpenEXR::OpenEXR PNG::PNG)
+target_link_libraries(renderlib PUBLIC field TBB::tbb PRIVATE OpenEXR::OpenEXR PNG::PNG OpenVDB::openvdb)
 
 add_executable(render main.cpp)
 target_link_libraries(render PRIVATE renderlib field CLI11::CLI11)

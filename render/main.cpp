@@ -1,8 +1,10 @@
-// render: ray-march a .cvg scene directly from its live fields (the direct path).
-// A thin CLI over librender; the indirect path (--volume) and third-party .vdb files
-// come with the grid source.
+// render: one integrator, three inputs. A thin CLI over librender:
+//   render SCENE.cvg -o OUT            direct: the live fields
+//   render SCENE.cvg --volume G.vdb    indirect: every field the grids hold from the grids
+//   render ANY.vdb -o OUT              a third-party file, framed automatically
 #include "field/scene.h"
 #include "render/camera.h"
+#include "render/grid_source.h"
 #include "render/integrator.h"
 #include "render/live_source.h"
 
@@ -76,15 +78,26 @@ render::dvec3 toD(const field::Vec3& v) { return {v.x, v.y, v.z}; }
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "render: ray-march a .cvg scene directly from its live fields.\n"
+      "render: ray-march volumes with one integrator for every input.\n"
+      "  render SCENE.cvg -o OUT.png                 direct: the scene's live fields\n"
+      "  render SCENE.cvg --volume G.vdb -o OUT.exr  indirect: fields from voxelize's grids\n"
+      "  render ANY.vdb -o OUT.png                   a .vdb file, framed automatically\n"
       "Camera, lights and render settings come from the scene; options override them.\n"
       "Output: .exr (float RGBA, premultiplied, optional Z) or .png (8-bit sRGB + alpha)."};
-  std::string input, output, resStr, eyeS, lookS, upS, modeS = "dvr";
+  std::string input, output, resStr, eyeS, lookS, upS, modeS = "dvr", volume, gridName;
+  double stepVoxels = 0, absorb = 0.1, scatter = 1.5;
   std::vector<std::string> sets, lightSpecs;
   int spp = 0, threads = 0;
   double step = 0, fov = 0;
   bool quiet = false, noShadows = false, depth = false, flat = false;
-  app.add_option("scene", input, "Scene file (.cvg)")->required();
+  app.add_option("input", input, "Scene file (.cvg) or grid file (.vdb)")->required();
+  app.add_option("--volume", volume, "With a scene: render the grids voxelize wrote (indirect path)");
+  app.add_option("--grid", gridName, "Grid to render from a .vdb (default: density, else the first float grid)");
+  app.add_option("--step-voxels", stepVoxels, "Ray-marching step in voxels of the grid");
+  app.add_option("--absorb", absorb, "Third-party fog: absorption per unit density per voxel (vdb_render's -absorb)")
+      ->capture_default_str();
+  app.add_option("--scatter", scatter, "Third-party fog: scattering per unit density per voxel (vdb_render's -scatter)")
+      ->capture_default_str();
   app.add_option("-o,--output", output, "Output image (.exr or .png)")->required();
   app.add_option("--res", resStr, "Image size WxH (default: the scene's render block, else 512x512)");
   app.add_option("--spp", spp, "Samples per pixel (default: scene, else 1)");
@@ -108,8 +121,14 @@ int main(int argc, char** argv) {
   try {
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
-    field::Scene scene = field::loadScene(input, ov);
-
+    auto endsWith = [](const std::string& a, const std::string& b) {
+      return a.size() >= b.size() && a.compare(a.size() - b.size(), b.size(), b) == 0;
+    };
+    const bool vdbInput = endsWith(input, ".vdb");
+    field::Scene scene;
+    if (!vdbInput) scene = field::loadScene(input, ov);
+    else if (!sets.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
+    if (vdbInput && !volume.empty()) throw std::runtime_error("--volume needs a scene (.cvg) input");
     render::IntegratorSettings st;
     st.width = scene.render.width;
     st.height = scene.render.height;
@@ -154,14 +173,50 @@ int main(int argc, char** argv) {
       }
       if (st.lights.empty()) st.lights.push_back(render::LightDesc());
     }
+    // The field source: live fields, grids with the live scene as fallback, or a file.
+    std::unique_ptr<render::LiveSource> live;
+    std::unique_ptr<render::GridSource> grids;
+    if (!vdbInput) live = std::make_unique<render::LiveSource>(scene);
+    if (vdbInput || !volume.empty()) {
+      render::GridSourceOptions go;
+      go.gridName = gridName;
+      go.absorb = absorb;
+      go.scatter = scatter;
+      go.fallback = live.get();
+      grids = std::make_unique<render::GridSource>(vdbInput ? input : volume, go);
+      if (!vdbInput && !grids->writtenByFieldvol())
+        throw std::runtime_error("--volume '" + volume +
+                                 "': the file was not written by voxelize (no sampling distance "
+                                 "in its metadata); render it on its own instead");
+    }
+    const render::FieldSource& source =
+        grids ? static_cast<const render::FieldSource&>(*grids) : *live;
+    if (stepVoxels < 0) throw std::runtime_error("--step-voxels must be positive");
+    if (stepVoxels > 0) {
+      if (!grids) throw std::runtime_error("--step-voxels needs a grid input (--volume or a .vdb)");
+      st.step = stepVoxels * grids->voxelSize();
+    }
+    if (source.bounds().empty() && vdbInput)
+      std::fprintf(stderr, "render: warning: '%s' has no active voxels; the image is empty\n",
+                   input.c_str());
+
     render::dvec3 eye = toD(scene.camera.eye), look = toD(scene.camera.lookAt),
                   up = toD(scene.camera.up);
+    double camFov = fov > 0 ? fov : scene.camera.fov;
+    if (vdbInput && !source.bounds().empty()) {
+      // Automatic framing: look at the centre along -z from where the bounding sphere
+      // fills the view.
+      render::Aabb b = source.bounds();
+      double r = 0.5 * glm::length(b.size());
+      look = b.center();
+      eye = look + render::dvec3(0, 0, 1) * (r / std::sin(camFov * M_PI / 360.0));
+      up = {0, 1, 0};
+    }
     if (!eyeS.empty() && !parseVec3(eyeS, eye)) throw std::runtime_error("--eye: expected x,y,z");
     if (!lookS.empty() && !parseVec3(lookS, look)) throw std::runtime_error("--look-at: expected x,y,z");
     if (!upS.empty() && !parseVec3(upS, up)) throw std::runtime_error("--up: expected x,y,z");
-    render::Camera cam(eye, look, up, fov > 0 ? fov : scene.camera.fov, st.width, st.height);
+    render::Camera cam(eye, look, up, camFov, st.width, st.height);
 
-    render::LiveSource source(scene);
     bool tty = !quiet && ::isatty(2);
     std::mutex mu;
     int lastPct = -1;
@@ -180,10 +235,11 @@ int main(int argc, char** argv) {
     render::writeImage(img, output);
     if (!quiet) {
       std::fprintf(stderr,
-                   "render: wrote %s (%dx%d, %d spp, step %g, direct) in %.2f s: %llu rays, "
+                   "render: wrote %s (%dx%d, %d spp, step %g, %s) in %.2f s: %llu rays, "
                    "%llu opacity + %llu shading + %llu shadow samples, %.1f%% of space occupied\n",
                    output.c_str(), st.width, st.height, st.spp,
-                   st.step > 0 ? st.step : source.defaultStep(), stats.seconds,
+                   st.step > 0 ? st.step : source.defaultStep(),
+                   grids ? (vdbInput ? "grid file" : "indirect") : "direct", stats.seconds,
                    (unsigned long long)stats.rays, (unsigned long long)stats.opacitySamples,
                    (unsigned long long)stats.shadingSamples,
                    (unsigned long long)stats.shadowSamples, 100 * stats.occupiedFraction);

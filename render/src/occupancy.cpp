@@ -22,6 +22,7 @@ OccupancyGrid::OccupancyGrid(const FieldSource& source, int maxCells) {
     cellSize_[a] = ext[a] > 0 ? ext[a] / n_[a] : 1.0;
   }
   occ_.assign(size_t(n_[0]) * n_[1] * n_[2], 0);
+  if (source.fillOccupancy(bounds_.lo, cellSize_, n_, occ_.data())) return;
   tbb::enumerable_thread_specific<std::unique_ptr<FieldSampler>> samplers(
       [&] { return source.makeSampler(); });
   // Coarse blocks of 4^3 cells first: an empty block needs no per-cell evaluation.

@@ -51,6 +51,13 @@ class FieldSource {
   // The finest useful size of an empty-space cell (voxel-node size for grids).
   virtual double minCellSize() const { return 0.0; }
   virtual std::string describe() const = 0;
+  // Optional bulk form of maxOpacity for the whole empty-space grid (n[0] x n[1] x n[2]
+  // cells of size `cell` from `origin`, x fastest): grids rasterise their active nodes
+  // instead of answering per cell. Returns false when not provided.
+  virtual bool fillOccupancy(const dvec3& /*origin*/, const dvec3& /*cell*/,
+                             const int* /*n*/, unsigned char* /*occ*/) const {
+    return false;
+  }
 };
 
 }  // namespace render

@@ -1,0 +1,68 @@
+// The indirect path and third-party files: a FieldSource over OpenVDB grids. OpenVDB
+// stays inside grid_source.cpp; this header is plain C++.
+//
+// Files written by voxelize carry the sampling distance Delta in their metadata: the
+// `density` grid holds sigma = -ln(1 - O) / Delta, so O = 1 - exp(-sigma Delta) is the
+// scene's opacity again; `color` and the other float grids give the attributes. Any
+// attribute the file lacks comes from a fallback (the live scene when rendering with
+// --volume, else the defaults).
+//
+// Third-party fog volumes: the grid's values are densities per voxel as vdb_render
+// reads them: the extinction over one voxel step is (absorb + scatter) * density, so
+// O = 1 - exp(-(absorb + scatter) * density) for Delta = one voxel (the smallest voxel
+// dimension for non-cubic voxels, whose transform is honoured). Level sets render as
+// opaque shaded surfaces (inside = negative distance).
+#pragma once
+#include "render/field_source.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace render {
+
+struct GridInfo {
+  std::string name, type, gridClass;
+  unsigned long long activeVoxels = 0;
+  bool cubic = true;
+  double voxelSize[3] = {0, 0, 0};
+};
+
+struct GridSourceOptions {
+  std::string gridName;        // empty: `density`, else the first float grid
+  double absorb = 0.1, scatter = 1.5;  // third-party fog (vdb_render's defaults)
+  const FieldSource* fallback = nullptr;  // attributes the file lacks
+};
+
+class GridSource : public FieldSource {
+ public:
+  // Throws std::runtime_error with the file and grid named on every problem: missing
+  // or corrupt file, no such grid (the message lists the grids), a points grid, a
+  // non-float density grid, NaN/inf values in the grid.
+  GridSource(const std::string& path, const GridSourceOptions& options);
+  ~GridSource() override;
+
+  std::unique_ptr<FieldSampler> makeSampler() const override;
+  Aabb bounds() const override;
+  double samplingDistance() const override;
+  double defaultStep() const override;
+  double minCellSize() const override;
+  std::string describe() const override;
+  bool fillOccupancy(const dvec3& origin, const dvec3& cell, const int* n,
+                     unsigned char* occ) const override;
+
+  bool isLevelSet() const;
+  bool writtenByFieldvol() const;  // has our metadata (Delta, opacity mapping)
+  double voxelSize() const;        // smallest voxel dimension
+  const std::vector<GridInfo>& grids() const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// The grids of a file (for messages and `vdbtools info`).
+std::vector<GridInfo> listGrids(const std::string& path);
+
+}  // namespace render

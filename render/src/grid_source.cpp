@@ -1,0 +1,361 @@
+#include "render/grid_source.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Interpolation.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+namespace render {
+
+namespace {
+
+std::once_flag gInit;
+void initVdb() { std::call_once(gInit, [] { openvdb::initialize(); }); }
+
+const char* kAttrNames[4] = {"ambient", "diffuse", "specular", "shininess"};
+
+std::string gridList(const openvdb::GridPtrVec& grids) {
+  std::ostringstream s;
+  for (size_t i = 0; i < grids.size(); ++i) {
+    if (i) s << ", ";
+    s << "'" << grids[i]->getName() << "' (" << grids[i]->valueType() << ")";
+  }
+  return grids.empty() ? std::string("none") : s.str();
+}
+
+bool isPoints(const openvdb::GridBase& g) {
+  return g.valueType().find("ptdata") != std::string::npos || g.isType<openvdb::points::PointDataGrid>();
+}
+
+}  // namespace
+
+struct GridSource::Impl {
+  std::string path;
+  openvdb::FloatGrid::Ptr density;  // or the level set
+  openvdb::Vec3SGrid::Ptr color;
+  openvdb::FloatGrid::Ptr attr[4];
+  openvdb::FloatGrid::Ptr geometry;
+  bool levelSet = false;
+  bool ours = false;
+  double delta = 1;          // the sampling distance opacity is defined for
+  double extinction = 1;     // third-party: absorb + scatter
+  float albedo = 1;          // third-party: scatter / (absorb + scatter)
+  double voxel = 1;
+  Aabb box;
+  std::vector<GridInfo> infos;
+  const FieldSource* fallback = nullptr;
+
+  // Opacity from a sampled density (or distance, for level sets).
+  float opacityOf(float v) const {
+    if (levelSet) return v < 0.f ? 1.f : 0.f;
+    if (!(v > 0.f)) return 0.f;
+    return float(-std::expm1(-double(v) * (ours ? delta : extinction)));
+  }
+};
+
+namespace {
+
+using FloatSampler =
+    openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>;
+using VecSampler =
+    openvdb::tools::GridSampler<openvdb::Vec3SGrid::ConstAccessor, openvdb::tools::BoxSampler>;
+
+struct FloatChannel {
+  openvdb::FloatGrid::ConstAccessor acc;
+  FloatSampler s;
+  explicit FloatChannel(const openvdb::FloatGrid& g) : acc(g.getConstAccessor()), s(acc, g.transform()) {}
+  float at(float x, float y, float z) const { return s.wsSample(openvdb::Vec3d(x, y, z)); }
+};
+
+class GridSampler : public FieldSampler {
+ public:
+  explicit GridSampler(const GridSource::Impl& m) : m_(m), density_(*m.density) {
+    if (m.color) color_ = std::make_unique<VecSampler>(colorAcc(), m.color->transform());
+    for (int i = 0; i < 4; ++i)
+      if (m.attr[i]) attr_[i] = std::make_unique<FloatChannel>(*m.attr[i]);
+    if (m.geometry) geometry_ = std::make_unique<FloatChannel>(*m.geometry);
+    if (m.fallback) fallback_ = m.fallback->makeSampler();
+  }
+
+  void opacity(const float* x, const float* y, const float* z, float* out, size_t n) override {
+    for (size_t i = 0; i < n; ++i) out[i] = m_.opacityOf(density_.at(x[i], y[i], z[i]));
+  }
+
+  void scalar(const float* x, const float* y, const float* z, float* out, size_t n) override {
+    for (size_t i = 0; i < n; ++i) out[i] = geometryValue(x[i], y[i], z[i]);
+  }
+
+  void shading(const float* x, const float* y, const float* z, size_t n,
+               ShadingBlock& o) override {
+    if (fallback_) {
+      fallback_->shading(x, y, z, n, o);
+    } else {
+      const bool thirdPartyFog = !m_.ours && !m_.levelSet;
+      for (size_t i = 0; i < n; ++i) {
+        o.r[i] = o.g[i] = o.b[i] = thirdPartyFog ? m_.albedo : 1.f;
+        // Third-party fog: isotropic single scattering (no ambient, no normal).
+        o.ka[i] = thirdPartyFog ? 0.f : 0.2f;
+        o.kd[i] = thirdPartyFog ? 1.f : 0.8f;
+        o.ks[i] = thirdPartyFog ? 0.f : 0.2f;
+        o.shin[i] = 20.f;
+      }
+    }
+    if (color_) {
+      for (size_t i = 0; i < n; ++i) {
+        openvdb::Vec3s c = color_->wsSample(openvdb::Vec3d(x[i], y[i], z[i]));
+        o.r[i] = c[0];
+        o.g[i] = c[1];
+        o.b[i] = c[2];
+      }
+    }
+    float* dst[4] = {o.ka, o.kd, o.ks, o.shin};
+    for (int a = 0; a < 4; ++a)
+      if (attr_[a])
+        for (size_t i = 0; i < n; ++i) dst[a][i] = attr_[a]->at(x[i], y[i], z[i]);
+    // Normals: central differences of the geometry field (a voxel apart per axis).
+    const bool gradientFromGrid = m_.ours || m_.levelSet || geometry_;
+    for (size_t i = 0; i < n; ++i) {
+      if (!gradientFromGrid) {
+        if (!fallback_) o.gx[i] = o.gy[i] = o.gz[i] = 0.f;
+        continue;
+      }
+      const float h = float(m_.voxel);
+      float gx = geometryValue(x[i] + h, y[i], z[i]) - geometryValue(x[i] - h, y[i], z[i]);
+      float gy = geometryValue(x[i], y[i] + h, z[i]) - geometryValue(x[i], y[i] - h, z[i]);
+      float gz = geometryValue(x[i], y[i], z[i] + h) - geometryValue(x[i], y[i], z[i] - h);
+      o.gx[i] = gx / (2 * h);
+      o.gy[i] = gy / (2 * h);
+      o.gz[i] = gz / (2 * h);
+    }
+  }
+
+  double maxOpacity(const Aabb&) override { return 1.0; }  // fillOccupancy serves
+
+ private:
+  openvdb::Vec3SGrid::ConstAccessor& colorAcc() {
+    colorAcc_ = std::make_unique<openvdb::Vec3SGrid::ConstAccessor>(m_.color->getConstAccessor());
+    return *colorAcc_;
+  }
+  float geometryValue(float x, float y, float z) const {
+    if (geometry_) return geometry_->at(x, y, z);
+    float v = density_.at(x, y, z);
+    return m_.levelSet ? -v : m_.opacityOf(v);
+  }
+
+  const GridSource::Impl& m_;
+  FloatChannel density_;
+  std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> colorAcc_;
+  std::unique_ptr<VecSampler> color_;
+  std::unique_ptr<FloatChannel> attr_[4];
+  std::unique_ptr<FloatChannel> geometry_;
+  std::unique_ptr<FieldSampler> fallback_;
+};
+
+}  // namespace
+
+std::vector<GridInfo> listGrids(const std::string& path) {
+  initVdb();
+  openvdb::io::File file(path);
+  try {
+    file.open(false);
+  } catch (const std::exception& e) {
+    throw std::runtime_error("'" + path + "': not a readable OpenVDB file (" + e.what() + ")");
+  }
+  std::vector<GridInfo> out;
+  openvdb::GridPtrVecPtr grids = file.readAllGridMetadata();
+  for (const auto& g : *grids) {
+    GridInfo gi;
+    gi.name = g->getName();
+    gi.type = g->valueType();
+    gi.gridClass = openvdb::GridBase::gridClassToString(g->getGridClass());
+    if (auto m = g->getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_VOXEL_COUNT))
+      gi.activeVoxels = static_cast<unsigned long long>(m->value());
+    openvdb::Vec3d vs = g->transform().voxelSize();
+    for (int k = 0; k < 3; ++k) gi.voxelSize[k] = vs[k];
+    gi.cubic = g->transform().hasUniformScale();
+    out.push_back(gi);
+  }
+  file.close();
+  return out;
+}
+
+GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
+    : impl_(std::make_unique<Impl>()) {
+  initVdb();
+  Impl& m = *impl_;
+  m.path = path;
+  m.fallback = opt.fallback;
+  openvdb::GridPtrVecPtr grids;
+  openvdb::MetaMap::Ptr fileMeta;
+  try {
+    openvdb::io::File file(path);
+    file.open();
+    grids = file.getGrids();
+    fileMeta = file.getMetadata();
+    file.close();
+  } catch (const std::exception& e) {
+    throw std::runtime_error("'" + path + "': cannot read OpenVDB file (" + e.what() + ")");
+  }
+  if (!grids || grids->empty()) throw std::runtime_error("'" + path + "': the file holds no grids");
+  for (const auto& g : *grids) {
+    GridInfo gi;
+    gi.name = g->getName();
+    gi.type = g->valueType();
+    gi.gridClass = openvdb::GridBase::gridClassToString(g->getGridClass());
+    gi.activeVoxels = g->activeVoxelCount();
+    openvdb::Vec3d vs = g->transform().voxelSize();
+    for (int k = 0; k < 3; ++k) gi.voxelSize[k] = vs[k];
+    gi.cubic = g->transform().hasUniformScale();
+    m.infos.push_back(gi);
+  }
+  // Choose the density grid.
+  openvdb::GridBase::Ptr chosen;
+  if (!opt.gridName.empty()) {
+    for (const auto& g : *grids)
+      if (g->getName() == opt.gridName) {
+        chosen = g;
+        break;
+      }
+    if (!chosen)
+      throw std::runtime_error("'" + path + "': no grid named '" + opt.gridName +
+                               "'; the file has " + gridList(*grids));
+  } else {
+    for (const auto& g : *grids)
+      if (g->getName() == "density" && g->isType<openvdb::FloatGrid>()) {
+        chosen = g;
+        break;
+      }
+    if (!chosen)
+      for (const auto& g : *grids)
+        if (g->isType<openvdb::FloatGrid>()) {
+          chosen = g;
+          break;
+        }
+    if (!chosen) {
+      bool allPoints = std::all_of(grids->begin(), grids->end(),
+                                   [](const openvdb::GridBase::Ptr& g) { return isPoints(*g); });
+      throw std::runtime_error("'" + path + "': " +
+                               (allPoints ? std::string("holds only points grids, no volume to render")
+                                          : "no float grid to render; the file has " + gridList(*grids)));
+    }
+  }
+  if (isPoints(*chosen))
+    throw std::runtime_error("'" + path + "': grid '" + chosen->getName() +
+                             "' is a points grid, not a volume");
+  if (!chosen->isType<openvdb::FloatGrid>())
+    throw std::runtime_error("'" + path + "': grid '" + chosen->getName() + "' holds " +
+                             chosen->valueType() + " values; a density must be a float grid");
+  m.density = openvdb::gridPtrCast<openvdb::FloatGrid>(chosen);
+  m.levelSet = m.density->getGridClass() == openvdb::GRID_LEVEL_SET;
+  // Non-finite values: refuse with the first offending voxel named.
+  for (auto it = m.density->cbeginValueOn(); it; ++it) {
+    if (!std::isfinite(*it)) {
+      openvdb::Coord c = it.getCoord();
+      std::ostringstream s;
+      s << "'" << path << "': grid '" << m.density->getName() << "' holds a non-finite value ("
+        << *it << ") at voxel (" << c.x() << ", " << c.y() << ", " << c.z()
+        << "); refusing to render it";
+      throw std::runtime_error(s.str());
+    }
+  }
+  openvdb::Vec3d vs = m.density->transform().voxelSize();
+  m.voxel = std::min(vs[0], std::min(vs[1], vs[2]));
+  // Our own files carry Delta.
+  auto deltaMeta = m.density->getMetadata<openvdb::DoubleMetadata>("fieldvol_sampling_distance");
+  if (!deltaMeta && fileMeta) deltaMeta = fileMeta->getMetadata<openvdb::DoubleMetadata>("fieldvol_sampling_distance");
+  if (deltaMeta && deltaMeta->value() > 0 && !m.levelSet) {
+    m.ours = true;
+    m.delta = deltaMeta->value();
+    for (const auto& g : *grids) {
+      if (g->getName() == "color" && g->isType<openvdb::Vec3SGrid>())
+        m.color = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
+      if (g->getName() == "geometry" && g->isType<openvdb::FloatGrid>())
+        m.geometry = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
+      for (int a = 0; a < 4; ++a)
+        if (g->getName() == kAttrNames[a] && g->isType<openvdb::FloatGrid>())
+          m.attr[a] = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
+    }
+  } else {
+    m.delta = m.voxel;
+    m.extinction = std::max(0.0, opt.absorb + opt.scatter);
+    m.albedo = m.extinction > 0 ? float(opt.scatter / m.extinction) : 0.f;
+  }
+  // World bounds of the active voxels, plus one voxel for trilinear support.
+  openvdb::CoordBBox bb = m.density->evalActiveVoxelBoundingBox();
+  if (!bb.empty()) {
+    const openvdb::math::Transform& xf = m.density->transform();
+    for (int c = 0; c < 8; ++c) {
+      openvdb::Vec3d ip((c & 1) ? bb.max().x() + 1.5 : bb.min().x() - 1.5,
+                        (c & 2) ? bb.max().y() + 1.5 : bb.min().y() - 1.5,
+                        (c & 4) ? bb.max().z() + 1.5 : bb.min().z() - 1.5);
+      openvdb::Vec3d w = xf.indexToWorld(ip);
+      m.box.extend({w.x(), w.y(), w.z()});
+    }
+  }
+}
+
+GridSource::~GridSource() = default;
+
+std::unique_ptr<FieldSampler> GridSource::makeSampler() const {
+  return std::make_unique<GridSampler>(*impl_);
+}
+Aabb GridSource::bounds() const { return impl_->box; }
+double GridSource::samplingDistance() const { return impl_->delta; }
+double GridSource::defaultStep() const { return impl_->voxel * 0.5; }
+double GridSource::minCellSize() const { return impl_->voxel * 8; }
+bool GridSource::isLevelSet() const { return impl_->levelSet; }
+bool GridSource::writtenByFieldvol() const { return impl_->ours; }
+double GridSource::voxelSize() const { return impl_->voxel; }
+const std::vector<GridInfo>& GridSource::grids() const { return impl_->infos; }
+
+bool GridSource::fillOccupancy(const dvec3& origin, const dvec3& cell, const int* n,
+                               unsigned char* occ) const {
+  const Impl& m = *impl_;
+  const openvdb::math::Transform& xf = m.density->transform();
+  auto mark = [&](const openvdb::CoordBBox& ib) {
+    // World box of the index box, dilated by one voxel (trilinear support).
+    Aabb w;
+    for (int c = 0; c < 8; ++c) {
+      openvdb::Vec3d ip((c & 1) ? ib.max().x() + 1.5 : ib.min().x() - 1.5,
+                        (c & 2) ? ib.max().y() + 1.5 : ib.min().y() - 1.5,
+                        (c & 4) ? ib.max().z() + 1.5 : ib.min().z() - 1.5);
+      openvdb::Vec3d p = xf.indexToWorld(ip);
+      w.extend({p.x(), p.y(), p.z()});
+    }
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(0, int(std::floor((w.lo[a] - origin[a]) / cell[a])));
+      hi[a] = std::min(n[a] - 1, int(std::floor((w.hi[a] - origin[a]) / cell[a])));
+    }
+    for (int k = lo[2]; k <= hi[2]; ++k)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int i = lo[0]; i <= hi[0]; ++i) occ[(size_t(k) * n[1] + j) * n[0] + i] = 1;
+  };
+  // Leaves with a visible voxel (any non-zero opacity; for level sets the band).
+  for (auto it = m.density->tree().cbeginLeaf(); it; ++it) {
+    bool any = false;
+    for (auto v = it->cbeginValueOn(); v && !any; ++v) any = m.levelSet || m.opacityOf(*v) > 0.f;
+    if (any) mark(it->getNodeBoundingBox());
+  }
+  // Active tiles above the leaf level.
+  for (auto it = m.density->cbeginValueOn(); it; ++it) {
+    if (!it.isTileValue()) continue;
+    if (!m.levelSet && !(m.opacityOf(*it) > 0.f)) continue;
+    openvdb::CoordBBox bb;
+    it.getBoundingBox(bb);
+    mark(bb);
+  }
+  return true;
+}
+
+std::string GridSource::describe() const {
+  std::ostringstream s;
+  s << "grid '" << impl_->density->getName() << "' of " << impl_->path;
+  return s.str();
+}
+
+}  // namespace render
