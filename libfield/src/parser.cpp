@@ -19,8 +19,8 @@ class Parser {
  public:
   explicit Parser(const std::shared_ptr<const SourceFile>& file) : toks_(lex(file)) {}
 
-  Program program(const std::shared_ptr<const SourceFile>& file) {
-    Program prog;
+  SourceUnit program(const std::shared_ptr<const SourceFile>& file) {
+    SourceUnit prog;
     prog.file = file;
     while (peek().kind != Tok::End) {
       if (accept(Tok::Semicolon)) continue;
@@ -318,7 +318,7 @@ class Parser {
 
 bool isKeyword(const std::string& name) { return keywords().count(name) != 0; }
 
-Program parseProgram(const std::shared_ptr<const SourceFile>& file) {
+SourceUnit parseSourceUnit(const std::shared_ptr<const SourceFile>& file) {
   Parser p(file);
   return p.program(file);
 }

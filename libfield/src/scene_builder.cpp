@@ -187,7 +187,7 @@ class Builder {
   std::map<std::string, double> overrideValues_;
   Scene scene_;
   Dag* dag_ = nullptr;
-  std::vector<std::unique_ptr<Program>> programs_;
+  std::vector<std::unique_ptr<SourceUnit>> programs_;
   std::vector<std::string> includeStack_;  // canonical paths
   std::vector<std::string> includeStackShown_;
   std::set<std::string> loaded_;
@@ -215,8 +215,8 @@ class Builder {
     loaded_.insert(key);
     scene_.files.push_back(path);
     auto file = std::make_shared<const SourceFile>(path, text);
-    programs_.push_back(std::make_unique<Program>(parseProgram(file)));
-    const Program& prog = *programs_.back();
+    programs_.push_back(std::make_unique<SourceUnit>(parseSourceUnit(file)));
+    const SourceUnit& prog = *programs_.back();
     includeStack_.push_back(key);
     includeStackShown_.push_back(path);
     for (const Stmt& st : prog.stmts) {

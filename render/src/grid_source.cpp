@@ -305,7 +305,7 @@ std::unique_ptr<FieldSampler> GridSource::makeSampler() const {
 }
 Aabb GridSource::bounds() const { return impl_->box; }
 double GridSource::samplingDistance() const { return impl_->delta; }
-double GridSource::defaultStep() const { return impl_->voxel * 0.5; }
+double GridSource::defaultStep() const { return impl_->voxel; }
 double GridSource::minCellSize() const { return impl_->voxel * 8; }
 bool GridSource::isLevelSet() const { return impl_->levelSet; }
 bool GridSource::writtenByFieldvol() const { return impl_->ours; }

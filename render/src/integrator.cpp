@@ -46,6 +46,65 @@ struct Context {
   ShadingBlock block() { return {r, g, b, ka, kd, ks, shin, gx, gy, gz}; }
 };
 
+// Cached transmittance towards one light on a lattice over the bounds, filled lazily:
+// a vertex's shadow ray is marched the first time a shaded sample needs it, then the
+// transmittance at any point is the trilinear interpolation of its cell's 8 vertices.
+// Rays are shared by every sample (and every pixel sample) near a vertex instead of one
+// shadow ray per sample.
+class LightCache {
+ public:
+  LightCache(const Aabb& b, double spacing, size_t maxVertices) : origin_(b.lo) {
+    dvec3 ext = b.size();
+    double h = spacing;
+    for (;;) {
+      size_t total = 1;
+      for (int a = 0; a < 3; ++a) {
+        n_[a] = std::max(2, int(std::ceil(ext[a] / h)) + 1);
+        total *= size_t(n_[a]);
+      }
+      if (total <= maxVertices) break;
+      h *= 1.25;
+    }
+    h_ = h;
+    size_t total = size_t(n_[0]) * n_[1] * n_[2];
+    values_.reset(new std::atomic<float>[total]);
+    for (size_t i = 0; i < total; ++i) values_[i].store(-1.f, std::memory_order_relaxed);
+  }
+  double spacing() const { return h_; }
+
+  template <class F>
+  float lookup(const dvec3& p, F&& computeAt) {
+    double u[3];
+    int c[3];
+    for (int a = 0; a < 3; ++a) {
+      double v = (p[a] - origin_[a]) / h_;
+      v = std::min(std::max(v, 0.0), double(n_[a] - 1) - 1e-9);
+      c[a] = int(v);
+      u[a] = v - c[a];
+    }
+    float T = 0.f;
+    for (int k = 0; k < 8; ++k) {
+      int i = c[0] + (k & 1), j = c[1] + ((k >> 1) & 1), l = c[2] + ((k >> 2) & 1);
+      size_t idx = (size_t(l) * n_[1] + j) * n_[0] + i;
+      float v = values_[idx].load(std::memory_order_relaxed);
+      if (v < 0.f) {
+        v = computeAt(origin_ + dvec3(i, j, l) * h_);
+        values_[idx].store(v, std::memory_order_relaxed);  // races store equal values
+      }
+      double w = ((k & 1) ? u[0] : 1 - u[0]) * (((k >> 1) & 1) ? u[1] : 1 - u[1]) *
+                 (((k >> 2) & 1) ? u[2] : 1 - u[2]);
+      T += float(w) * v;
+    }
+    return T;
+  }
+
+ private:
+  dvec3 origin_;
+  double h_;
+  int n_[3];
+  std::unique_ptr<std::atomic<float>[]> values_;
+};
+
 class Marcher {
  public:
   Marcher(const FieldSource& src, const OccupancyGrid& occ, const IntegratorSettings& s)
@@ -55,6 +114,11 @@ class Marcher {
     ratio_ = float(step_ / delta_);
     shadowStep_ = step_ * std::max(1.0, s.shadowStepFactor);
     shadowRatio_ = float(shadowStep_ / delta_);
+    if (s.shadows && s.shadowCache && !occ.bounds().empty()) {
+      double spacing = s.shadowCacheSpacing > 0 ? s.shadowCacheSpacing : shadowStep_;
+      for (size_t l = 0; l < s.lights.size(); ++l)
+        caches_.push_back(std::make_unique<LightCache>(occ.bounds(), spacing, size_t(1) << 24));
+    }
   }
 
   double step() const { return step_; }
@@ -77,9 +141,10 @@ class Marcher {
     if (!intersect(ray, occ_.bounds(), 0.0, tmax, t0, t1)) return 1.f;
     float T = 1.f;
     double t = std::max(t0, 0.0) + shadowStep_;
+    int batch = 8;  // grows: dense media end a shadow ray after a few samples
     while (t < t1 && T > 1e-3f) {
       int m = 0;
-      while (m < K && t < t1) {
+      while (m < batch && t < t1) {
         dvec3 q = ray.origin + t * ray.dir;
         if (!occ_.occupied(q)) {
           double te = occ_.cellExit(ray, t);
@@ -96,6 +161,7 @@ class Marcher {
       c.sampler->opacity(c.sx, c.sy, c.sz, c.sop, m);
       c.n.shadow += m;
       for (int i = 0; i < m; ++i) T *= 1.f - field::correctOpacityF(c.sop[i], shadowRatio_);
+      batch = std::min(K, batch * 2);
     }
     return T;
   }
@@ -119,7 +185,12 @@ class Marcher {
         vec3 Ld = L.kind == LightDesc::Kind::Directional
                       ? -glm::normalize(vec3(L.direction))
                       : glm::normalize(vec3(L.position - p));
-        float T = s_.shadows ? shadow(c, p, L) : 1.f;
+        float T = 1.f;
+        if (s_.shadows) {
+          size_t li = size_t(&L - s_.lights.data());
+          T = caches_.empty() ? shadow(c, p, L)
+                              : caches_[li]->lookup(p, [&](const dvec3& v) { return shadow(c, v, L); });
+        }
         vec3 lc = vec3(L.color) * T;
         if (!hasN) {
           diffuse += lc;  // no normal (zero gradient): lit as if facing the light
@@ -140,10 +211,11 @@ class Marcher {
     }
   }
 
-  // Next batch of sample positions along the ray from t (occupied cells only).
-  int gather(Context& c, const Ray& ray, double& t, double tFar) const {
+  // Next batch of up to `batch` sample positions along the ray from t (occupied cells
+  // only).
+  int gather(Context& c, const Ray& ray, double& t, double tFar, int batch = K) const {
     int m = 0;
-    while (m < K && t < tFar) {
+    while (m < batch && t < tFar) {
       dvec3 p = ray.origin + t * ray.dir;
       if (!occ_.occupied(p)) {
         double te = occ_.cellExit(ray, t);
@@ -164,8 +236,10 @@ class Marcher {
            float& depth) const {
     double t = tNear + jitter * step_;
     float A = 0.f, C[3] = {0, 0, 0};
+    int batch = 8;  // grows to K: opaque matter ends a ray after a few samples
     while (t < tFar && A < s_.terminationAlpha) {
-      int m = gather(c, ray, t, tFar);
+      int m = gather(c, ray, t, tFar, batch);
+      batch = std::min(K, batch * 2);
       if (!m) break;
       c.sampler->opacity(c.x, c.y, c.z, c.op, m);
       c.n.opacity += m;
@@ -308,6 +382,7 @@ class Marcher {
   const IntegratorSettings& s_;
   double step_, delta_, shadowStep_;
   float ratio_, shadowRatio_;
+  std::vector<std::unique_ptr<LightCache>> caches_;
 };
 
 }  // namespace

@@ -52,7 +52,7 @@ struct Stmt {
   std::vector<BlockEntry> entries;   // ObjectBlock, Camera, Light, Render
 };
 
-struct Program {
+struct SourceUnit {
   std::shared_ptr<const SourceFile> file;
   std::vector<Stmt> stmts;
 };

@@ -11,7 +11,7 @@ bool isKeyword(const std::string& name);
 
 // Lexes and parses one file (includes are resolved later, by the scene builder).
 // Throws SceneError at the offending token: "expected X, found Y".
-Program parseProgram(const std::shared_ptr<const SourceFile>& file);
+SourceUnit parseSourceUnit(const std::shared_ptr<const SourceFile>& file);
 
 // Parses a single expression filling the whole file (used for tests and tools).
 ExprPtr parseExpression(const std::shared_ptr<const SourceFile>& file);

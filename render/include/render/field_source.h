@@ -45,8 +45,8 @@ class FieldSource {
   virtual Aabb bounds() const = 0;
   // The global sampling distance Delta the opacity is defined for.
   virtual double samplingDistance() const = 0;
-  // A sensible default ray-marching step (Delta for live fields, about half a voxel
-  // for grids).
+  // A sensible default ray-marching step (Delta for live fields, one voxel for grids:
+  // with the jittered first sample that is below the error of trilinear reconstruction).
   virtual double defaultStep() const = 0;
   // The finest useful size of an empty-space cell (voxel-node size for grids).
   virtual double minCellSize() const { return 0.0; }

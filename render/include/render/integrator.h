@@ -37,6 +37,10 @@ struct IntegratorSettings {
   bool shading = true;      // Phong; off: emission-absorption with the albedo only
   bool shadows = true;
   double shadowStepFactor = 2.0;  // shadow rays march at this multiple of the step
+  // Light transmittance cached on a lattice (spacing: the shadow step, or this) and
+  // interpolated, instead of one shadow ray per shaded sample.
+  bool shadowCache = true;
+  double shadowCacheSpacing = 0;
   double terminationAlpha = 0.995;
   std::vector<LightDesc> lights;
   dvec3 ambientLight{1, 1, 1};

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs what fieldvol needs on Debian 12, as root. Usage:
+#   scripts/install-deps.sh          build and run dependencies
+#   scripts/install-deps.sh --test   also the peers the test suite checks against
+set -euo pipefail
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps.sh: run as root (apt-get install)" >&2
+  exit 1
+fi
+packages=(
+  build-essential cmake pkg-config
+  libopenvdb-dev libboost-dev      # OpenVDB 10 (its headers need Boost, not declared by Debian)
+  libtbb-dev                       # TBB: parallel voxelisation and rendering
+  libopenexr-dev                   # OpenEXR: float image output
+  libglm-dev                       # GLM: vector maths in the renderer
+  libpng-dev                       # libpng: 8-bit image output
+  libcli11-dev                     # CLI11: command-line parsing
+  libgtest-dev libbenchmark-dev    # GoogleTest, Google Benchmark
+  libopenvdb-tools                 # vdb_print, vdb_render, vdb_tool: peers and file checks
+)
+if [ "${1:-}" = "--test" ]; then
+  packages+=(blender)              # the Blender import/render test
+fi
+export DEBIAN_FRONTEND=noninteractive
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

@@ -1,0 +1,64 @@
+#!/usr/bin/env bash
+# End-to-end checks of the voxelize CLI: bash voxelize.sh BIN_DIR SOURCE_DIR
+set -u
+BIN="$1/voxelize"
+SRC="$2"
+SCENE="$SRC/data/scenes/fig1a.cvg"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+# expect_error NAME OUTFILE ARGS...: non-zero exit, "voxelize: error:" or a diagnostic, no file
+expect_error() {
+  local name="$1" out="$2"; shift 2
+  if "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr"; then
+    fail "$name: exit status 0"
+  fi
+  if ! grep -q "error" "$TMP/stderr"; then fail "$name: no error message"; cat "$TMP/stderr"; fi
+  if [ -e "$out" ]; then fail "$name: output file left behind"; rm -f "$out"; fi
+  if ls -a "$(dirname "$out")" 2>/dev/null | grep -q '\.tmp\.'; then fail "$name: temp file left"; fi
+}
+
+# --help
+"$BIN" --help >"$TMP/help" 2>&1 || fail "--help exits non-zero"
+grep -q -- "--res" "$TMP/help" || fail "--help does not mention --res"
+
+# a successful run
+OUT="$TMP/fig1a.vdb"
+if ! "$BIN" "$SCENE" -o "$OUT" --res 48 2>"$TMP/stderr"; then
+  fail "successful run failed"; cat "$TMP/stderr"
+fi
+[ -s "$OUT" ] || fail "no output written"
+grep -q "active voxels" "$TMP/stderr" || fail "no summary on stderr"
+grep -q "evaluations" "$TMP/stderr" || fail "summary lacks evaluations"
+if command -v vdb_print >/dev/null; then
+  vdb_print -l "$OUT" >"$TMP/print" 2>&1 || fail "vdb_print cannot read the output"
+  grep -q "density" "$TMP/print" || fail "no density grid"
+  grep -q "color" "$TMP/print" || fail "no color grid"
+  grep -q "creator: fieldvol voxelize" "$TMP/print" || fail "no creator metadata"
+fi
+# quiet, --set, --fields, --half, --threads
+"$BIN" "$SCENE" -o "$TMP/q.vdb" --res 32 --quiet --set a=0.3 --fields density,color --half \
+  --threads 1 2>"$TMP/stderr" || fail "quiet run failed"
+[ -s "$TMP/stderr" ] && fail "--quiet printed something"
+[ -s "$TMP/q.vdb" ] || fail "quiet run wrote nothing"
+
+# bad inputs
+expect_error "--res 0" "$TMP/bad1.vdb" "$SCENE" -o "$TMP/bad1.vdb" --res 0
+expect_error "unknown field" "$TMP/bad2.vdb" "$SCENE" -o "$TMP/bad2.vdb" --res 16 --fields density,nosuch
+grep -q "nosuch" "$TMP/stderr" || fail "unknown field not named"
+expect_error "unwritable output" "$TMP/nodir/x.vdb" "$SCENE" -o "$TMP/nodir/x.vdb" --res 16
+expect_error "inverted bounds" "$TMP/bad3.vdb" "$SCENE" -o "$TMP/bad3.vdb" --bounds 1,1,1,0,0,0
+expect_error "non-finite bounds" "$TMP/bad4.vdb" "$SCENE" -o "$TMP/bad4.vdb" --bounds 0,0,0,inf,1,1
+expect_error "malformed bounds" "$TMP/bad5.vdb" "$SCENE" -o "$TMP/bad5.vdb" --bounds 0,0,0,1
+expect_error "memory limit" "$TMP/bad6.vdb" "$SCENE" -o "$TMP/bad6.vdb" --res 4096 --max-memory 16M
+grep -q "fits" "$TMP/stderr" || fail "memory refusal gives no resolution that fits"
+expect_error "unknown --set" "$TMP/bad7.vdb" "$SCENE" -o "$TMP/bad7.vdb" --set nosuch=1
+printf 'field F = 1 +\nobject o { opacity = F }\nscene = o\n' >"$TMP/broken.cvg"
+expect_error "malformed scene" "$TMP/bad8.vdb" "$TMP/broken.cvg" -o "$TMP/bad8.vdb"
+grep -q "broken.cvg:" "$TMP/stderr" || fail "scene error has no file:line:column"
+expect_error "missing scene" "$TMP/bad9.vdb" "$TMP/does-not-exist.cvg" -o "$TMP/bad9.vdb"
+
+if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
+echo "all voxelize CLI checks passed"
