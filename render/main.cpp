@@ -192,6 +192,9 @@ int main(int argc, char** argv) {
     const render::FieldSource& source =
         grids ? static_cast<const render::FieldSource&>(*grids) : *live;
     if (stepVoxels < 0) throw std::runtime_error("--step-voxels must be positive");
+    // The indirect path marches like the direct one (the scene's step, else Delta), so
+    // the two images differ only by the representation.
+    if (st.step <= 0 && live) st.step = live->defaultStep();
     if (stepVoxels > 0) {
       if (!grids) throw std::runtime_error("--step-voxels needs a grid input (--volume or a .vdb)");
       st.step = stepVoxels * grids->voxelSize();
