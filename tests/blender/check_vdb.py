@@ -1,0 +1,126 @@
+# Headless Blender check of a .vdb written by voxelize (run by tests/blender/run.sh):
+#   blender -b --factory-startup --python check_vdb.py -- FILE.vdb OUT.png x0,y0,z0,x1,y1,z1 VOXEL
+# Imports the file, checks grid names/types and the object's bounds against the scene,
+# renders it with Cycles on the CPU through a Principled Volume that reads `density`
+# and `color`, and checks the image is not empty and shows the scene's colours
+# (fig1a: red on the left blob, green on the right). Exits 1 on any failed check.
+import sys
+import math
+
+import bpy
+
+args = sys.argv[sys.argv.index("--") + 1:]
+vdb_path, out_png, bounds_s, voxel_s = args
+lo_hi = [float(v) for v in bounds_s.split(",")]
+lo, hi = lo_hi[:3], lo_hi[3:]
+voxel = float(voxel_s)
+failures = []
+
+
+def check(cond, what):
+    print(("ok   " if cond else "FAIL ") + what)
+    if not cond:
+        failures.append(what)
+
+
+# Start from an empty scene.
+for obj in list(bpy.data.objects):
+    bpy.data.objects.remove(obj, do_unlink=True)
+
+bpy.ops.object.volume_import(filepath=vdb_path, align="WORLD", location=(0, 0, 0))
+vol_obj = bpy.context.selected_objects[0]
+volume = vol_obj.data
+volume.grids.load()
+grids = {g.name: g.data_type for g in volume.grids}
+print("grids:", grids)
+check(grids.get("density") == "FLOAT", "density is a float grid")
+check(grids.get("color") in ("VECTOR_FLOAT", "FLOAT3"), "color is a vec3 float grid")
+
+# Bounds of the imported object in world space against the scene's bounds.
+corners = [vol_obj.matrix_world @ __import__("mathutils").Vector(c) for c in vol_obj.bound_box]
+blo = [min(c[i] for c in corners) for i in range(3)]
+bhi = [max(c[i] for c in corners) for i in range(3)]
+print("object bounds:", blo, bhi, "scene bounds:", lo, hi)
+slack = 3 * voxel
+for i, axis in enumerate("xyz"):
+    check(blo[i] >= lo[i] - slack and bhi[i] <= hi[i] + slack,
+          f"object {axis} extent [{blo[i]:.3f}, {bhi[i]:.3f}] within the scene bounds")
+    check(bhi[i] - blo[i] >= 0.6 * (hi[i] - lo[i]),
+          f"object {axis} extent covers most of the scene's {axis} extent")
+
+# A Principled Volume reading density and color.
+mat = bpy.data.materials.new("fieldvol")
+mat.use_nodes = True
+nt = mat.node_tree
+for n in list(nt.nodes):
+    nt.nodes.remove(n)
+out = nt.nodes.new("ShaderNodeOutputMaterial")
+pv = nt.nodes.new("ShaderNodeVolumePrincipled")
+# Blender 3.x: the attribute names are string inputs of the node.
+pv.inputs["Density Attribute"].default_value = "density"
+pv.inputs["Density"].default_value = 1.0
+pv.inputs["Color Attribute"].default_value = "color"
+pv.inputs["Color"].default_value = (1, 1, 1, 1)
+nt.links.new(pv.outputs["Volume"], out.inputs["Volume"])
+vol_obj.data.materials.clear()
+vol_obj.data.materials.append(mat)
+
+# Camera as in fig1a.cvg: at (cx, cy, 4.2) looking down -z with y up, 40 degrees.
+cx, cy = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
+cam_data = bpy.data.cameras.new("cam")
+cam_data.sensor_fit = "VERTICAL"
+cam_data.angle = math.radians(40)
+cam = bpy.data.objects.new("cam", cam_data)
+cam.location = (cx, cy, 4.2)
+cam.rotation_euler = (0, 0, 0)
+bpy.context.scene.collection.objects.link(cam)
+bpy.context.scene.camera = cam
+sun_data = bpy.data.lights.new("sun", type="SUN")
+sun_data.energy = 3.0
+sun = bpy.data.objects.new("sun", sun_data)
+sun.rotation_euler = (math.radians(20), math.radians(-20), 0)
+bpy.context.scene.collection.objects.link(sun)
+
+scene = bpy.context.scene
+scene.render.engine = "CYCLES"
+scene.cycles.device = "CPU"
+scene.cycles.samples = 16
+scene.cycles.use_denoising = False
+scene.cycles.volume_step_rate = 1.0
+scene.render.resolution_x = 160
+scene.render.resolution_y = 160
+scene.render.film_transparent = True
+scene.render.image_settings.file_format = "PNG"
+scene.render.image_settings.color_mode = "RGBA"
+scene.render.filepath = out_png
+bpy.ops.render.render(write_still=True)
+
+img = bpy.data.images.load(out_png)
+W, H = img.size
+px = list(img.pixels)
+alpha_sum = 0.0
+covered = 0
+red_left = green_left = red_right = green_right = 0.0
+for y in range(H):
+    for x in range(W):
+        i = (y * W + x) * 4
+        r, g, b, a = px[i:i + 4]
+        alpha_sum += a
+        if a > 0.05:
+            covered += 1
+            if x < W // 2:
+                red_left += r
+                green_left += g
+            else:
+                red_right += r
+                green_right += g
+print(f"covered pixels: {covered} of {W*H}; red L/R {red_left:.1f}/{red_right:.1f}; "
+      f"green L/R {green_left:.1f}/{green_right:.1f}")
+check(covered > 0.05 * W * H, "the render is not empty")
+check(red_left > 1.3 * red_right, "red where the scene is red (left blob)")
+check(green_right > 1.3 * green_left, "green where the scene is green (right blob)")
+
+if failures:
+    print(f"{len(failures)} check(s) failed")
+    sys.exit(1)
+print("all Blender checks passed")
