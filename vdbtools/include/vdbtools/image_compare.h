@@ -1,0 +1,22 @@
+// Image comparison statistics (vdbtools compare, tests, benchmarks).
+#pragma once
+#include "render/image.h"
+
+#include <string>
+
+namespace vdbtools {
+
+struct ImageDiff {
+  double rmse = 0;       // over the RGB channels of the premultiplied images
+  double psnr = 0;       // 20 log10(1 / rmse), infinite when identical
+  double maxAbs = 0;     // largest channel difference (RGB)
+  double alphaRmse = 0;  // over alpha
+  int width = 0, height = 0;
+};
+
+// Throws std::runtime_error when the sizes differ. `diff` (optional) receives
+// |a - b| per RGB channel, scaled by `diffScale`, alpha 1.
+ImageDiff compareImages(const render::Image& a, const render::Image& b,
+                        render::Image* diff = nullptr, double diffScale = 1.0);
+
+}  // namespace vdbtools

@@ -1,0 +1,184 @@
+#include "vdbtools/info.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/Statistics.h>
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+namespace vdbtools {
+
+namespace {
+
+std::string jsonEscape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+      continue;
+    }
+    o += c;
+  }
+  return o;
+}
+
+struct GridFacts {
+  std::string name, type, cls, note;
+  openvdb::Vec3d voxel;
+  bool cubic = true;
+  openvdb::Index64 activeVoxels = 0, tiles = 0, leaves = 0, memory = 0;
+  bool hasRange = false;
+  double lo = 0, hi = 0;
+  openvdb::Index64 nonFinite = 0;
+  openvdb::CoordBBox bbox;
+  std::vector<std::pair<std::string, std::string>> meta;
+};
+
+template <class GridT>
+void scalarStats(const GridT& g, GridFacts& f) {
+  bool first = true;
+  for (auto it = g.cbeginValueOn(); it; ++it) {
+    double v = static_cast<double>(*it);
+    if (!std::isfinite(v)) {
+      ++f.nonFinite;
+      continue;
+    }
+    if (first || v < f.lo) f.lo = v;
+    if (first || v > f.hi) f.hi = v;
+    first = false;
+  }
+  f.hasRange = !first;
+}
+
+void vecStats(const openvdb::Vec3SGrid& g, GridFacts& f) {
+  bool first = true;
+  for (auto it = g.cbeginValueOn(); it; ++it) {
+    double v = it->length();
+    if (!std::isfinite(v)) {
+      ++f.nonFinite;
+      continue;
+    }
+    if (first || v < f.lo) f.lo = v;
+    if (first || v > f.hi) f.hi = v;
+    first = false;
+  }
+  f.hasRange = !first;
+}
+
+}  // namespace
+
+std::string describeVdb(const std::string& path, bool json) {
+  openvdb::initialize();
+  openvdb::GridPtrVecPtr grids;
+  openvdb::MetaMap::Ptr fileMeta;
+  try {
+    openvdb::io::File file(path);
+    file.open();
+    grids = file.getGrids();
+    fileMeta = file.getMetadata();
+    file.close();
+  } catch (const std::exception& e) {
+    throw std::runtime_error("'" + path + "': cannot read OpenVDB file (" + e.what() + ")");
+  }
+  std::vector<GridFacts> facts;
+  for (const auto& g : *grids) {
+    GridFacts f;
+    f.name = g->getName();
+    f.type = g->valueType();
+    f.cls = openvdb::GridBase::gridClassToString(g->getGridClass());
+    f.voxel = g->transform().voxelSize();
+    f.cubic = g->transform().hasUniformScale();
+    f.activeVoxels = g->activeVoxelCount();
+    f.memory = g->memUsage();
+    f.bbox = g->evalActiveVoxelBoundingBox();
+    for (auto it = g->beginMeta(); it != g->endMeta(); ++it)
+      f.meta.push_back({it->first, it->second->str()});
+    if (f.type.find("ptdata") != std::string::npos) f.note = "points grid (no voxel data)";
+    if (auto fg = openvdb::GridBase::grid<openvdb::FloatGrid>(g)) {
+      f.leaves = fg->tree().leafCount();
+      f.tiles = fg->tree().activeTileCount();
+      scalarStats(*fg, f);
+    } else if (auto dg = openvdb::GridBase::grid<openvdb::DoubleGrid>(g)) {
+      f.leaves = dg->tree().leafCount();
+      f.tiles = dg->tree().activeTileCount();
+      scalarStats(*dg, f);
+    } else if (auto ig = openvdb::GridBase::grid<openvdb::Int32Grid>(g)) {
+      f.leaves = ig->tree().leafCount();
+      f.tiles = ig->tree().activeTileCount();
+      scalarStats(*ig, f);
+    } else if (auto vg = openvdb::GridBase::grid<openvdb::Vec3SGrid>(g)) {
+      f.leaves = vg->tree().leafCount();
+      f.tiles = vg->tree().activeTileCount();
+      vecStats(*vg, f);
+    } else if (f.note.empty()) {
+      f.note = "unsupported value type (not inspected)";
+    }
+    if (f.activeVoxels == 0 && f.note.empty()) f.note = "empty grid";
+    if (f.nonFinite) f.note += (f.note.empty() ? "" : "; ") + std::to_string(f.nonFinite) + " non-finite values";
+    facts.push_back(f);
+  }
+  std::ostringstream o;
+  o << std::setprecision(6);
+  if (json) {
+    o << "{\n  \"file\": \"" << jsonEscape(path) << "\",\n  \"metadata\": {";
+    bool firstMeta = true;
+    if (fileMeta)
+      for (auto it = fileMeta->beginMeta(); it != fileMeta->endMeta(); ++it) {
+        o << (firstMeta ? "\n" : ",\n") << "    \"" << jsonEscape(it->first) << "\": \""
+          << jsonEscape(it->second->str()) << "\"";
+        firstMeta = false;
+      }
+    o << (firstMeta ? "" : "\n  ") << "},\n  \"grids\": [";
+    for (size_t i = 0; i < facts.size(); ++i) {
+      const GridFacts& f = facts[i];
+      o << (i ? ",\n" : "\n") << "    {\"name\": \"" << jsonEscape(f.name) << "\", \"type\": \""
+        << f.type << "\", \"class\": \"" << f.cls << "\", \"voxel_size\": [" << f.voxel[0]
+        << ", " << f.voxel[1] << ", " << f.voxel[2] << "], \"cubic\": "
+        << (f.cubic ? "true" : "false") << ", \"active_voxels\": " << f.activeVoxels
+        << ", \"active_tiles\": " << f.tiles << ", \"leaves\": " << f.leaves
+        << ", \"memory_bytes\": " << f.memory << ", \"non_finite\": " << f.nonFinite;
+      if (f.hasRange) o << ", \"min\": " << f.lo << ", \"max\": " << f.hi;
+      if (!f.bbox.empty())
+        o << ", \"index_bbox\": [[" << f.bbox.min().x() << ", " << f.bbox.min().y() << ", "
+          << f.bbox.min().z() << "], [" << f.bbox.max().x() << ", " << f.bbox.max().y() << ", "
+          << f.bbox.max().z() << "]]";
+      if (!f.note.empty()) o << ", \"note\": \"" << jsonEscape(f.note) << "\"";
+      o << ", \"metadata\": {";
+      for (size_t k = 0; k < f.meta.size(); ++k)
+        o << (k ? ", " : "") << "\"" << jsonEscape(f.meta[k].first) << "\": \""
+          << jsonEscape(f.meta[k].second) << "\"";
+      o << "}}";
+    }
+    o << "\n  ]\n}\n";
+    return o.str();
+  }
+  o << path << ": " << facts.size() << " grid(s)\n";
+  for (const GridFacts& f : facts) {
+    o << "  " << f.name << "  " << f.type << "  " << f.cls << "\n";
+    o << "    voxel size " << f.voxel[0] << " x " << f.voxel[1] << " x " << f.voxel[2]
+      << (f.cubic ? "" : "  (non-cubic)") << "\n";
+    o << "    active voxels " << f.activeVoxels << ", tiles " << f.tiles << ", leaves "
+      << f.leaves << ", memory " << f.memory / 1024.0 / 1024.0 << " MiB\n";
+    if (!f.bbox.empty())
+      o << "    index bbox " << f.bbox.min() << " - " << f.bbox.max() << "\n";
+    if (f.hasRange) o << "    value range [" << f.lo << ", " << f.hi << "]\n";
+    if (!f.note.empty()) o << "    note: " << f.note << "\n";
+    for (const auto& m : f.meta) {
+      if (m.first.rfind("file_", 0) == 0) continue;  // OpenVDB's own bookkeeping
+      o << "    " << m.first << " = " << m.second << "\n";
+    }
+  }
+  if (fileMeta && fileMeta->metaCount()) {
+    o << "  file metadata:\n";
+    for (auto it = fileMeta->beginMeta(); it != fileMeta->endMeta(); ++it)
+      o << "    " << it->first << " = " << it->second->str() << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace vdbtools
