@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> sets, lightSpecs;
   int spp = 0, threads = 0;
   double step = 0, fov = 0;
-  bool quiet = false, noShadows = false, depth = false, flat = false;
+  bool quiet = false, noShadows = false, depth = false, flat = false, exactShadows = false;
+  double shadowStep = 0;
   app.add_option("input", input, "Scene file (.cvg) or grid file (.vdb)")->required();
   app.add_option("--volume", volume, "With a scene: render the grids voxelize wrote (indirect path)");
   app.add_option("--grid", gridName, "Grid to render from a .vdb (default: density, else the first float grid)");
@@ -111,6 +112,9 @@ int main(int argc, char** argv) {
                  "or pos=x,y,z[,...]");
   app.add_option("--mode", modeS, "dvr (default), mip, or iso=L1,L2,... (iso-surfaces of the geometry field)");
   app.add_flag("--no-shadows", noShadows, "Do not attenuate lights by the volume");
+  app.add_flag("--exact-shadows", exactShadows,
+               "One shadow ray per shaded sample instead of the cached light transmittance");
+  app.add_option("--shadow-step", shadowStep, "Shadow-ray step as a multiple of the step (default 2)");
   app.add_flag("--flat", flat, "No Phong shading: emission-absorption with the albedo");
   app.add_flag("--depth", depth, "Add a depth (Z) channel to EXR output");
   app.add_option("--threads", threads, "Worker threads (default: all cores)");
@@ -119,6 +123,20 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
+    // Refuse a bad output path before any work.
+    {
+      auto lower = output;
+      for (auto& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+      bool ok = lower.size() > 4 && (lower.compare(lower.size() - 4, 4, ".exr") == 0 ||
+                                     lower.compare(lower.size() - 4, 4, ".png") == 0);
+      if (!ok) throw std::runtime_error("output '" + output + "': use a .exr or .png file name");
+      size_t slash = output.find_last_of('/');
+      std::string dir = slash == std::string::npos ? "." : output.substr(0, slash);
+      if (dir.empty()) dir = "/";
+      if (::access(dir.c_str(), W_OK) != 0)
+        throw std::runtime_error("output '" + output + "': directory '" + dir +
+                                 "' is not writable or does not exist");
+    }
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
     auto endsWith = [](const std::string& a, const std::string& b) {
@@ -156,6 +174,9 @@ int main(int argc, char** argv) {
       throw std::runtime_error("--mode '" + modeS + "': expected dvr, mip or iso=LEVELS");
     }
     st.shadows = !noShadows;
+    st.shadowCache = !exactShadows;
+    if (shadowStep < 0) throw std::runtime_error("--shadow-step must be positive");
+    if (shadowStep > 0) st.shadowStepFactor = shadowStep;
     st.shading = !flat;
     st.depth = depth;
     st.threads = threads;

@@ -53,7 +53,7 @@ struct GridSource::Impl {
   float opacityOf(float v) const {
     if (levelSet) return v < 0.f ? 1.f : 0.f;
     if (!(v > 0.f)) return 0.f;
-    return float(-std::expm1(-double(v) * (ours ? delta : extinction)));
+    return -std::expm1(-v * float(ours ? delta : extinction));
   }
 };
 
@@ -251,16 +251,29 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
                              chosen->valueType() + " values; a density must be a float grid");
   m.density = openvdb::gridPtrCast<openvdb::FloatGrid>(chosen);
   m.levelSet = m.density->getGridClass() == openvdb::GRID_LEVEL_SET;
-  // Non-finite values: refuse with the first offending voxel named.
-  for (auto it = m.density->cbeginValueOn(); it; ++it) {
-    if (!std::isfinite(*it)) {
-      openvdb::Coord c = it.getCoord();
-      std::ostringstream s;
-      s << "'" << path << "': grid '" << m.density->getName() << "' holds a non-finite value ("
-        << *it << ") at voxel (" << c.x() << ", " << c.y() << ", " << c.z()
-        << "); refusing to render it";
-      throw std::runtime_error(s.str());
-    }
+  // Non-finite values: refuse with the first offending voxel named. Leaf buffers are
+  // scanned directly (fast); tiles through a value iterator that stops above the leaves.
+  auto nonFinite = [&](const openvdb::Coord& c, float v) {
+    std::ostringstream s;
+    s << "'" << path << "': grid '" << m.density->getName() << "' holds a non-finite value ("
+      << v << ") at voxel (" << c.x() << ", " << c.y() << ", " << c.z()
+      << "); refusing to render it";
+    throw std::runtime_error(s.str());
+  };
+  for (auto leaf = m.density->tree().cbeginLeaf(); leaf; ++leaf) {
+    const float* buf = leaf->buffer().data();
+    bool bad = false;
+    for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i)
+      bad |= !std::isfinite(buf[i]);
+    if (!bad) continue;
+    for (auto v = leaf->cbeginValueOn(); v; ++v)
+      if (!std::isfinite(*v)) nonFinite(v.getCoord(), *v);
+  }
+  {
+    auto it = m.density->tree().cbeginValueOn();
+    it.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
+    for (; it; ++it)
+      if (!std::isfinite(*it)) nonFinite(it.getCoord(), *it);
   }
   openvdb::Vec3d vs = m.density->transform().voxelSize();
   m.voxel = std::min(vs[0], std::min(vs[1], vs[2]));
@@ -341,9 +354,10 @@ bool GridSource::fillOccupancy(const dvec3& origin, const dvec3& cell, const int
     for (auto v = it->cbeginValueOn(); v && !any; ++v) any = m.levelSet || m.opacityOf(*v) > 0.f;
     if (any) mark(it->getNodeBoundingBox());
   }
-  // Active tiles above the leaf level.
-  for (auto it = m.density->cbeginValueOn(); it; ++it) {
-    if (!it.isTileValue()) continue;
+  // Active tiles above the leaf level (the iterator stops above the leaves).
+  auto it = m.density->tree().cbeginValueOn();
+  it.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
+  for (; it; ++it) {
     if (!m.levelSet && !(m.opacityOf(*it) > 0.f)) continue;
     openvdb::CoordBBox bb;
     it.getBoundingBox(bb);

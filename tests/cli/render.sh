@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# End-to-end checks of the render CLI: bash render.sh BIN_DIR SOURCE_DIR
+set -u
+BIN="$1/render"
+TOOLS="$1/vdbtools"
+VOX="$1/voxelize"
+SRC="$2"
+DATA="$SRC/../shared/data/vdb"
+SCENE="$SRC/data/scenes/fig1a.cvg"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+# expect_error NAME PATTERN OUTFILE ARGS...: non-zero exit, PATTERN on stderr, no file
+expect_error() {
+  local name="$1" pattern="$2" out="$3"; shift 3
+  if "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr"; then fail "$name: exit status 0"; fi
+  if ! grep -qE -- "$pattern" "$TMP/stderr"; then
+    fail "$name: message does not match '$pattern'"; cat "$TMP/stderr"
+  fi
+  if [ -e "$out" ]; then fail "$name: output file left behind"; rm -f "$out"; fi
+  if ls -a "$(dirname "$out")" 2>/dev/null | grep -q '\.tmp'; then fail "$name: temp file left"; fi
+}
+
+"$BIN" --help >"$TMP/help" 2>&1 || fail "--help exits non-zero"
+for opt in --volume --grid --res --spp --step --eye --light --mode --absorb --scatter --threads --set; do
+  grep -q -- "$opt" "$TMP/help" || fail "--help does not mention $opt"
+done
+
+# direct, indirect and a third-party file
+"$BIN" "$SCENE" -o "$TMP/direct.png" --res 64x64 -q || fail "direct render failed"
+[ -s "$TMP/direct.png" ] || fail "no direct image"
+"$VOX" -q "$SCENE" -o "$TMP/fig1a.vdb" --res 64 || fail "voxelize failed"
+"$BIN" "$SCENE" --volume "$TMP/fig1a.vdb" -o "$TMP/indirect.exr" --res 64x64 --depth -q || fail "indirect render failed"
+"$TOOLS" compare "$TMP/direct.png" "$TMP/direct.png" --tolerance 0 >/dev/null || fail "an image differs from itself"
+for mode in mip iso=0.3,0.45; do
+  "$BIN" "$SCENE" -o "$TMP/mode.png" --res 32x32 --mode "$mode" -q || fail "--mode $mode failed"
+done
+if [ -d "$DATA" ]; then
+  "$BIN" "$DATA/openusd_smoke_000002.vdb" -o "$TMP/smoke.png" --res 64x64 -q || fail "non-cubic smoke failed"
+  "$BIN" "$DATA/arnoldusd_torus01.vdb" -o "$TMP/torus.png" --res 32x32 -q || fail "grid not named density failed"
+  "$BIN" "$DATA/openusd_smoke_000001.vdb" -o "$TMP/empty.png" --res 16x16 2>"$TMP/stderr" || fail "empty grid failed"
+  grep -q "no active voxels" "$TMP/stderr" || fail "empty grid: no warning"
+  expect_error "points grid" "points grid" "$TMP/p.png" "$DATA/arnoldusd_pointgrid.vdb" -o "$TMP/p.png"
+  expect_error "int grid as density" "int32 values" "$TMP/i.png" "$DATA/openusd_smoke_000001.vdb" --grid obstacles -o "$TMP/i.png"
+  expect_error "vec3 grid as density" "vec3s values" "$TMP/v.png" "$DATA/openusd_smoke_000001.vdb" --grid velocity -o "$TMP/v.png"
+  expect_error "missing grid name" "no grid named 'nope'.*'density'" "$TMP/m.png" "$DATA/openusd_densityAndHeat.vdb" --grid nope -o "$TMP/m.png"
+  head -c 20000 "$DATA/openusd_smoke_000002.vdb" > "$TMP/truncated.vdb"
+  expect_error "truncated file" "cannot read OpenVDB file" "$TMP/t.png" "$TMP/truncated.vdb" -o "$TMP/t.png"
+fi
+echo "garbage" > "$TMP/corrupt.vdb"
+expect_error "corrupt file" "cannot read OpenVDB file" "$TMP/c.png" "$TMP/corrupt.vdb" -o "$TMP/c.png"
+expect_error "missing file" "cannot read" "$TMP/x.png" "$TMP/none.vdb" -o "$TMP/x.png"
+expect_error "unwritable output" "not writable" "/nonexistent-dir/x.png" "$SCENE" -o /nonexistent-dir/x.png
+expect_error "bad extension" "use a .exr or .png" "$TMP/x.jpg" "$SCENE" -o "$TMP/x.jpg"
+expect_error "bad --res" "--res" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --res 0x10
+expect_error "bad --mode" "--mode" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --mode foo
+expect_error "bad --light" "--light" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --light color=1,1,1
+printf 'object a { opacity = 1 +* 2 }\n' > "$TMP/bad.cvg"
+expect_error "malformed scene" "bad.cvg:1:[0-9]+: error" "$TMP/b.png" "$TMP/bad.cvg" -o "$TMP/b.png"
+expect_error "--volume with a foreign file" "not written by voxelize" "$TMP/f.png" "$SCENE" --volume "$DATA/arnoldusd_torus01.vdb" -o "$TMP/f.png"
+
+if [ $fails -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
+echo "all render CLI checks passed"
