@@ -204,6 +204,7 @@ int main(int argc, char** argv) {
       go.absorb = absorb;
       go.scatter = scatter;
       go.fallback = live.get();
+      go.fallbackSetsGeometry = live && scene.root.has("geometry");
       grids = std::make_unique<render::GridSource>(vdbInput ? input : volume, go);
       if (!vdbInput && !grids->writtenByFieldvol())
         throw std::runtime_error("--volume '" + volume +

@@ -41,6 +41,7 @@ struct GridSource::Impl {
   openvdb::FloatGrid::Ptr geometry;
   bool levelSet = false;
   bool ours = false;
+  bool fallbackGeometry = false;
   double delta = 1;          // the sampling distance opacity is defined for
   double extinction = 1;     // third-party: absorb + scatter
   float albedo = 1;          // third-party: scatter / (absorb + scatter)
@@ -67,8 +68,31 @@ using VecSampler =
 struct FloatChannel {
   openvdb::FloatGrid::ConstAccessor acc;
   FloatSampler s;
-  explicit FloatChannel(const openvdb::FloatGrid& g) : acc(g.getConstAccessor()), s(acc, g.transform()) {}
+  const openvdb::math::Transform& xf;
+  explicit FloatChannel(const openvdb::FloatGrid& g)
+      : acc(g.getConstAccessor()), s(acc, g.transform()), xf(g.transform()) {}
   float at(float x, float y, float z) const { return s.wsSample(openvdb::Vec3d(x, y, z)); }
+  // Gradient of the trilinear interpolant in the cell that contains p, in world
+  // space. It reads the same 8 voxels as the value (so the one-voxel apron voxelize
+  // writes suffices, where central differences a voxel apart would read past it).
+  openvdb::Vec3d gradient(float x, float y, float z) const {
+    openvdb::Vec3d w(x, y, z), ip = xf.worldToIndex(w);
+    openvdb::Coord c(int(std::floor(ip.x())), int(std::floor(ip.y())), int(std::floor(ip.z())));
+    double u = ip.x() - c.x(), v = ip.y() - c.y(), t = ip.z() - c.z();
+    double f[2][2][2];
+    for (int k = 0; k < 2; ++k)
+      for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) f[i][j][k] = acc.getValue(c.offsetBy(i, j, k));
+    auto lerp = [](double a, double b, double s) { return a + (b - a) * s; };
+    double gx = lerp(lerp(f[1][0][0] - f[0][0][0], f[1][1][0] - f[0][1][0], v),
+                     lerp(f[1][0][1] - f[0][0][1], f[1][1][1] - f[0][1][1], v), t);
+    double gy = lerp(lerp(f[0][1][0] - f[0][0][0], f[1][1][0] - f[1][0][0], u),
+                     lerp(f[0][1][1] - f[0][0][1], f[1][1][1] - f[1][0][1], u), t);
+    double gz = lerp(lerp(f[0][0][1] - f[0][0][0], f[1][0][1] - f[1][0][0], u),
+                     lerp(f[0][1][1] - f[0][1][0], f[1][1][1] - f[1][1][0], u), v);
+    // index-space gradient to world space: the inverse-transpose Jacobian
+    return xf.baseMap()->applyIJT(openvdb::Vec3d(gx, gy, gz), w);
+  }
 };
 
 class GridSampler : public FieldSampler {
@@ -116,20 +140,22 @@ class GridSampler : public FieldSampler {
     for (int a = 0; a < 4; ++a)
       if (attr_[a])
         for (size_t i = 0; i < n; ++i) dst[a][i] = attr_[a]->at(x[i], y[i], z[i]);
-    // Normals: central differences of the geometry field (a voxel apart per axis).
-    const bool gradientFromGrid = m_.ours || m_.levelSet || geometry_;
+    // Normals: the gradient of the trilinear interpolant of the geometry grid (the
+    // density when there is none; for our files that is a monotone map of opacity, so
+    // the direction is the opacity gradient's).
+    const bool gradientFromGrid =
+        geometry_ || (!m_.fallbackGeometry && (m_.ours || m_.levelSet));
     for (size_t i = 0; i < n; ++i) {
       if (!gradientFromGrid) {
         if (!fallback_) o.gx[i] = o.gy[i] = o.gz[i] = 0.f;
         continue;
       }
-      const float h = float(m_.voxel);
-      float gx = geometryValue(x[i] + h, y[i], z[i]) - geometryValue(x[i] - h, y[i], z[i]);
-      float gy = geometryValue(x[i], y[i] + h, z[i]) - geometryValue(x[i], y[i] - h, z[i]);
-      float gz = geometryValue(x[i], y[i], z[i] + h) - geometryValue(x[i], y[i], z[i] - h);
-      o.gx[i] = gx / (2 * h);
-      o.gy[i] = gy / (2 * h);
-      o.gz[i] = gz / (2 * h);
+      openvdb::Vec3d g = geometry_ ? geometry_->gradient(x[i], y[i], z[i])
+                                   : density_.gradient(x[i], y[i], z[i]);
+      if (!geometry_ && m_.levelSet) g = -g;  // geometry = -distance: inside is higher
+      o.gx[i] = float(g.x());
+      o.gy[i] = float(g.y());
+      o.gz[i] = float(g.z());
     }
   }
 
@@ -189,6 +215,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
   Impl& m = *impl_;
   m.path = path;
   m.fallback = opt.fallback;
+  m.fallbackGeometry = opt.fallback && opt.fallbackSetsGeometry;
   openvdb::GridPtrVecPtr grids;
   openvdb::MetaMap::Ptr fileMeta;
   try {

@@ -32,6 +32,9 @@ struct GridSourceOptions {
   std::string gridName;        // empty: `density`, else the first float grid
   double absorb = 0.1, scatter = 1.5;  // third-party fog (vdb_render's defaults)
   const FieldSource* fallback = nullptr;  // attributes the file lacks
+  // The fallback sets its own geometry field: when the file has no `geometry` grid,
+  // normals come from the fallback instead of the density grid's gradient.
+  bool fallbackSetsGeometry = false;
 };
 
 class GridSource : public FieldSource {

@@ -1,0 +1,71 @@
+// Direct against indirect: fig1a.cvg rendered from its live fields and from its
+// voxelisation, with the same camera, lights, step and jitter. The difference must
+// be small at a resolution that resolves the shells, and shrink as it grows.
+#include "field/scene.h"
+#include "render/camera.h"
+#include "render/grid_source.h"
+#include "render/integrator.h"
+#include "render/live_source.h"
+#include "vdbtools/image_compare.h"
+#include "voxel/voxelizer.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <unistd.h>
+
+namespace {
+
+render::IntegratorSettings settings(const field::Scene& sc) {
+  render::IntegratorSettings s;
+  s.width = s.height = 64;
+  s.spp = 8;
+  s.step = sc.render.samplingDistance;
+  render::LightDesc L;
+  const field::Light& l = sc.lights.at(0);
+  L.direction = {l.direction.x, l.direction.y, l.direction.z};
+  s.lights = {L};
+  return s;
+}
+
+double directVsIndirect(const field::Scene& sc, int res, const render::Image& direct) {
+  std::string path = "/tmp/fieldvol_dvi_" + std::to_string(::getpid()) + "_" +
+                     std::to_string(res) + ".vdb";
+  voxel::Options vo;
+  vo.resolution = res;
+  vo.quiet = true;
+  voxel::voxelizeScene(sc, vo, path);
+  render::LiveSource live(sc);
+  render::GridSourceOptions go;
+  go.fallback = &live;
+  go.fallbackSetsGeometry = sc.root.has("geometry");
+  render::GridSource grids(path, go);
+  std::remove(path.c_str());
+  const field::Camera& c = sc.camera;
+  render::Camera cam({c.eye.x, c.eye.y, c.eye.z}, {c.lookAt.x, c.lookAt.y, c.lookAt.z},
+                     {c.up.x, c.up.y, c.up.z}, c.fov, 64, 64);
+  render::Image img = render::renderImage(grids, cam, settings(sc));
+  return vdbtools::compareImages(direct, img).rmse;
+}
+
+}  // namespace
+
+TEST(DirectVsIndirect, Fig1aAgreesAndConverges) {
+  // Shells 0.1 wide in F (5x the bundled scene's) are a few voxels thick at 256^3;
+  // the bundled 0.02 shells are thinner than a voxel until about 1000^3.
+  field::Scene sc = field::loadScene(FIELDVOL_SOURCE_DIR "/data/scenes/fig1a.cvg", {{"band", "0.1"}});
+  render::LiveSource live(sc);
+  const field::Camera& c = sc.camera;
+  render::Camera cam({c.eye.x, c.eye.y, c.eye.z}, {c.lookAt.x, c.lookAt.y, c.lookAt.z},
+                     {c.up.x, c.up.y, c.up.z}, c.fov, 64, 64);
+  render::Image direct = render::renderImage(live, cam, settings(sc));
+  double peak = 0;
+  for (float v : direct.rgba) peak = std::max<double>(peak, v);
+  ASSERT_GT(peak, 0.2);  // the scene is in view
+  double e128 = directVsIndirect(sc, 128, direct);
+  double e256 = directVsIndirect(sc, 256, direct);
+  std::printf("direct vs indirect RMSE: 128^3 %.4f, 256^3 %.4f\n", e128, e256);
+  EXPECT_LT(e256, 0.03);
+  EXPECT_LT(e256, 0.8 * e128);  // converges with resolution
+}
