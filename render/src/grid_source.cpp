@@ -1,5 +1,7 @@
 #include "render/grid_source.h"
 
+#include "render/vdb_file_check.h"
+
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
 
@@ -50,6 +52,12 @@ struct GridSource::Impl {
   std::vector<GridInfo> infos;
   const FieldSource* fallback = nullptr;
 
+  // Optical depth per Delta from a sampled density (or distance, for level sets).
+  float tauOf(float v) const {
+    if (levelSet) return v < 0.f ? INFINITY : 0.f;
+    if (!(v > 0.f)) return 0.f;
+    return v * float(ours ? delta : extinction);
+  }
   // Opacity from a sampled density (or distance, for level sets).
   float opacityOf(float v) const {
     if (levelSet) return v < 0.f ? 1.f : 0.f;
@@ -66,12 +74,48 @@ using VecSampler =
     openvdb::tools::GridSampler<openvdb::Vec3SGrid::ConstAccessor, openvdb::tools::BoxSampler>;
 
 struct FloatChannel {
+  using LeafT = openvdb::FloatTree::LeafNodeType;
   openvdb::FloatGrid::ConstAccessor acc;
   FloatSampler s;
   const openvdb::math::Transform& xf;
+  bool linear;
+  double w2i[4][3];  // world -> index for linear transforms (row-vector convention)
   explicit FloatChannel(const openvdb::FloatGrid& g)
-      : acc(g.getConstAccessor()), s(acc, g.transform()), xf(g.transform()) {}
-  float at(float x, float y, float z) const { return s.wsSample(openvdb::Vec3d(x, y, z)); }
+      : acc(g.getConstAccessor()), s(acc, g.transform()), xf(g.transform()),
+        linear(g.transform().isLinear()) {
+    if (linear) {
+      openvdb::Mat4d inv = xf.baseMap()->getAffineMap()->getMat4().inverse();
+      for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 3; ++c) w2i[r][c] = inv(r, c);
+    }
+  }
+  // Trilinear sample at a world position: the same values as OpenVDB's BoxSampler
+  // (which interpolates the raw values of the 8 voxels), read straight from the leaf
+  // buffer when the 8 voxels share a leaf.
+  float at(float x, float y, float z) const {
+    if (!linear) return s.wsSample(openvdb::Vec3d(x, y, z));
+    double ix = x * w2i[0][0] + y * w2i[1][0] + z * w2i[2][0] + w2i[3][0];
+    double iy = x * w2i[0][1] + y * w2i[1][1] + z * w2i[2][1] + w2i[3][1];
+    double iz = x * w2i[0][2] + y * w2i[1][2] + z * w2i[2][2] + w2i[3][2];
+    double fx = std::floor(ix), fy = std::floor(iy), fz = std::floor(iz);
+    openvdb::Coord c(static_cast<int>(fx), static_cast<int>(fy), static_cast<int>(fz));
+    float u = float(ix - fx), v = float(iy - fy), t = float(iz - fz);
+    float d[8];  // d[(i<<2)|(j<<1)|k] = value at c + (i, j, k)
+    const int ox = c.x() & 7, oy = c.y() & 7, oz = c.z() & 7;
+    const LeafT* leaf = (ox < 7 && oy < 7 && oz < 7) ? acc.probeConstLeaf(c) : nullptr;
+    if (leaf) {
+      const float* b = leaf->buffer().data();
+      const int o = (ox << 6) | (oy << 3) | oz;
+      d[0] = b[o];      d[1] = b[o + 1];      d[2] = b[o + 8];      d[3] = b[o + 9];
+      d[4] = b[o + 64]; d[5] = b[o + 65];     d[6] = b[o + 72];     d[7] = b[o + 73];
+    } else {
+      for (int q = 0; q < 8; ++q) d[q] = acc.getValue(c.offsetBy(q >> 2, (q >> 1) & 1, q & 1));
+    }
+    float a00 = d[0] + (d[1] - d[0]) * t, a01 = d[2] + (d[3] - d[2]) * t;
+    float a10 = d[4] + (d[5] - d[4]) * t, a11 = d[6] + (d[7] - d[6]) * t;
+    float b0 = a00 + (a01 - a00) * v, b1 = a10 + (a11 - a10) * v;
+    return b0 + (b1 - b0) * u;
+  }
   // Gradient of the trilinear interpolant in the cell that contains p, in world
   // space. It reads the same 8 voxels as the value (so the one-voxel apron voxelize
   // writes suffices, where central differences a voxel apart would read past it).
@@ -107,6 +151,10 @@ class GridSampler : public FieldSampler {
 
   void opacity(const float* x, const float* y, const float* z, float* out, size_t n) override {
     for (size_t i = 0; i < n; ++i) out[i] = m_.opacityOf(density_.at(x[i], y[i], z[i]));
+  }
+  void opticalDepth(const float* x, const float* y, const float* z, float* out,
+                    size_t n) override {
+    for (size_t i = 0; i < n; ++i) out[i] = m_.tauOf(density_.at(x[i], y[i], z[i]));
   }
 
   void scalar(const float* x, const float* y, const float* z, float* out, size_t n) override {
@@ -185,6 +233,7 @@ class GridSampler : public FieldSampler {
 
 std::vector<GridInfo> listGrids(const std::string& path) {
   initVdb();
+  checkVdbFile(path);
   openvdb::io::File file(path);
   try {
     file.open(false);
@@ -216,6 +265,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
   m.path = path;
   m.fallback = opt.fallback;
   m.fallbackGeometry = opt.fallback && opt.fallbackSetsGeometry;
+  checkVdbFile(path);
   openvdb::GridPtrVecPtr grids;
   openvdb::MetaMap::Ptr fileMeta;
   try {

@@ -15,9 +15,21 @@
 
 namespace render {
 
+void FieldSampler::opticalDepth(const float* x, const float* y, const float* z, float* out,
+                                size_t n) {
+  opacity(x, y, z, out, n);
+  for (size_t i = 0; i < n; ++i) out[i] = -std::log1p(-std::min(std::max(out[i], 0.f), 1.f));
+}
+
 namespace {
 
-constexpr int K = 64;  // samples evaluated per batch along a ray
+constexpr int K = 64;
+
+// alpha for a step from the optical depth per Delta: -expm1(-tau * ratio); tau = inf
+// gives 1, tau = 0 gives 0, never NaN.
+inline float alphaOf(float tau, float ratio) {
+  return tau > 0.f ? -std::expm1(-tau * ratio) : 0.f;
+}  // samples evaluated per batch along a ray
 
 inline uint32_t hash32(uint32_t x) {  // lowbias32
   x ^= x >> 16;
@@ -158,9 +170,11 @@ class Marcher {
         t += shadowStep_;
       }
       if (!m) break;
-      c.sampler->opacity(c.sx, c.sy, c.sz, c.sop, m);
+      c.sampler->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
       c.n.shadow += m;
-      for (int i = 0; i < m; ++i) T *= 1.f - field::correctOpacityF(c.sop[i], shadowRatio_);
+      float tau = 0.f;
+      for (int i = 0; i < m; ++i) tau += c.sop[i];
+      T *= std::exp(-tau * shadowRatio_);  // one exp per batch
       batch = std::min(K, batch * 2);
     }
     return T;
@@ -241,13 +255,13 @@ class Marcher {
       int m = gather(c, ray, t, tFar, batch);
       batch = std::min(K, batch * 2);
       if (!m) break;
-      c.sampler->opacity(c.x, c.y, c.z, c.op, m);
+      c.sampler->opticalDepth(c.x, c.y, c.z, c.op, m);
       c.n.opacity += m;
       // Weights first (front to back), so only samples before termination are shaded.
       float Acur = A;
       int cnt = 0;
       for (int i = 0; i < m && Acur < s_.terminationAlpha; ++i) {
-        float a = field::correctOpacityF(c.op[i], ratio_);
+        float a = alphaOf(c.op[i], ratio_);
         if (a <= 0.f) continue;
         float w = (1.f - Acur) * a;
         if (depth == INFINITY && Acur + w > 0.5f) depth = c.t[i];

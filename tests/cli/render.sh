@@ -15,7 +15,7 @@ fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
 # expect_error NAME PATTERN OUTFILE ARGS...: non-zero exit, PATTERN on stderr, no file
 expect_error() {
   local name="$1" pattern="$2" out="$3"; shift 3
-  if "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr"; then fail "$name: exit status 0"; fi
+  if timeout 60 "$BIN" "$@" >"$TMP/stdout" 2>"$TMP/stderr"; then fail "$name: exit status 0"; fi
   if ! grep -qE -- "$pattern" "$TMP/stderr"; then
     fail "$name: message does not match '$pattern'"; cat "$TMP/stderr"
   fi
@@ -46,11 +46,14 @@ if [ -d "$DATA" ]; then
   expect_error "int grid as density" "int32 values" "$TMP/i.png" "$DATA/openusd_smoke_000001.vdb" --grid obstacles -o "$TMP/i.png"
   expect_error "vec3 grid as density" "vec3s values" "$TMP/v.png" "$DATA/openusd_smoke_000001.vdb" --grid velocity -o "$TMP/v.png"
   expect_error "missing grid name" "no grid named 'nope'.*'density'" "$TMP/m.png" "$DATA/openusd_densityAndHeat.vdb" --grid nope -o "$TMP/m.png"
-  head -c 20000 "$DATA/openusd_smoke_000002.vdb" > "$TMP/truncated.vdb"
-  expect_error "truncated file" "cannot read OpenVDB file" "$TMP/t.png" "$TMP/truncated.vdb" -o "$TMP/t.png"
+  # Truncated anywhere: a clear error at once (OpenVDB alone would allocate gigabytes).
+  for n in 100 1000 5000 20000 100000 306891; do
+    head -c $n "$DATA/openusd_smoke_000002.vdb" > "$TMP/truncated.vdb"
+    expect_error "truncated file ($n bytes)" "truncated" "$TMP/t.png" "$TMP/truncated.vdb" -o "$TMP/t.png"
+  done
 fi
 echo "garbage" > "$TMP/corrupt.vdb"
-expect_error "corrupt file" "cannot read OpenVDB file" "$TMP/c.png" "$TMP/corrupt.vdb" -o "$TMP/c.png"
+expect_error "corrupt file" "not a valid OpenVDB file" "$TMP/c.png" "$TMP/corrupt.vdb" -o "$TMP/c.png"
 expect_error "missing file" "cannot read" "$TMP/x.png" "$TMP/none.vdb" -o "$TMP/x.png"
 expect_error "unwritable output" "not writable" "/nonexistent-dir/x.png" "$SCENE" -o /nonexistent-dir/x.png
 expect_error "bad extension" "use a .exr or .png" "$TMP/x.jpg" "$SCENE" -o "$TMP/x.jpg"

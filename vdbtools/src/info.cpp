@@ -1,5 +1,7 @@
 #include "vdbtools/info.h"
 
+#include "render/vdb_file_check.h"
+
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Statistics.h>
 
@@ -74,6 +76,7 @@ void vecStats(const openvdb::Vec3SGrid& g, GridFacts& f) {
 
 std::string describeVdb(const std::string& path, bool json) {
   openvdb::initialize();
+  render::checkVdbFile(path);
   openvdb::GridPtrVecPtr grids;
   openvdb::MetaMap::Ptr fileMeta;
   try {

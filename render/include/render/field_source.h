@@ -29,6 +29,12 @@ class FieldSampler {
   // Shading attributes at n points (only called where opacity > 0).
   virtual void shading(const float* x, const float* y, const float* z, size_t n,
                        ShadingBlock& out) = 0;
+  // Optical depth per Delta, tau = -ln(1 - O) (infinite where O = 1): the integrator
+  // composites alpha = 1 - exp(-tau * step / Delta), the paper's correction written
+  // with one transcendental per sample. Grids override it (tau = sigma * Delta
+  // directly); the default converts opacity().
+  virtual void opticalDepth(const float* x, const float* y, const float* z, float* out,
+                            size_t n);
   // The scalar that iso-surface mode extracts levels of: the geometry field (the
   // opacity where the object has none).
   virtual void scalar(const float* x, const float* y, const float* z, float* out,

@@ -1,0 +1,13 @@
+// A structural check of a .vdb file before OpenVDB reads it. OpenVDB's reader trusts
+// the lengths stored in the file: a truncated or corrupt file can make it allocate
+// gigabytes and run for minutes. This walks the header, the file metadata and the grid
+// descriptors (no OpenVDB code), checking every length and offset against the file's
+// size, and throws a clear std::runtime_error naming the file otherwise.
+#pragma once
+#include <string>
+
+namespace render {
+
+void checkVdbFile(const std::string& path);
+
+}  // namespace render
