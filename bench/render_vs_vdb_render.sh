@@ -9,7 +9,7 @@ BIN=${1:-build/bin}
 OUT=${2:-$(mktemp -d)}
 mkdir -p "$OUT"
 DATA=$(cd "$(dirname "$0")/../../shared/data/vdb" 2>/dev/null && pwd || true)
-RES=256x256
+RES=${RES:-256x256}
 LIGHT_OURS="dir=-0.3,-0.3,0,color=0.7,0.7,0.7"
 timeit() { local s e; s=$(date +%s.%N); "$@" > /dev/null 2>&1; e=$(date +%s.%N); echo "$e - $s" | bc; }
 best() { local b=999999 t; for i in 1 2 3; do t=$(timeit "$@"); b=$(echo "if ($t < $b) $t else $b" | bc); done; echo "$b"; }

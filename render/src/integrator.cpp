@@ -12,6 +12,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 
 namespace render {
 
@@ -78,9 +80,11 @@ class LightCache {
       h *= 1.25;
     }
     h_ = h;
+    // calloc: the zero pages are mapped only where vertices are actually computed.
+    // A stored 0 means "not computed"; computed values are stored as T + 1.
     size_t total = size_t(n_[0]) * n_[1] * n_[2];
-    values_.reset(new std::atomic<float>[total]);
-    for (size_t i = 0; i < total; ++i) values_[i].store(-1.f, std::memory_order_relaxed);
+    values_.reset(static_cast<uint32_t*>(std::calloc(total, sizeof(uint32_t))));
+    if (!values_) throw std::bad_alloc();
   }
   double spacing() const { return h_; }
 
@@ -98,10 +102,17 @@ class LightCache {
     for (int k = 0; k < 8; ++k) {
       int i = c[0] + (k & 1), j = c[1] + ((k >> 1) & 1), l = c[2] + ((k >> 2) & 1);
       size_t idx = (size_t(l) * n_[1] + j) * n_[0] + i;
-      float v = values_[idx].load(std::memory_order_relaxed);
-      if (v < 0.f) {
+      uint32_t bits = __atomic_load_n(&values_[idx], __ATOMIC_RELAXED);
+      float v;
+      if (bits == 0) {
         v = computeAt(origin_ + dvec3(i, j, l) * h_);
-        values_[idx].store(v, std::memory_order_relaxed);  // races store equal values
+        float stored = v + 1.f;
+        std::memcpy(&bits, &stored, sizeof bits);
+        __atomic_store_n(&values_[idx], bits, __ATOMIC_RELAXED);  // races store equal values
+      } else {
+        float stored;
+        std::memcpy(&stored, &bits, sizeof bits);
+        v = stored - 1.f;
       }
       double w = ((k & 1) ? u[0] : 1 - u[0]) * (((k >> 1) & 1) ? u[1] : 1 - u[1]) *
                  (((k >> 2) & 1) ? u[2] : 1 - u[2]);
@@ -114,7 +125,10 @@ class LightCache {
   dvec3 origin_;
   double h_;
   int n_[3];
-  std::unique_ptr<std::atomic<float>[]> values_;
+  struct Free {
+    void operator()(uint32_t* p) const { std::free(p); }
+  };
+  std::unique_ptr<uint32_t[], Free> values_;
 };
 
 class Marcher {
