@@ -1,5 +1,6 @@
 #include "render/grid_source.h"
 
+#include "render/vdb_read.h"
 #include "render/vdb_file_check.h"
 
 #include <openvdb/openvdb.h>
@@ -14,9 +15,6 @@
 namespace render {
 
 namespace {
-
-std::once_flag gInit;
-void initVdb() { std::call_once(gInit, [] { openvdb::initialize(); }); }
 
 const char* kAttrNames[4] = {"ambient", "diffuse", "specular", "shininess"};
 
@@ -231,52 +229,35 @@ class GridSampler : public FieldSampler {
 
 }  // namespace
 
-std::vector<GridInfo> listGrids(const std::string& path) {
-  initVdb();
+VdbContents readVdbFile(const std::string& path) {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
   checkVdbFile(path);
-  openvdb::io::File file(path);
+  VdbContents c;
   try {
-    file.open(false);
+    openvdb::io::File file(path);
+    file.open();
+    c.grids = file.getGrids();
+    c.metadata = file.getMetadata();
+    file.close();
   } catch (const std::exception& e) {
-    throw std::runtime_error("'" + path + "': not a readable OpenVDB file (" + e.what() + ")");
+    std::string what = e.what();
+    if (what.size() > 300) what = what.substr(0, 300) + "...";
+    throw std::runtime_error("'" + path + "': cannot read OpenVDB file (" + what + ")");
   }
-  std::vector<GridInfo> out;
-  openvdb::GridPtrVecPtr grids = file.readAllGridMetadata();
-  for (const auto& g : *grids) {
-    GridInfo gi;
-    gi.name = g->getName();
-    gi.type = g->valueType();
-    gi.gridClass = openvdb::GridBase::gridClassToString(g->getGridClass());
-    if (auto m = g->getMetadata<openvdb::Int64Metadata>(openvdb::GridBase::META_FILE_VOXEL_COUNT))
-      gi.activeVoxels = static_cast<unsigned long long>(m->value());
-    openvdb::Vec3d vs = g->transform().voxelSize();
-    for (int k = 0; k < 3; ++k) gi.voxelSize[k] = vs[k];
-    gi.cubic = g->transform().hasUniformScale();
-    out.push_back(gi);
-  }
-  file.close();
-  return out;
+  if (!c.grids) c.grids = std::make_shared<openvdb::GridPtrVec>();
+  return c;
 }
 
 GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
     : impl_(std::make_unique<Impl>()) {
-  initVdb();
   Impl& m = *impl_;
   m.path = path;
   m.fallback = opt.fallback;
   m.fallbackGeometry = opt.fallback && opt.fallbackSetsGeometry;
-  checkVdbFile(path);
-  openvdb::GridPtrVecPtr grids;
-  openvdb::MetaMap::Ptr fileMeta;
-  try {
-    openvdb::io::File file(path);
-    file.open();
-    grids = file.getGrids();
-    fileMeta = file.getMetadata();
-    file.close();
-  } catch (const std::exception& e) {
-    throw std::runtime_error("'" + path + "': cannot read OpenVDB file (" + e.what() + ")");
-  }
+  VdbContents contents = readVdbFile(path);
+  openvdb::GridPtrVecPtr grids = contents.grids;
+  openvdb::MetaMap::Ptr fileMeta = contents.metadata;
   if (!grids || grids->empty()) throw std::runtime_error("'" + path + "': the file holds no grids");
   for (const auto& g : *grids) {
     GridInfo gi;

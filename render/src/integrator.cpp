@@ -169,20 +169,7 @@ class Marcher {
     double t = std::max(t0, 0.0) + shadowStep_;
     int batch = 8;  // grows: dense media end a shadow ray after a few samples
     while (t < t1 && T > 1e-3f) {
-      int m = 0;
-      while (m < batch && t < t1) {
-        dvec3 q = ray.origin + t * ray.dir;
-        if (!occ_.occupied(q)) {
-          double te = occ_.cellExit(ray, t);
-          t += std::max(1.0, std::ceil((te - t) / shadowStep_)) * shadowStep_;
-          continue;
-        }
-        c.sx[m] = float(q.x);
-        c.sy[m] = float(q.y);
-        c.sz[m] = float(q.z);
-        ++m;
-        t += shadowStep_;
-      }
+      int m = gather(ray, t, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
       if (!m) break;
       c.sampler->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
       c.n.shadow += m;
@@ -239,25 +226,30 @@ class Marcher {
     }
   }
 
-  // Next batch of up to `batch` sample positions along the ray from t (occupied cells
-  // only).
-  int gather(Context& c, const Ray& ray, double& t, double tFar, int batch = K) const {
+  // Next batch of up to `batch` sample positions t, t + step, ... before tFar, in
+  // occupied cells only: empty cells are jumped over whole steps, so the samples stay
+  // on the ray's lattice. Advances t; `ts` (optional) receives the parameters.
+  int gather(const Ray& ray, double& t, double tFar, double step, int batch, float* xs,
+             float* ys, float* zs, float* ts) const {
     int m = 0;
     while (m < batch && t < tFar) {
       dvec3 p = ray.origin + t * ray.dir;
       if (!occ_.occupied(p)) {
         double te = occ_.cellExit(ray, t);
-        t += std::max(1.0, std::ceil((te - t) / step_)) * step_;
+        t += std::max(1.0, std::ceil((te - t) / step)) * step;
         continue;
       }
-      c.x[m] = float(p.x);
-      c.y[m] = float(p.y);
-      c.z[m] = float(p.z);
-      c.t[m] = float(t);
+      xs[m] = float(p.x);
+      ys[m] = float(p.y);
+      zs[m] = float(p.z);
+      if (ts) ts[m] = float(t);
       ++m;
-      t += step_;
+      t += step;
     }
     return m;
+  }
+  int gather(Context& c, const Ray& ray, double& t, double tFar, int batch = K) const {
+    return gather(ray, t, tFar, step_, batch, c.x, c.y, c.z, c.t);
   }
 
   void dvr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,

@@ -1,6 +1,6 @@
 #include "vdbtools/info.h"
 
-#include "render/vdb_file_check.h"
+#include "render/vdb_read.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Statistics.h>
@@ -41,11 +41,12 @@ struct GridFacts {
   std::vector<std::pair<std::string, std::string>> meta;
 };
 
-template <class GridT>
-void scalarStats(const GridT& g, GridFacts& f) {
+// Value range (of `measure(value)`) and non-finite count over the active values.
+template <class GridT, class Measure>
+void rangeStats(const GridT& g, GridFacts& f, Measure measure) {
   bool first = true;
   for (auto it = g.cbeginValueOn(); it; ++it) {
-    double v = static_cast<double>(*it);
+    double v = measure(*it);
     if (!std::isfinite(v)) {
       ++f.nonFinite;
       continue;
@@ -56,38 +57,20 @@ void scalarStats(const GridT& g, GridFacts& f) {
   }
   f.hasRange = !first;
 }
-
+template <class GridT>
+void scalarStats(const GridT& g, GridFacts& f) {
+  rangeStats(g, f, [](const typename GridT::ValueType& v) { return static_cast<double>(v); });
+}
 void vecStats(const openvdb::Vec3SGrid& g, GridFacts& f) {
-  bool first = true;
-  for (auto it = g.cbeginValueOn(); it; ++it) {
-    double v = it->length();
-    if (!std::isfinite(v)) {
-      ++f.nonFinite;
-      continue;
-    }
-    if (first || v < f.lo) f.lo = v;
-    if (first || v > f.hi) f.hi = v;
-    first = false;
-  }
-  f.hasRange = !first;
+  rangeStats(g, f, [](const openvdb::Vec3s& v) { return static_cast<double>(v.length()); });
 }
 
 }  // namespace
 
 std::string describeVdb(const std::string& path, bool json) {
-  openvdb::initialize();
-  render::checkVdbFile(path);
-  openvdb::GridPtrVecPtr grids;
-  openvdb::MetaMap::Ptr fileMeta;
-  try {
-    openvdb::io::File file(path);
-    file.open();
-    grids = file.getGrids();
-    fileMeta = file.getMetadata();
-    file.close();
-  } catch (const std::exception& e) {
-    throw std::runtime_error("'" + path + "': cannot read OpenVDB file (" + e.what() + ")");
-  }
+  render::VdbContents contents = render::readVdbFile(path);
+  openvdb::GridPtrVecPtr grids = contents.grids;
+  openvdb::MetaMap::Ptr fileMeta = contents.metadata;
   std::vector<GridFacts> facts;
   for (const auto& g : *grids) {
     GridFacts f;

@@ -65,7 +65,4 @@ class GridSource : public FieldSource {
   std::unique_ptr<Impl> impl_;
 };
 
-// The grids of a file (for messages and `vdbtools info`).
-std::vector<GridInfo> listGrids(const std::string& path);
-
 }  // namespace render

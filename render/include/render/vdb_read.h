@@ -1,0 +1,19 @@
+// Reading a whole .vdb file with the structural check first (vdb_file_check.h) and
+// OpenVDB's errors turned into messages that name the file. OpenVDB types: include
+// only from translation units that already use OpenVDB.
+#pragma once
+#include <openvdb/openvdb.h>
+
+#include <string>
+
+namespace render {
+
+struct VdbContents {
+  openvdb::GridPtrVecPtr grids;
+  openvdb::MetaMap::Ptr metadata;  // file-level
+};
+
+// Initialises OpenVDB once. Throws std::runtime_error naming the file.
+VdbContents readVdbFile(const std::string& path);
+
+}  // namespace render
