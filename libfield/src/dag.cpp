@@ -169,11 +169,27 @@ NodeId Dag::fold(Op op, NodeId a, NodeId b, NodeId c, double imm, uint32_t aux) 
     case Op::Add:
       if (isConst(a, 0)) return b;
       if (isConst(b, 0)) return a;
+      // Constant offsets combine in double: (x + k1) + k2 = x + (k1 + k2). This keeps
+      // coordinates far from the origin exact when a renderer evaluates in a local
+      // frame (x -> x' + o, then x - c folds to x' + (o - c)).
+      {
+        NodeId k = isConst(a) ? a : (isConst(b) ? b : kNoNode);
+        NodeId other = k == a ? b : a;
+        if (k != kNoNode && nodes_[other].op == Op::Add) {
+          const Node& in = nodes_[other];
+          NodeId ik = isConst(in.a) ? in.a : (isConst(in.b) ? in.b : kNoNode);
+          if (ik != kNoNode) {
+            NodeId rest = ik == in.a ? in.b : in.a;
+            return add(rest, constant(constValue(ik) + constValue(k)));
+          }
+        }
+      }
       break;
     case Op::Sub:
       if (isConst(b, 0)) return a;
       if (a == b) return constant(0);
       if (isConst(a, 0)) return make(Op::Neg, b);
+      if (isConst(b)) return add(a, constant(-constValue(b)));  // x - k = x + (-k), exact
       break;
     case Op::Mul:
       if (isConst(a, 1)) return b;

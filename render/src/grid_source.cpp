@@ -47,6 +47,7 @@ struct GridSource::Impl {
   float albedo = 1;          // third-party: scatter / (absorb + scatter)
   double voxel = 1;
   Aabb box;
+  dvec3 origin{0, 0, 0};  // of the samplers' local frame
   std::vector<GridInfo> infos;
   const FieldSource* fallback = nullptr;
 
@@ -76,22 +77,29 @@ struct FloatChannel {
   openvdb::FloatGrid::ConstAccessor acc;
   FloatSampler s;
   const openvdb::math::Transform& xf;
+  openvdb::Vec3d origin;  // positions are relative to it (local frame)
   bool linear;
-  double w2i[4][3];  // world -> index for linear transforms (row-vector convention)
-  explicit FloatChannel(const openvdb::FloatGrid& g)
+  double w2i[4][3];  // local -> index for linear transforms (row-vector convention)
+  FloatChannel(const openvdb::FloatGrid& g, const dvec3& o)
       : acc(g.getConstAccessor()), s(acc, g.transform()), xf(g.transform()),
-        linear(g.transform().isLinear()) {
+        origin(o.x, o.y, o.z), linear(g.transform().isLinear()) {
     if (linear) {
       openvdb::Mat4d inv = xf.baseMap()->getAffineMap()->getMat4().inverse();
       for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 3; ++c) w2i[r][c] = inv(r, c);
+      // fold the origin into the translation, in double
+      for (int c = 0; c < 3; ++c)
+        w2i[3][c] += origin.x() * w2i[0][c] + origin.y() * w2i[1][c] + origin.z() * w2i[2][c];
     }
+  }
+  openvdb::Vec3d world(float x, float y, float z) const {
+    return openvdb::Vec3d(origin.x() + x, origin.y() + y, origin.z() + z);
   }
   // Trilinear sample at a world position: the same values as OpenVDB's BoxSampler
   // (which interpolates the raw values of the 8 voxels), read straight from the leaf
   // buffer when the 8 voxels share a leaf.
   float at(float x, float y, float z) const {
-    if (!linear) return s.wsSample(openvdb::Vec3d(x, y, z));
+    if (!linear) return s.wsSample(world(x, y, z));
     double ix = x * w2i[0][0] + y * w2i[1][0] + z * w2i[2][0] + w2i[3][0];
     double iy = x * w2i[0][1] + y * w2i[1][1] + z * w2i[2][1] + w2i[3][1];
     double iz = x * w2i[0][2] + y * w2i[1][2] + z * w2i[2][2] + w2i[3][2];
@@ -118,7 +126,7 @@ struct FloatChannel {
   // space. It reads the same 8 voxels as the value (so the one-voxel apron voxelize
   // writes suffices, where central differences a voxel apart would read past it).
   openvdb::Vec3d gradient(float x, float y, float z) const {
-    openvdb::Vec3d w(x, y, z), ip = xf.worldToIndex(w);
+    openvdb::Vec3d w = world(x, y, z), ip = xf.worldToIndex(w);
     openvdb::Coord c(int(std::floor(ip.x())), int(std::floor(ip.y())), int(std::floor(ip.z())));
     double u = ip.x() - c.x(), v = ip.y() - c.y(), t = ip.z() - c.z();
     double f[2][2][2];
@@ -139,11 +147,11 @@ struct FloatChannel {
 
 class GridSampler : public FieldSampler {
  public:
-  explicit GridSampler(const GridSource::Impl& m) : m_(m), density_(*m.density) {
+  explicit GridSampler(const GridSource::Impl& m) : m_(m), density_(*m.density, m.origin) {
     if (m.color) color_ = std::make_unique<VecSampler>(colorAcc(), m.color->transform());
     for (int i = 0; i < 4; ++i)
-      if (m.attr[i]) attr_[i] = std::make_unique<FloatChannel>(*m.attr[i]);
-    if (m.geometry) geometry_ = std::make_unique<FloatChannel>(*m.geometry);
+      if (m.attr[i]) attr_[i] = std::make_unique<FloatChannel>(*m.attr[i], m.origin);
+    if (m.geometry) geometry_ = std::make_unique<FloatChannel>(*m.geometry, m.origin);
     if (m.fallback) fallback_ = m.fallback->makeSampler();
   }
 
@@ -176,7 +184,7 @@ class GridSampler : public FieldSampler {
     }
     if (color_) {
       for (size_t i = 0; i < n; ++i) {
-        openvdb::Vec3s c = color_->wsSample(openvdb::Vec3d(x[i], y[i], z[i]));
+        openvdb::Vec3s c = color_->wsSample(density_.world(x[i], y[i], z[i]));
         o.r[i] = c[0];
         o.g[i] = c[1];
         o.b[i] = c[2];
@@ -367,6 +375,8 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
       m.box.extend({w.x(), w.y(), w.z()});
     }
   }
+  // One local frame with the fallback (their samples are taken at the same points).
+  m.origin = m.fallback ? m.fallback->origin() : localFrameOrigin(m.box);
 }
 
 GridSource::~GridSource() = default;
@@ -375,6 +385,7 @@ std::unique_ptr<FieldSampler> GridSource::makeSampler() const {
   return std::make_unique<GridSampler>(*impl_);
 }
 Aabb GridSource::bounds() const { return impl_->box; }
+dvec3 GridSource::origin() const { return impl_->origin; }
 double GridSource::samplingDistance() const { return impl_->delta; }
 double GridSource::defaultStep() const { return impl_->voxel; }
 double GridSource::minCellSize() const { return impl_->voxel * 8; }

@@ -137,6 +137,7 @@ class Marcher {
       : src_(src), occ_(occ), s_(s) {
     step_ = s.step > 0 ? s.step : src.defaultStep();
     delta_ = src.samplingDistance();
+    origin_ = src.origin();
     ratio_ = float(step_ / delta_);
     shadowStep_ = step_ * std::max(1.0, s.shadowStepFactor);
     shadowRatio_ = float(shadowStep_ / delta_);
@@ -187,7 +188,7 @@ class Marcher {
     if (!s_.shading) return;
     for (int q = 0; q < m; ++q) {
       int i = c.idx[q];
-      dvec3 p(c.x[i], c.y[i], c.z[i]);
+      dvec3 p = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);  // world
       vec3 albedo(c.r[q], c.g[q], c.b[q]);
       vec3 grad(c.gx[q], c.gy[q], c.gz[q]);
       float gl = glm::length(grad);
@@ -239,9 +240,9 @@ class Marcher {
         t += std::max(1.0, std::ceil((te - t) / step)) * step;
         continue;
       }
-      xs[m] = float(p.x);
-      ys[m] = float(p.y);
-      zs[m] = float(p.z);
+      xs[m] = float(p.x - origin_.x);  // the samplers' local frame
+      ys[m] = float(p.y - origin_.y);
+      zs[m] = float(p.z - origin_.z);
       if (ts) ts[m] = float(t);
       ++m;
       t += step;
@@ -360,9 +361,9 @@ class Marcher {
           for (int q = 0; q < nc && nh < K; ++q) {
             float tt = prevT + cand[q] * (c.t[i] - prevT);
             dvec3 p = ray.origin + double(tt) * ray.dir;
-            hx[nh] = float(p.x);
-            hy[nh] = float(p.y);
-            hz[nh] = float(p.z);
+            hx[nh] = float(p.x - origin_.x);
+            hy[nh] = float(p.y - origin_.y);
+            hz[nh] = float(p.z - origin_.z);
             ht[nh++] = tt;
           }
         }
@@ -401,6 +402,7 @@ class Marcher {
   const OccupancyGrid& occ_;
   const IntegratorSettings& s_;
   double step_, delta_, shadowStep_;
+  dvec3 origin_;
   float ratio_, shadowRatio_;
   std::vector<std::unique_ptr<LightCache>> caches_;
 };
@@ -493,7 +495,7 @@ double transmittance(const FieldSource& source, const dvec3& from, const dvec3& 
   int n = int(std::ceil(len / step));
   for (int i = 0; i < n; ++i) {
     double seg = std::min(step, len - i * step);
-    dvec3 p = from + d * ((i * step + 0.5 * seg) / len);
+    dvec3 p = from + d * ((i * step + 0.5 * seg) / len) - source.origin();
     float x = float(p.x), y = float(p.y), z = float(p.z), o;
     s->opacity(&x, &y, &z, &o, 1);
     T *= 1.0 - field::correctOpacity(o, seg, source.samplingDistance());

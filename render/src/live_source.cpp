@@ -7,6 +7,7 @@
 #include "field/tape.h"
 
 #include <algorithm>
+#include <unordered_map>
 #include <stdexcept>
 #include <vector>
 
@@ -44,6 +45,7 @@ const char* kShadingNames[7] = {"red", "green", "blue", "ambient", "diffuse", "s
 }  // namespace
 
 struct LiveSource::Compiled {
+  dvec3 origin{0, 0, 0};  // of the local frame the fields are compiled in
   CompiledField opacity;
   CompiledField shading[7];
   CompiledField geometry;  // its gradient gives the normal; its value is the iso scalar
@@ -98,7 +100,9 @@ class LiveSampler : public FieldSampler {
 
   double maxOpacity(const Aabb& b) override {
     if (c_->opacity.constant) return std::clamp<double>(c_->opacity.value, 0, 1);
-    field::Interval r = interval_->eval({b.lo.x, b.hi.x}, {b.lo.y, b.hi.y}, {b.lo.z, b.hi.z});
+    const dvec3 o = c_->origin;  // world box -> local frame
+    field::Interval r = interval_->eval({b.lo.x - o.x, b.hi.x - o.x}, {b.lo.y - o.y, b.hi.y - o.y},
+                                        {b.lo.z - o.z, b.hi.z - o.z});
     return std::clamp(r.hi, 0.0, 1.0);
   }
 
@@ -116,19 +120,6 @@ class LiveSampler : public FieldSampler {
 
 LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
     : delta_(scene.render.samplingDistance) {
-  auto c = std::make_shared<Compiled>();
-  const field::Dag& dag = *scene.dag;
-  const field::SpatialObject& o = scene.root;
-  c->opacity = CompiledField::make(dag, o.opacity);
-  for (int i = 0; i < 7; ++i) {
-    auto n = o.get(kShadingNames[i]);
-    c->shading[i] = n ? CompiledField::make(dag, *n)
-                      : CompiledField::fixed(field::attributeDefault(kShadingNames[i]));
-  }
-  auto g = o.get("geometry");
-  c->geometry = CompiledField::make(dag, g ? *g : o.opacity);
-  compiled_ = c;
-
   if (!bounds.empty()) {
     bounds_ = bounds;
   } else if (scene.render.hasBounds) {
@@ -150,6 +141,29 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
             "[-1000, 1000]^3); give the scene render { bounds = (x0,y0,z0, x1,y1,z1) }");
     }
   }
+  // Compile every field in the local frame centred on the bounds when the object sits
+  // far from the world origin (where float coordinates would lose its detail).
+  origin_ = localFrameOrigin(bounds_);
+  field::Dag& dag = *scene.dag;
+  std::unordered_map<field::NodeId, field::NodeId> memo;
+  auto local = [&](field::NodeId n) {
+    if (origin_ == dvec3(0)) return n;
+    return dag.substitute(n, dag.add(dag.x(), dag.constant(origin_.x)),
+                          dag.add(dag.y(), dag.constant(origin_.y)),
+                          dag.add(dag.z(), dag.constant(origin_.z)), memo);
+  };
+  auto c = std::make_shared<Compiled>();
+  const field::SpatialObject& o = scene.root;
+  c->opacity = CompiledField::make(dag, local(o.opacity));
+  for (int i = 0; i < 7; ++i) {
+    auto n = o.get(kShadingNames[i]);
+    c->shading[i] = n ? CompiledField::make(dag, local(*n))
+                      : CompiledField::fixed(field::attributeDefault(kShadingNames[i]));
+  }
+  auto g = o.get("geometry");
+  c->geometry = CompiledField::make(dag, local(g ? *g : o.opacity));
+  c->origin = origin_;
+  compiled_ = c;
 }
 
 LiveSource::~LiveSource() = default;

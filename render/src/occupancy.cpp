@@ -7,6 +7,14 @@
 
 namespace render {
 
+dvec3 localFrameOrigin(const Aabb& b) {
+  if (b.empty()) return dvec3(0);
+  dvec3 c = b.center(), e = b.size();
+  double longest = std::max(e.x, std::max(e.y, e.z));
+  double far = std::max(std::fabs(c.x), std::max(std::fabs(c.y), std::fabs(c.z)));
+  return far > 16 * longest ? c : dvec3(0);
+}
+
 OccupancyGrid::OccupancyGrid(const FieldSource& source, int maxCells) {
   bounds_ = source.bounds();
   if (bounds_.empty()) {

@@ -20,6 +20,9 @@ struct ShadingBlock {
 };
 
 // Per-thread sampling state (evaluator scratch, grid accessors). Not thread-safe.
+// Sample positions are float coordinates relative to the source's origin() (a local
+// frame, so objects far from the world origin keep their precision); boxes given to
+// maxOpacity are in world coordinates.
 class FieldSampler {
  public:
   virtual ~FieldSampler() = default;
@@ -47,8 +50,10 @@ class FieldSource {
  public:
   virtual ~FieldSource() = default;
   virtual std::unique_ptr<FieldSampler> makeSampler() const = 0;
-  // A box outside which opacity is zero.
+  // A box outside which opacity is zero (world coordinates).
   virtual Aabb bounds() const = 0;
+  // The origin of the samplers' local frame (world coordinates).
+  virtual dvec3 origin() const { return dvec3(0); }
   // The global sampling distance Delta the opacity is defined for.
   virtual double samplingDistance() const = 0;
   // A sensible default ray-marching step (Delta for live fields, one voxel for grids:
@@ -65,5 +70,10 @@ class FieldSource {
     return false;
   }
 };
+
+// The local-frame origin the sources use: the bounds' centre when it lies farther from
+// the world origin than 16 times the bounds' longest side, else the world origin
+// (keeping ordinary scenes' tapes exactly as written).
+dvec3 localFrameOrigin(const Aabb& bounds);
 
 }  // namespace render

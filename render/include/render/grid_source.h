@@ -47,6 +47,7 @@ class GridSource : public FieldSource {
 
   std::unique_ptr<FieldSampler> makeSampler() const override;
   Aabb bounds() const override;
+  dvec3 origin() const override;
   double samplingDistance() const override;
   double defaultStep() const override;
   double minCellSize() const override;

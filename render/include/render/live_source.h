@@ -1,7 +1,8 @@
 // The direct path: a FieldSource over the live fields of a parsed scene. Each field the
 // integrator needs is compiled to a tape once; unset attributes are constants and are
 // never evaluated; normals come from the exact gradient (forward-mode AD) of the
-// geometry field (the opacity field when unset).
+// geometry field (the opacity field when unset). Fields are compiled in a local frame
+// centred on the bounds (x -> x' + origin, folded in double by the DAG).
 #pragma once
 #include "field/scene.h"
 #include "render/field_source.h"
@@ -16,6 +17,7 @@ class LiveSource : public FieldSource {
   ~LiveSource() override;
   std::unique_ptr<FieldSampler> makeSampler() const override;
   Aabb bounds() const override { return bounds_; }
+  dvec3 origin() const override { return origin_; }
   double samplingDistance() const override { return delta_; }
   double defaultStep() const override { return delta_; }
   std::string describe() const override { return "live fields"; }
@@ -25,6 +27,7 @@ class LiveSource : public FieldSource {
  private:
   std::shared_ptr<const Compiled> compiled_;
   Aabb bounds_;
+  dvec3 origin_{0, 0, 0};
   double delta_;
 };
 
