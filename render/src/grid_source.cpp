@@ -92,6 +92,8 @@ struct FloatChannel {
         w2i[3][c] += origin.x() * w2i[0][c] + origin.y() * w2i[1][c] + origin.z() * w2i[2][c];
     }
   }
+  mutable openvdb::Coord lastOrigin_{openvdb::Coord::max()};
+  mutable const LeafT* lastLeaf_ = nullptr;
   openvdb::Vec3d world(float x, float y, float z) const {
     return openvdb::Vec3d(origin.x() + x, origin.y() + y, origin.z() + z);
   }
@@ -108,7 +110,16 @@ struct FloatChannel {
     float u = float(ix - fx), v = float(iy - fy), t = float(iz - fz);
     float d[8];  // d[(i<<2)|(j<<1)|k] = value at c + (i, j, k)
     const int ox = c.x() & 7, oy = c.y() & 7, oz = c.z() & 7;
-    const LeafT* leaf = (ox < 7 && oy < 7 && oz < 7) ? acc.probeConstLeaf(c) : nullptr;
+    const LeafT* leaf = nullptr;
+    if (ox < 7 && oy < 7 && oz < 7) {
+      // the last leaf, cached here: cheaper than the accessor's own lookup
+      openvdb::Coord lo(c.x() & ~7, c.y() & ~7, c.z() & ~7);
+      if (lo != lastOrigin_) {
+        lastOrigin_ = lo;
+        lastLeaf_ = acc.probeConstLeaf(c);
+      }
+      leaf = lastLeaf_;
+    }
     if (leaf) {
       const float* b = leaf->buffer().data();
       const int o = (ox << 6) | (oy << 3) | oz;

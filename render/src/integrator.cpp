@@ -169,8 +169,9 @@ class Marcher {
     float T = 1.f;
     double t = std::max(t0, 0.0) + shadowStep_;
     int batch = 8;  // grows: dense media end a shadow ray after a few samples
+    double cellEnd = -INFINITY;
     while (t < t1 && T > 1e-3f) {
-      int m = gather(ray, t, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
+      int m = gather(ray, t, cellEnd, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
       if (!m) break;
       c.sampler->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
       c.n.shadow += m;
@@ -229,16 +230,21 @@ class Marcher {
 
   // Next batch of up to `batch` sample positions t, t + step, ... before tFar, in
   // occupied cells only: empty cells are jumped over whole steps, so the samples stay
-  // on the ray's lattice. Advances t; `ts` (optional) receives the parameters.
-  int gather(const Ray& ray, double& t, double tFar, double step, int batch, float* xs,
-             float* ys, float* zs, float* ts) const {
+  // on the ray's lattice. Advances t; `cellEnd` (per ray, start at -inf) is where the
+  // current occupied cell ends, so the grid is looked up once per cell, not per
+  // sample. `ts` (optional) receives the parameters.
+  int gather(const Ray& ray, double& t, double& cellEnd, double tFar, double step, int batch,
+             float* xs, float* ys, float* zs, float* ts) const {
     int m = 0;
     while (m < batch && t < tFar) {
       dvec3 p = ray.origin + t * ray.dir;
-      if (!occ_.occupied(p)) {
-        double te = occ_.cellExit(ray, t);
-        t += std::max(1.0, std::ceil((te - t) / step)) * step;
-        continue;
+      if (t >= cellEnd) {
+        if (!occ_.occupied(p)) {
+          double te = occ_.cellExit(ray, t);
+          t += std::max(1.0, std::ceil((te - t) / step)) * step;
+          continue;
+        }
+        cellEnd = occ_.cellExit(ray, t);
       }
       xs[m] = float(p.x - origin_.x);  // the samplers' local frame
       ys[m] = float(p.y - origin_.y);
@@ -249,8 +255,9 @@ class Marcher {
     }
     return m;
   }
-  int gather(Context& c, const Ray& ray, double& t, double tFar, int batch = K) const {
-    return gather(ray, t, tFar, step_, batch, c.x, c.y, c.z, c.t);
+  int gather(Context& c, const Ray& ray, double& t, double& cellEnd, double tFar,
+             int batch = K) const {
+    return gather(ray, t, cellEnd, tFar, step_, batch, c.x, c.y, c.z, c.t);
   }
 
   void dvr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
@@ -258,8 +265,9 @@ class Marcher {
     double t = tNear + jitter * step_;
     float A = 0.f, C[3] = {0, 0, 0};
     int batch = 8;  // grows to K: opaque matter ends a ray after a few samples
+    double cellEnd = -INFINITY;
     while (t < tFar && A < s_.terminationAlpha) {
-      int m = gather(c, ray, t, tFar, batch);
+      int m = gather(c, ray, t, cellEnd, tFar, batch);
       batch = std::min(K, batch * 2);
       if (!m) break;
       c.sampler->opticalDepth(c.x, c.y, c.z, c.op, m);
@@ -304,10 +312,11 @@ class Marcher {
   void mip(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
            float& depth) const {
     double t = tNear + jitter * step_;
+    double cellEnd = -INFINITY;
     float best = 0.f;
     float bx = 0, by = 0, bz = 0, bt = 0;
     while (t < tFar) {
-      int m = gather(c, ray, t, tFar);
+      int m = gather(c, ray, t, cellEnd, tFar);
       if (!m) break;
       c.sampler->opacity(c.x, c.y, c.z, c.op, m);
       c.n.opacity += m;
@@ -335,12 +344,13 @@ class Marcher {
   void iso(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
            float& depth) const {
     double t = tNear + jitter * step_;
+    double cellEnd = -INFINITY;
     float A = 0.f, C[3] = {0, 0, 0};
     bool havePrev = false;
     float prevS = 0, prevT = 0;
     float sv[K];
     while (t < tFar && A < s_.terminationAlpha) {
-      int m = gather(c, ray, t, tFar);
+      int m = gather(c, ray, t, cellEnd, tFar);
       if (!m) break;
       c.sampler->scalar(c.x, c.y, c.z, sv, m);
       c.n.opacity += m;
