@@ -1,4 +1,5 @@
 #include "field/batch_eval.h"
+#include "field/noise.h"
 
 #include <cfloat>
 #include <cmath>
@@ -68,17 +69,15 @@ size_t BatchEvaluator::eval(const float* x, const float* y, const float* z, floa
   for (size_t i = 0; i < n; ++i) o[i] = (expr); \
   break
 
-size_t BatchEvaluator::evalBlock(const float* x, const float* y, const float* z,
-                                 float* out, size_t n) {
-  const Tape& t = *tape_;
-  if (t.isConstant()) {
-    for (size_t i = 0; i < n; ++i) out[i] = t.constantValue();
-    return sanitize(out, n);
-  }
-  float** R = regs_.data();
-  R[0] = const_cast<float*>(x);
-  R[1] = const_cast<float*>(y);
-  R[2] = const_cast<float*>(z);
+namespace {
+
+// The interpreter loop. Compiled twice and chosen at load time (GCC function
+// multi-versioning): for AVX2 CPUs (8 lanes) and for the baseline x86-64 (SSE2, 4
+// lanes), so a portable build still runs the wide kernels where it can.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(FIELDVOL_NO_MULTIVERSION)
+__attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+void runTape(const Tape& t, float** R, size_t n) {
   for (const TapeInstr& in : t.instrs()) {
     float* __restrict o = R[in.out];
     const float* __restrict a = R[in.a];
@@ -166,6 +165,7 @@ size_t BatchEvaluator::evalBlock(const float* x, const float* y, const float* z,
         }
         break;
       case TOp::MulAdd: FV_LOOP(a[i] * b[i] + c[i]);
+      case TOp::Noise: FV_LOOP(perlinNoise(a[i], b[i], c[i]));  // table lookups: per lane
       case TOp::AddC: FV_LOOP(a[i] + k);
       case TOp::MulC: FV_LOOP(a[i] * k);
       case TOp::SubCX: FV_LOOP(k - a[i]);
@@ -197,6 +197,22 @@ size_t BatchEvaluator::evalBlock(const float* x, const float* y, const float* z,
         break;  // never emitted
     }
   }
+}
+
+}  // namespace
+
+size_t BatchEvaluator::evalBlock(const float* x, const float* y, const float* z,
+                                 float* out, size_t n) {
+  const Tape& t = *tape_;
+  if (t.isConstant()) {
+    for (size_t i = 0; i < n; ++i) out[i] = t.constantValue();
+    return sanitize(out, n);
+  }
+  float** R = regs_.data();
+  R[0] = const_cast<float*>(x);
+  R[1] = const_cast<float*>(y);
+  R[2] = const_cast<float*>(z);
+  runTape(t, R, n);
   std::memcpy(out, R[t.outputRegister()], n * sizeof(float));
   return sanitize(out, n);
 }
