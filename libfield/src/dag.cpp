@@ -1,4 +1,5 @@
 #include "field/dag.h"
+#include "field/noise.h"
 
 #include <cfloat>
 #include <cmath>
@@ -72,6 +73,7 @@ double applyOp(Op op, double a, double b, double c, double imm,
       return t * t * (3 - 2 * t);
     }
     case Op::MulAdd: return a * b + c;
+    case Op::Noise: return perlinNoise(a, b, c);
     case Op::Count: break;
   }
   return 0.0;

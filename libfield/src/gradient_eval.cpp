@@ -1,6 +1,7 @@
 #include "field/gradient_eval.h"
 
 #include "field/batch_eval.h"
+#include "field/noise.h"
 
 #include <cfloat>
 #include <cmath>
@@ -193,6 +194,14 @@ size_t GradientEvaluator::evalBlock(const float* x, const float* y, const float*
         for (size_t i = 0; i < n; ++i) {
           o[i] = a[i] * b[i] + c[i];
           for (int d = 0; d < 3; ++d) od[d][i] = b[i] * ad[d][i] + a[i] * bd[d][i] + cd[d][i];
+        }
+        break;
+      case TOp::Noise:
+        for (size_t i = 0; i < n; ++i) {
+          float g[3];
+          o[i] = perlinNoise(a[i], b[i], c[i], g);
+          for (int d = 0; d < 3; ++d)
+            od[d][i] = g[0] * ad[d][i] + g[1] * bd[d][i] + g[2] * cd[d][i];
         }
         break;
       case TOp::AddC: FV_CHAIN1(av + k, 1.f);

@@ -1,4 +1,5 @@
 #include "field/interval.h"
+#include "field/noise.h"
 
 #include <algorithm>
 #include <cfloat>
@@ -166,6 +167,24 @@ Interval smoothstepI(const Interval& e0, const Interval& e1, const Interval& v) 
   return {std::min(s0, s1), std::max(s0, s1)};
 }
 
+// Perlin noise over a box: around the centre value with the per-axis slope bound
+// (|noise(p) - noise(c)| <= kNoiseSlope * sum of half-widths), never wider than the
+// global bound [-kNoiseBound, kNoiseBound]. Both constants are proven in noise.h.
+Interval noiseI(const Interval& x, const Interval& y, const Interval& z) {
+  const Interval all{-kNoiseBound, kNoiseBound};
+  const Interval* in[3] = {&x, &y, &z};
+  double c[3], r = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (!(std::isfinite(in[k]->lo) && std::isfinite(in[k]->hi))) return all;
+    c[k] = 0.5 * (in[k]->lo + in[k]->hi);
+    r += 0.5 * (in[k]->hi - in[k]->lo);
+  }
+  if (!(kNoiseSlope * r < kNoiseBound)) return all;  // the slope bound cannot beat B
+  double v = perlinNoise(c[0], c[1], c[2]);
+  double rad = kNoiseSlope * r + 1e-12;  // + rounding of the double evaluation
+  return {std::max(v - rad, -kNoiseBound), std::min(v + rad, kNoiseBound)};
+}
+
 }  // namespace
 
 Interval intervalOp(Op op, const Interval& a, const Interval& b, const Interval& c,
@@ -224,6 +243,7 @@ Interval intervalOp(Op op, const Interval& a, const Interval& b, const Interval&
       Interval m = mulI(a, b);
       return {m.lo + c.lo, m.hi + c.hi};
     }
+    case Op::Noise: return noiseI(a, b, c);
     case Op::Count: break;
   }
   return Interval::everything();

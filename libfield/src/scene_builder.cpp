@@ -99,7 +99,8 @@ const std::set<std::string>& builtinFunctions() {
       "select", "wyvill", "isoband", "sign", "lerp", "mix", "step", "vec3",
       "length", "dot", "cross", "normalize", "distance", "union", "intersection",
       "intersect", "difference", "blend", "fog_union", "trim", "cap", "translate",
-      "scale", "rotate"};
+      "scale", "rotate", "noise", "fbm", "turbulence", "bias", "gain", "stripes", "checker",
+      "wood", "marble", "ramp", "lut"};
   return s;
 }
 
@@ -561,7 +562,8 @@ class Builder {
         return Value::vec(c[0], c[1], c[2]);
       }
       case Expr::Kind::List:
-        throw SceneError(e.loc, "a list [...] is only allowed as the levels argument of isoband");
+        throw SceneError(e.loc, "a list [...] is only allowed as the levels argument of isoband "
+                                "or as a table of lut");
       case Expr::Kind::Member: {
         Value a = eval(*e.args[0], sc);
         if (a.type != Type::Vec3)
@@ -787,6 +789,7 @@ class Builder {
       NodeId l = len(a);
       return Value::vec(d.div(a.v[0], l), d.div(a.v[1], l), d.div(a.v[2], l));
     }
+    if (Value r; procedural(e, sc, r)) return r;
     CvgOp cop;
     if (cvgOpFromName(n, cop)) {
       bool variadic = cop == CvgOp::Union || cop == CvgOp::Intersection ||
@@ -837,6 +840,214 @@ class Builder {
       return Value::object(transformObject(d, o, Affine::rotation(angle, axis)));
     }
     throw SceneError(e.loc, "internal error: builtin '" + n + "' not implemented");
+  }
+
+  // ---------------------------------------------------------------- procedural fields
+  // Noise, fBm/turbulence, bias/gain, solid textures and value transfer functions, all
+  // expanded into DAG nodes (Op::Noise plus existing ops); see docs/scene-language.md,
+  // "Procedural fields". Returns false when `e` is none of them.
+
+  bool procedural(const Expr& e, const Scope* sc, Value& out) {
+    static const std::set<std::string> names = {"noise",   "fbm",     "turbulence", "bias",
+                                                "gain",    "stripes", "checker",    "wood",
+                                                "marble",  "ramp",    "lut"};
+    const std::string& n = e.name;
+    if (!names.count(n)) return false;
+    const size_t argc = e.args.size();
+    Dag& d = *dag_;
+    auto K = [&](double v) { return d.constant(v); };
+    auto exactly = [&](size_t k, const char* signature) {
+      if (argc != k)
+        throw SceneError(e.loc, "'" + n + "' expects " + plural(k, "argument") + " " +
+                                    signature + ", got " + std::to_string(argc));
+    };
+    auto scalar = [&](size_t i) {
+      Value v = eval(*e.args[i], sc);
+      if (v.type != Type::Scalar)
+        throw SceneError(e.args[i]->loc, "argument " + std::to_string(i + 1) + " of '" + n +
+                                             "' must be a scalar, found " + typeName(v.type));
+      return v.s;
+    };
+    auto point = [&](size_t i) {
+      Value v = eval(*e.args[i], sc);
+      if (v.type != Type::Vec3)
+        throw SceneError(e.args[i]->loc, "argument " + std::to_string(i + 1) + " of '" + n +
+                                             "' must be a vec3 point, found " + typeName(v.type));
+      return v;
+    };
+    auto constArg = [&](size_t i) {
+      return constScalar(*e.args[i], sc, "argument " + std::to_string(i + 1) + " of '" + n + "'");
+    };
+    auto openUnit = [&](size_t i) {  // constant in (0, 1)
+      double v = constArg(i);
+      if (!(v > 0 && v < 1))
+        throw SceneError(e.args[i]->loc, "argument " + std::to_string(i + 1) + " of '" + n +
+                                             "' must be between 0 and 1 (exclusive)");
+      return v;
+    };
+    auto positiveArg = [&](size_t i) {
+      double v = constArg(i);
+      if (!(v > 0))
+        throw SceneError(e.args[i]->loc,
+                         "argument " + std::to_string(i + 1) + " of '" + n + "' must be positive");
+      return v;
+    };
+    auto noiseAt = [&](const Value& p, double s) {
+      return d.make(Op::Noise, d.mul(p.v[0], K(s)), d.mul(p.v[1], K(s)), d.mul(p.v[2], K(s)));
+    };
+    // sum_{i < octaves} gain^i * g(noise(lacunarity^i * p)), g = identity or abs
+    auto octaveSum = [&](const Value& p, size_t first, bool absolute) {
+      double oct = constArg(first);
+      if (!(oct >= 1 && oct <= 32 && oct == std::floor(oct)))
+        throw SceneError(e.args[first]->loc, "the octave count of '" + n +
+                                                 "' must be an integer from 1 to 32");
+      double lac = positiveArg(first + 1), gain = constArg(first + 2);
+      NodeId sum = K(0);
+      double freq = 1, amp = 1;
+      for (int i = 0; i < static_cast<int>(oct); ++i) {
+        NodeId t = noiseAt(p, freq);
+        if (absolute) t = d.make(Op::Abs, t);
+        sum = d.add(sum, d.mul(K(amp), t));
+        freq *= lac;
+        amp *= gain;
+      }
+      return sum;
+    };
+    auto unit = [&](NodeId t) { return d.clamp(t, K(0), K(1)); };
+    // Perlin's bias: t^(ln b / ln 0.5) on t clamped to [0, 1]; b in (0, 1) so the
+    // exponent is positive: bias(b, 0) = 0, bias(b, 1) = 1, bias(b, 0.5) = b.
+    auto biasOf = [&](double b, NodeId t) {
+      return d.pow(unit(t), K(std::log(b) / std::log(0.5)));
+    };
+    auto fract = [&](NodeId v) { return d.sub(v, d.make(Op::Floor, v)); };
+    auto stripesOf = [&](NodeId v, NodeId freq) {  // (1 + sin(2 pi freq v)) / 2
+      NodeId s = d.make(Op::Sin, d.mul(d.mul(K(2 * M_PI), freq), v));
+      return d.add(K(0.5), d.mul(K(0.5), s));
+    };
+    auto S = [](NodeId id) { return Value::scalar(id); };
+
+    if (n == "noise") {
+      if (argc == 3) {
+        NodeId a = scalar(0), b = scalar(1);
+        out = S(d.make(Op::Noise, a, b, scalar(2)));
+        return true;
+      }
+      if (argc != 1)
+        throw SceneError(e.loc, "'noise' expects 1 argument (a vec3) or 3 scalars, got " +
+                                    std::to_string(argc));
+      Value p = point(0);
+      out = S(d.make(Op::Noise, p.v[0], p.v[1], p.v[2]));
+      return true;
+    }
+    if (n == "fbm" || n == "turbulence") {
+      exactly(4, "(p, octaves, lacunarity, gain)");
+      Value p = point(0);
+      out = S(octaveSum(p, 1, n == "turbulence"));
+      return true;
+    }
+    if (n == "bias") {
+      exactly(2, "(b, t)");
+      double b = openUnit(0);
+      out = S(biasOf(b, scalar(1)));
+      return true;
+    }
+    if (n == "gain") {
+      // Perlin's gain: t < 0.5 ? bias(1-g, 2t)/2 : 1 - bias(1-g, 2-2t)/2
+      exactly(2, "(g, t)");
+      double g = openUnit(0);
+      NodeId t = unit(scalar(1));
+      NodeId lo = d.mul(K(0.5), biasOf(1 - g, d.mul(K(2), t)));
+      NodeId hi = d.sub(K(1), d.mul(K(0.5), biasOf(1 - g, d.sub(K(2), d.mul(K(2), t)))));
+      out = S(d.select(d.make(Op::Lt, t, K(0.5)), lo, hi));
+      return true;
+    }
+    if (n == "stripes") {
+      exactly(2, "(v, freq)");
+      NodeId v = scalar(0);
+      out = S(stripesOf(v, scalar(1)));
+      return true;
+    }
+    if (n == "checker") {
+      exactly(2, "(p, size)");
+      Value p = point(0);
+      double inv = 1.0 / positiveArg(1);
+      NodeId sum = K(0);
+      for (int k = 0; k < 3; ++k) sum = d.add(sum, d.make(Op::Floor, d.mul(p.v[k], K(inv))));
+      out = S(d.make(Op::Mod, sum, K(2)));
+      return true;
+    }
+    if (n == "wood") {
+      // fract(rings * (sqrt(px^2 + py^2) + turbulence * noise(p)))
+      exactly(3, "(p, rings, turbulence)");
+      Value p = point(0);
+      NodeId rings = scalar(1), amount = scalar(2);
+      NodeId r = d.make(Op::Sqrt, d.add(d.make(Op::Square, p.v[0]), d.make(Op::Square, p.v[1])));
+      out = S(fract(d.mul(rings, d.add(r, d.mul(amount, noiseAt(p, 1))))));
+      return true;
+    }
+    if (n == "marble") {
+      // stripes(px + turbulence * turbulence(p, 4, 2, 0.5), freq)
+      exactly(3, "(p, freq, turbulence)");
+      Value p = point(0);
+      NodeId freq = scalar(1), amount = scalar(2);
+      NodeId turb = K(0);
+      for (int i = 0; i < 4; ++i) {
+        NodeId octave = d.make(Op::Abs, noiseAt(p, std::ldexp(1.0, i)));
+        turb = d.add(turb, d.mul(K(std::ldexp(1.0, -i)), octave));
+      }
+      out = S(stripesOf(d.add(p.v[0], d.mul(amount, turb)), freq));
+      return true;
+    }
+    if (n == "ramp") {
+      // clamp((v - lo) / (hi - lo), 0, 1), constants lo < hi
+      exactly(3, "(v, lo, hi)");
+      NodeId v = scalar(0);
+      double lo = constArg(1), hi = constArg(2);
+      if (!(lo < hi))
+        throw SceneError(e.args[2]->loc, "the ramp needs lo < hi (got lo = " + fmt(lo) +
+                                             ", hi = " + fmt(hi) + ")");
+      out = S(unit(d.div(d.sub(v, K(lo)), K(hi - lo))));
+      return true;
+    }
+    // lut(v, [x0, ...], [y0, ...]) =
+    //   y0 + sum_i (y_{i+1} - y_i) * clamp((v - x_i) / (x_{i+1} - x_i), 0, 1)
+    exactly(3, "(v, [x0, x1, ...], [y0, y1, ...])");
+    NodeId v = scalar(0);
+    std::vector<double> tab[2];
+    for (int a = 0; a < 2; ++a) {
+      const Expr& le = *e.args[1 + a];
+      const char* which = a == 0 ? "x" : "y";
+      if (le.kind != Expr::Kind::List)
+        throw SceneError(le.loc, "argument " + std::to_string(2 + a) + " of 'lut' must be a list [" +
+                                     which + "0, " + which + "1, ...] of constants");
+      if (le.args.empty()) throw SceneError(le.loc, "a lut table needs at least one entry");
+      for (const ExprPtr& x : le.args)
+        tab[a].push_back(constScalar(*x, sc, std::string("a lut ") + which + " value"));
+    }
+    if (tab[0].size() != tab[1].size())
+      throw SceneError(e.args[2]->loc, "the lut tables differ in length: " +
+                                           plural(tab[0].size(), "x value") + " and " +
+                                           plural(tab[1].size(), "y value"));
+    for (size_t i = 1; i < tab[0].size(); ++i)
+      if (!(tab[0][i] > tab[0][i - 1]))
+        throw SceneError(e.args[1]->args[i]->loc,
+                         "the lut x values must be strictly increasing (" + fmt(tab[0][i]) +
+                             " follows " + fmt(tab[0][i - 1]) + ")");
+    NodeId sum = K(tab[1][0]);
+    for (size_t i = 0; i + 1 < tab[0].size(); ++i) {
+      double dy = tab[1][i + 1] - tab[1][i];
+      if (dy == 0) continue;
+      NodeId t = unit(d.div(d.sub(v, K(tab[0][i])), K(tab[0][i + 1] - tab[0][i])));
+      sum = d.add(sum, d.mul(K(dy), t));
+    }
+    out = S(sum);
+    return true;
+  }
+
+  static std::string fmt(double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
   }
 
   // ---------------------------------------------------------------- blocks
