@@ -11,6 +11,7 @@ packages=(
   build-essential cmake pkg-config
   libopenvdb-dev libboost-dev      # OpenVDB 10 (its headers need Boost, not declared by Debian)
   libtbb-dev                       # TBB: parallel voxelisation and rendering
+  gnuplot-nox                      # the plot of vdbtools bench
   libopenexr-dev                   # OpenEXR: float image output
   libglm-dev                       # GLM: vector maths in the renderer
   libpng-dev                       # libpng: 8-bit image output

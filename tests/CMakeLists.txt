@@ -11,7 +11,10 @@ gtest_discover_tests(fieldvol_tests DISCOVERY_TIMEOUT 60)
 
 # Tests of the voxeliser (OpenVDB) live in their own binary so the core tests do not
 # pull OpenVDB headers.
-file(GLOB FIELDVOL_VDB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vdb/test_*.cpp)
+# The numerical-stability cases that need grids (tests/stability) join them.
+file(GLOB FIELDVOL_VDB_TEST_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/vdb/test_*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_*.cpp)
 if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
   add_executable(fieldvol_vdb_tests ${FIELDVOL_VDB_TEST_SOURCES})
   target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib field OpenVDB::openvdb GTest::gtest GTest::gtest_main)

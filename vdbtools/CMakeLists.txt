@@ -1,10 +1,13 @@
-# libvdbtools: inspection (OpenVDB, in info.cpp only) and image comparison.
+# libvdbtools: inspection and grid comparison (OpenVDB, in info.cpp and grid_diff.cpp),
+# image comparison, and the speed-against-error benchmark (voxel + render).
 add_library(vdbtoolslib STATIC
   src/info.cpp
   src/image_compare.cpp
+  src/grid_diff.cpp
+  src/bench.cpp
 )
 target_include_directories(vdbtoolslib PUBLIC include)
-target_link_libraries(vdbtoolslib PUBLIC renderlib PRIVATE OpenVDB::openvdb)
+target_link_libraries(vdbtoolslib PUBLIC renderlib PRIVATE voxel field OpenVDB::openvdb)
 
 add_executable(vdbtools main.cpp)
-target_link_libraries(vdbtools PRIVATE vdbtoolslib renderlib CLI11::CLI11)
+target_link_libraries(vdbtools PRIVATE vdbtoolslib voxel renderlib field CLI11::CLI11)

@@ -1,19 +1,27 @@
 // vdbtools: inspect and compare. A thin CLI over libvdbtools.
 //   vdbtools info F.vdb [--json]
 //   vdbtools compare A.exr|png B.exr|png [--diff D.png] [--tolerance RMSE]
+//   vdbtools diff A.vdb B.vdb [--grid NAME] [--tolerance RMS]
+//   vdbtools bench SCENE.cvg --out DIR [--res WxH] [--set k=v]
+#include "field/scene.h"
 #include "render/image.h"
+#include "vdbtools/bench.h"
+#include "vdbtools/grid_diff.h"
 #include "vdbtools/image_compare.h"
 #include "vdbtools/info.h"
 
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
 
 int main(int argc, char** argv) {
   CLI::App app{
       "vdbtools: inspect and compare volumes and images.\n"
-      "Not yet implemented: diff (grid against grid), import (raw/NRRD), convert, bench."};
+      "Not yet implemented: import (raw/NRRD), convert."};
   app.require_subcommand(1);
 
   auto* info = app.add_subcommand(
@@ -35,10 +43,47 @@ int main(int argc, char** argv) {
   compare->add_option("--diff-scale", diffScale, "Scale of the difference image")->capture_default_str();
   compare->add_option("--tolerance", tolerance, "Fail (exit 3) when the RGB RMSE exceeds this");
 
-  for (const char* name : {"diff", "import", "convert", "bench"})
+  auto* diff = app.add_subcommand(
+      "diff", "Per-grid error statistics (max, mean, RMS of |a - b|) of two .vdb files over "
+              "the union of the active regions; grids matched by name (float and vec3s); B "
+              "resampled trilinearly when the transforms differ. Exit 3 when any RMS exceeds "
+              "--tolerance (or a grid is in only one file, or the types differ)");
+  std::string diffA, diffB, diffGrid;
+  double diffTolerance = -1;
+  diff->add_option("a", diffA, "First .vdb file")->required();
+  diff->add_option("b", diffB, "Second .vdb file")->required();
+  diff->add_option("--grid", diffGrid, "Compare only this grid");
+  diff->add_option("--tolerance", diffTolerance, "Fail (exit 3) when a grid's RMS exceeds this");
+
+  auto* bench = app.add_subcommand(
+      "bench", "The speed-against-error report: a converged reference (direct path, step "
+               "Delta/8, 16 spp), the direct path at steps Delta/2..4 Delta and the indirect "
+               "path at grid resolutions x steps; writes DIR/report.csv, DIR/report.md and "
+               "DIR/error-vs-time.png (needs gnuplot)");
+  std::string benchScene, benchOut, benchRes = "128x128", benchResList, benchStepList;
+  std::vector<std::string> benchSets;
+  vdbtools::BenchOptions bo;
+  bench->add_option("scene", benchScene, "Scene file (.cvg)")->required();
+  bench->add_option("--out", benchOut, "Output directory (created if missing)")->required();
+  bench->add_option("--res", benchRes, "Image size WxH")->capture_default_str();
+  bench->add_option("--spp", bo.spp, "Samples per pixel of the measured renders")->capture_default_str();
+  bench->add_option("--reference-spp", bo.referenceSpp, "Samples per pixel of the reference")->capture_default_str();
+  bench->add_option("--resolutions", benchResList, "Grid resolutions of the indirect path, comma-separated (default 64,128,256)");
+  bench->add_option("--steps", benchStepList, "Direct-path steps in units of Delta, comma-separated (default 0.5,1,2,4)");
+  bench->add_option("--threads", bo.threads, "Worker threads (default: all cores)");
+  bench->add_option("--set", benchSets, "Override a scene param: name=value (repeatable)");
+
+  for (const char* name : {"import", "convert"})
     app.add_subcommand(name, std::string("(not implemented yet) ") + name);
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {
+    return app.exit(e);  // --help
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "vdbtools: error: " << e.what() << "\nRun with --help for more information.\n";
+    return e.get_exit_code();
+  }
   try {
     if (*info) {
       std::cout << vdbtools::describeVdb(infoFile, json);
@@ -56,9 +101,81 @@ int main(int argc, char** argv) {
       }
       return 0;
     }
+    if (*diff) {
+      vdbtools::GridDiffReport r = vdbtools::diffVdbFiles(diffA, diffB, diffGrid);
+      std::cout << vdbtools::formatGridDiff(r);
+      if (diffTolerance >= 0) {
+        std::vector<std::string> bad = vdbtools::gridsOverTolerance(r, diffTolerance);
+        if (!bad.empty()) {
+          std::string list;
+          for (const auto& n : bad) list += (list.empty() ? "" : ", ") + ("'" + n + "'");
+          std::fprintf(stderr, "vdbtools: grid(s) %s exceed the tolerance %.6g (RMS, or missing "
+                               "/ different type / non-finite)\n", list.c_str(), diffTolerance);
+          return 3;
+        }
+      }
+      return 0;
+    }
+    if (*bench) {
+      int w = 0, h = 0;
+      char x = 0, extra = 0;
+      if (std::sscanf(benchRes.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' ||
+          w <= 0 || h <= 0 || w > 8192 || h > 8192)
+        throw std::runtime_error("--res '" + benchRes + "': expected WxH with 1 <= W, H <= 8192");
+      bo.width = w;
+      bo.height = h;
+      auto parseList = [](const std::string& opt, const std::string& s) {
+        std::vector<double> v;
+        std::stringstream ss(s);
+        std::string tok;
+        while (std::getline(ss, tok, ',')) {
+          size_t used = 0;
+          double d = 0;
+          try {
+            d = std::stod(tok, &used);
+          } catch (const std::exception&) {
+            used = 0;
+          }
+          if (used != tok.size() || !(d > 0))
+            throw std::runtime_error(opt + " '" + s + "': expected positive numbers separated by commas");
+          v.push_back(d);
+        }
+        if (v.empty()) throw std::runtime_error(opt + ": give at least one value");
+        return v;
+      };
+      if (!benchResList.empty()) {
+        bo.resolutions.clear();
+        for (double d : parseList("--resolutions", benchResList)) {
+          if (d != std::floor(d) || d > 4096)
+            throw std::runtime_error("--resolutions: expected integers up to 4096");
+          bo.resolutions.push_back(int(d));
+        }
+      }
+      if (!benchStepList.empty()) bo.directSteps = parseList("--steps", benchStepList);
+      bo.scenePath = benchScene;
+      bo.outDir = benchOut;
+      bo.sets = benchSets;
+      bo.log = [](const std::string& s) { std::fprintf(stderr, "bench: %s\n", s.c_str()); };
+      vdbtools::BenchResult r = vdbtools::runBench(bo);
+      std::fprintf(stderr, "bench: wrote %s/report.csv and %s/report.md\n", benchOut.c_str(),
+                   benchOut.c_str());
+      if (r.plotted)
+        std::fprintf(stderr, "bench: wrote %s/error-vs-time.png\n", benchOut.c_str());
+      else
+        std::fprintf(stderr, "vdbtools: warning: %s\n", r.plotMessage.c_str());
+      return 0;
+    }
     std::cerr << "vdbtools: error: '" << app.get_subcommands().front()->get_name()
               << "' is not implemented in fieldvol " FIELDVOL_VERSION "\n";
     return 2;
+  } catch (const field::SceneError& e) {
+    // Scene diagnostics carry their own "error: " (after file:line:column when located).
+    std::string msg = e.what();
+    if (msg.rfind("error: ", 0) == 0) msg.erase(0, 7);
+    else if (size_t at = msg.find(": error: "); at != std::string::npos && at < msg.find('\n'))
+      msg.erase(at, 7);
+    std::cerr << "vdbtools: error: " << msg << "\n";
+    return 1;
   } catch (const std::exception& e) {
     std::cerr << "vdbtools: error: " << e.what() << "\n";
     return 1;

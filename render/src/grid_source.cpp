@@ -31,6 +31,37 @@ bool isPoints(const openvdb::GridBase& g) {
   return g.valueType().find("ptdata") != std::string::npos || g.isType<openvdb::points::PointDataGrid>();
 }
 
+bool finiteValue(float v) { return std::isfinite(v); }
+bool finiteValue(const openvdb::Vec3s& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+// Refuse a grid holding NaN or inf, naming the file, the grid and the first voxel.
+// Leaf buffers are scanned directly (fast); tiles through a value iterator that stops
+// above the leaves.
+template <class GridT>
+void checkFinite(const GridT& grid, const std::string& path) {
+  using TreeT = typename GridT::TreeType;
+  auto fail = [&](const openvdb::Coord& c, const typename GridT::ValueType& v) {
+    std::ostringstream s;
+    s << "'" << path << "': grid '" << grid.getName() << "' holds a non-finite value (" << v
+      << ") at voxel (" << c.x() << ", " << c.y() << ", " << c.z() << "); refusing to render it";
+    throw std::runtime_error(s.str());
+  };
+  for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
+    const auto* buf = leaf->buffer().data();
+    bool ok = true;
+    for (openvdb::Index i = 0; i < TreeT::LeafNodeType::SIZE; ++i) ok &= finiteValue(buf[i]);
+    if (ok) continue;
+    for (auto v = leaf->cbeginValueOn(); v; ++v)
+      if (!finiteValue(*v)) fail(v.getCoord(), *v);
+  }
+  auto it = grid.tree().cbeginValueOn();
+  it.setMaxDepth(TreeT::ValueOnCIter::LEAF_DEPTH - 1);
+  for (; it; ++it)
+    if (!finiteValue(*it)) fail(it.getCoord(), *it);
+}
+
 }  // namespace
 
 struct GridSource::Impl {
@@ -328,30 +359,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
                              chosen->valueType() + " values; a density must be a float grid");
   m.density = openvdb::gridPtrCast<openvdb::FloatGrid>(chosen);
   m.levelSet = m.density->getGridClass() == openvdb::GRID_LEVEL_SET;
-  // Non-finite values: refuse with the first offending voxel named. Leaf buffers are
-  // scanned directly (fast); tiles through a value iterator that stops above the leaves.
-  auto nonFinite = [&](const openvdb::Coord& c, float v) {
-    std::ostringstream s;
-    s << "'" << path << "': grid '" << m.density->getName() << "' holds a non-finite value ("
-      << v << ") at voxel (" << c.x() << ", " << c.y() << ", " << c.z()
-      << "); refusing to render it";
-    throw std::runtime_error(s.str());
-  };
-  for (auto leaf = m.density->tree().cbeginLeaf(); leaf; ++leaf) {
-    const float* buf = leaf->buffer().data();
-    bool bad = false;
-    for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i)
-      bad |= !std::isfinite(buf[i]);
-    if (!bad) continue;
-    for (auto v = leaf->cbeginValueOn(); v; ++v)
-      if (!std::isfinite(*v)) nonFinite(v.getCoord(), *v);
-  }
-  {
-    auto it = m.density->tree().cbeginValueOn();
-    it.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
-    for (; it; ++it)
-      if (!std::isfinite(*it)) nonFinite(it.getCoord(), *it);
-  }
+  checkFinite(*m.density, path);
   openvdb::Vec3d vs = m.density->transform().voxelSize();
   m.voxel = std::min(vs[0], std::min(vs[1], vs[2]));
   // Our own files carry Delta.
@@ -369,6 +377,11 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
         if (g->getName() == kAttrNames[a] && g->isType<openvdb::FloatGrid>())
           m.attr[a] = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
     }
+    // Attribute grids feed the image too: the same refusal as for the density.
+    if (m.color) checkFinite(*m.color, path);
+    if (m.geometry) checkFinite(*m.geometry, path);
+    for (const auto& a : m.attr)
+      if (a) checkFinite(*a, path);
   } else {
     m.delta = m.voxel;
     m.extinction = std::max(0.0, opt.absorb + opt.scatter);
