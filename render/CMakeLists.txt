@@ -11,6 +11,7 @@ add_library(renderlib STATIC
   src/integrator.cpp
   src/grid_source.cpp
   src/vdb_file_check.cpp
+  src/scene_setup.cpp
 )
 target_include_directories(renderlib PUBLIC include)
 target_link_libraries(renderlib PUBLIC field TBB::tbb PRIVATE OpenEXR::OpenEXR PNG::PNG OpenVDB::openvdb)

@@ -7,6 +7,7 @@
 #include "render/grid_source.h"
 #include "render/integrator.h"
 #include "render/live_source.h"
+#include "render/scene_setup.h"
 
 #include <CLI/CLI.hpp>
 
@@ -72,7 +73,6 @@ render::LightDesc parseLight(const std::string& spec) {
   return L;
 }
 
-render::dvec3 toD(const field::Vec3& v) { return {v.x, v.y, v.z}; }
 
 }  // namespace
 
@@ -183,28 +183,18 @@ int main(int argc, char** argv) {
     if (!lightSpecs.empty()) {
       for (const auto& s : lightSpecs) st.lights.push_back(parseLight(s));
     } else {
-      for (const field::Light& l : scene.lights) {
-        render::LightDesc L;
-        L.kind = l.kind == field::Light::Kind::Point ? render::LightDesc::Kind::Point
-                                                      : render::LightDesc::Kind::Directional;
-        L.direction = toD(l.direction);
-        L.position = toD(l.position);
-        L.color = toD(l.color) * l.intensity;
-        st.lights.push_back(L);
-      }
-      if (st.lights.empty()) st.lights.push_back(render::LightDesc());
+      st.lights = render::lightsFromScene(scene);
     }
     // The field source: live fields, grids with the live scene as fallback, or a file.
     std::unique_ptr<render::LiveSource> live;
     std::unique_ptr<render::GridSource> grids;
     if (!vdbInput) live = std::make_unique<render::LiveSource>(scene);
     if (vdbInput || !volume.empty()) {
-      render::GridSourceOptions go;
+      render::GridSourceOptions go = live ? render::indirectOptions(scene, *live)
+                                          : render::GridSourceOptions();
       go.gridName = gridName;
       go.absorb = absorb;
       go.scatter = scatter;
-      go.fallback = live.get();
-      go.fallbackSetsGeometry = live && scene.root.has("geometry");
       grids = std::make_unique<render::GridSource>(vdbInput ? input : volume, go);
       if (!vdbInput && !grids->writtenByFieldvol())
         throw std::runtime_error("--volume '" + volume +
@@ -225,8 +215,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "render: warning: '%s' has no active voxels; the image is empty\n",
                    input.c_str());
 
-    render::dvec3 eye = toD(scene.camera.eye), look = toD(scene.camera.lookAt),
-                  up = toD(scene.camera.up);
+    render::dvec3 eye = render::toDvec3(scene.camera.eye), look = render::toDvec3(scene.camera.lookAt),
+                  up = render::toDvec3(scene.camera.up);
     double camFov = fov > 0 ? fov : scene.camera.fov;
     if (vdbInput && !source.bounds().empty()) {
       // Automatic framing: look at the centre along -z from where the bounding sphere

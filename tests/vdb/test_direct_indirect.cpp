@@ -6,6 +6,7 @@
 #include "render/grid_source.h"
 #include "render/integrator.h"
 #include "render/live_source.h"
+#include "render/scene_setup.h"
 #include "vdbtools/image_compare.h"
 #include "voxel/voxelizer.h"
 
@@ -22,10 +23,7 @@ render::IntegratorSettings settings(const field::Scene& sc) {
   s.width = s.height = 64;
   s.spp = 8;
   s.step = sc.render.samplingDistance;
-  render::LightDesc L;
-  const field::Light& l = sc.lights.at(0);
-  L.direction = {l.direction.x, l.direction.y, l.direction.z};
-  s.lights = {L};
+  s.lights = render::lightsFromScene(sc);
   return s;
 }
 
@@ -37,14 +35,9 @@ double directVsIndirect(const field::Scene& sc, int res, const render::Image& di
   vo.quiet = true;
   voxel::voxelizeScene(sc, vo, path);
   render::LiveSource live(sc);
-  render::GridSourceOptions go;
-  go.fallback = &live;
-  go.fallbackSetsGeometry = sc.root.has("geometry");
-  render::GridSource grids(path, go);
+  render::GridSource grids(path, render::indirectOptions(sc, live));
   std::remove(path.c_str());
-  const field::Camera& c = sc.camera;
-  render::Camera cam({c.eye.x, c.eye.y, c.eye.z}, {c.lookAt.x, c.lookAt.y, c.lookAt.z},
-                     {c.up.x, c.up.y, c.up.z}, c.fov, 64, 64);
+  render::Camera cam = render::cameraFromScene(sc, 64, 64);
   render::Image img = render::renderImage(grids, cam, settings(sc));
   return vdbtools::compareImages(direct, img).rmse;
 }
@@ -56,9 +49,7 @@ TEST(DirectVsIndirect, Fig1aAgreesAndConverges) {
   // the bundled 0.02 shells are thinner than a voxel until about 1000^3.
   field::Scene sc = field::loadScene(FIELDVOL_SOURCE_DIR "/data/scenes/fig1a.cvg", {{"band", "0.1"}});
   render::LiveSource live(sc);
-  const field::Camera& c = sc.camera;
-  render::Camera cam({c.eye.x, c.eye.y, c.eye.z}, {c.lookAt.x, c.lookAt.y, c.lookAt.z},
-                     {c.up.x, c.up.y, c.up.z}, c.fov, 64, 64);
+  render::Camera cam = render::cameraFromScene(sc, 64, 64);
   render::Image direct = render::renderImage(live, cam, settings(sc));
   double peak = 0;
   for (float v : direct.rgba) peak = std::max<double>(peak, v);

@@ -1,5 +1,7 @@
 #include "vdbtools/bench.h"
 
+#include "render/scene_setup.h"
+
 #include "field/scene.h"
 #include "render/camera.h"
 #include "render/grid_source.h"
@@ -121,19 +123,8 @@ BenchResult runBench(const BenchOptions& o) {
   base.height = o.height;
   base.spp = o.spp;
   base.threads = o.threads;
-  for (const field::Light& l : scene.lights) {
-    render::LightDesc L;
-    L.kind = l.kind == field::Light::Kind::Point ? render::LightDesc::Kind::Point
-                                                  : render::LightDesc::Kind::Directional;
-    L.direction = {l.direction.x, l.direction.y, l.direction.z};
-    L.position = {l.position.x, l.position.y, l.position.z};
-    L.color = render::dvec3(l.color.x, l.color.y, l.color.z) * double(l.intensity);
-    base.lights.push_back(L);
-  }
-  if (base.lights.empty()) base.lights.push_back(render::LightDesc());
-  const field::Camera& c = scene.camera;
-  render::Camera cam({c.eye.x, c.eye.y, c.eye.z}, {c.lookAt.x, c.lookAt.y, c.lookAt.z},
-                     {c.up.x, c.up.y, c.up.z}, c.fov, o.width, o.height);
+  base.lights = render::lightsFromScene(scene);
+  render::Camera cam = render::cameraFromScene(scene, o.width, o.height);
 
   BenchResult result;
   result.delta = delta;
@@ -212,10 +203,7 @@ BenchResult runBench(const BenchOptions& o) {
         log("indirect " + std::to_string(res) + ", step " + stepAscii(f));
         // Loading the grids counts as render time (as `render --volume` pays it).
         auto tl = Clock::now();
-        render::GridSourceOptions go;
-        go.fallback = &live;
-        go.fallbackSetsGeometry = scene.root.has("geometry");
-        render::GridSource grids(vdb, go);
+        render::GridSource grids(vdb, render::indirectOptions(scene, live));
         r.renderSeconds = since(tl);
         measure(grids, r);
         result.rows.push_back(r);

@@ -1,0 +1,27 @@
+// What a scene's camera, lights and render block mean to the renderer, in one place:
+// the render CLI, `vdbtools bench` and the tests set up both paths through these.
+#pragma once
+#include "field/scene.h"
+#include "render/camera.h"
+#include "render/grid_source.h"
+#include "render/integrator.h"
+#include "render/live_source.h"
+
+#include <vector>
+
+namespace render {
+
+inline dvec3 toDvec3(const field::Vec3& v) { return {v.x, v.y, v.z}; }
+
+// The scene's lights (colour times intensity); one default directional light when the
+// scene has none.
+std::vector<LightDesc> lightsFromScene(const field::Scene& scene);
+
+// The scene's camera for an image of width x height.
+Camera cameraFromScene(const field::Scene& scene, int width, int height);
+
+// Options of the indirect path: grids first, the live scene for every field the file
+// lacks (its geometry too, when the scene sets one).
+GridSourceOptions indirectOptions(const field::Scene& scene, const LiveSource& live);
+
+}  // namespace render
