@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <iostream>
 #include <mutex>
@@ -33,6 +34,15 @@ bool parseVec3(const std::string& s, render::dvec3& v) {
 }
 
 // "dir=x,y,z[,color=r,g,b]" or "pos=x,y,z[,color=r,g,b]"; also "intensity=k".
+// A finite number or an error naming the option.
+double parseNumber(const std::string& text, const std::string& what) {
+  char* end = nullptr;
+  double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
+    throw std::runtime_error(what + ": '" + text + "' is not a number");
+  return v;
+}
+
 render::LightDesc parseLight(const std::string& spec) {
   render::LightDesc L;
   L.color = {1, 1, 1};
@@ -63,7 +73,7 @@ render::LightDesc parseLight(const std::string& spec) {
       if (!parseVec3(val, v)) throw std::runtime_error("--light: bad color '" + val + "'");
       L.color = v;
     } else if (key == "intensity") {
-      intensity = std::stod(val);
+      intensity = parseNumber(val, "--light intensity");
     } else {
       throw std::runtime_error("--light: unknown key '" + key + "' (dir, pos, color, intensity)");
     }
@@ -168,7 +178,7 @@ int main(int argc, char** argv) {
       st.mode = render::RenderMode::Iso;
       std::stringstream ss(modeS.substr(4));
       std::string tok;
-      while (std::getline(ss, tok, ',')) st.isoLevels.push_back(std::stod(tok));
+      while (std::getline(ss, tok, ',')) st.isoLevels.push_back(parseNumber(tok, "--mode iso"));
       if (st.isoLevels.empty()) throw std::runtime_error("--mode iso=: give at least one level");
     } else {
       throw std::runtime_error("--mode '" + modeS + "': expected dvr, mip or iso=LEVELS");

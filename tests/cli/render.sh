@@ -60,6 +60,8 @@ expect_error "bad extension" "use a .exr or .png" "$TMP/x.jpg" "$SCENE" -o "$TMP
 expect_error "bad --res" "--res" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --res 0x10
 expect_error "bad --mode" "--mode" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --mode foo
 expect_error "bad --light" "--light" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --light color=1,1,1
+expect_error "bad --light intensity" "not a number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --light dir=1,1,1,intensity=zz
+expect_error "bad iso level" "not a number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --mode iso=a,0.3
 printf 'object a { opacity = 1 +* 2 }\n' > "$TMP/bad.cvg"
 expect_error "malformed scene" "bad.cvg:1:[0-9]+: error" "$TMP/b.png" "$TMP/bad.cvg" -o "$TMP/b.png"
 expect_error "--volume with a foreign file" "not written by voxelize" "$TMP/f.png" "$SCENE" --volume "$DATA/arnoldusd_torus01.vdb" -o "$TMP/f.png"
