@@ -38,6 +38,15 @@ if command -v vdb_print >/dev/null; then
   grep -q "color" "$TMP/print" || fail "no color grid"
   grep -q "creator: fieldvol voxelize" "$TMP/print" || fail "no creator metadata"
 fi
+if command -v vdb_render >/dev/null; then
+  # OpenVDB's reference renderer renders the density grid (it has cubic voxels).
+  vdb_render "$OUT" "$TMP/vr.exr" -name density -res 32x32 -translate 0,-0.55,4 >"$TMP/vr.log" 2>&1 \
+    || { fail "vdb_render cannot render the density"; cat "$TMP/vr.log"; }
+  [ -s "$TMP/vr.exr" ] || fail "vdb_render wrote no image"
+fi
+# the output has ordinary permissions (not mkstemp's 0600)
+perm=$(stat -c %a "$OUT")
+[ "$perm" = "$(printf '%o' $(( 0666 & ~0$(umask) )))" ] || fail "output mode $perm, expected 0666 & ~umask"
 # quiet, --set, --fields, --half, --threads
 "$BIN" "$SCENE" -o "$TMP/q.vdb" --res 32 --quiet --set a=0.3 --fields density,color --half \
   --threads 1 2>"$TMP/stderr" || fail "quiet run failed"

@@ -58,6 +58,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #ifndef FIELDVOL_VERSION
@@ -570,6 +571,11 @@ void writeAtomically(const openvdb::GridPtrVec& grids, const openvdb::MetaMap& m
   buf.push_back('\0');
   int fd = ::mkstemp(buf.data());
   if (fd < 0) throw VoxelizeError("cannot write '" + outPath + "': " + std::strerror(errno));
+  // mkstemp creates the file 0600; give the result the usual 0666 & ~umask, as any
+  // file the user writes (Blender on another account must be able to read it).
+  mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, 0666 & ~mask);
   ::close(fd);
   std::string tmp(buf.data());
   SignalGuard guard(tmp);
