@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Every bundled scene parses, voxelises and renders (direct and indirect) at a tiny size.
+set -u
+BIN=$1
+SRC=$2
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fails=0
+for scene in "$SRC"/data/scenes/*.cvg; do
+  name=$(basename "$scene" .cvg)
+  "$BIN/voxelize" -q "$scene" -o "$TMP/$name.vdb" --res 24 || { echo "FAIL: voxelize $name"; fails=$((fails + 1)); continue; }
+  "$BIN/render" -q "$scene" -o "$TMP/$name.png" --res 16x16 || { echo "FAIL: render $name"; fails=$((fails + 1)); }
+  "$BIN/render" -q "$scene" --volume "$TMP/$name.vdb" -o "$TMP/$name-i.png" --res 16x16 || { echo "FAIL: render --volume $name"; fails=$((fails + 1)); }
+done
+[ $fails -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
+echo "all bundled scenes voxelise and render"
