@@ -6,7 +6,11 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <mutex>
 #include <sstream>
@@ -48,14 +52,31 @@ void checkFinite(const GridT& grid, const std::string& path) {
       << ") at voxel (" << c.x() << ", " << c.y() << ", " << c.z() << "); refusing to render it";
     throw std::runtime_error(s.str());
   };
-  for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
-    const auto* buf = leaf->buffer().data();
-    bool ok = true;
-    for (openvdb::Index i = 0; i < TreeT::LeafNodeType::SIZE; ++i) ok &= finiteValue(buf[i]);
-    if (ok) continue;
-    for (auto v = leaf->cbeginValueOn(); v; ++v)
+  // In parallel: touching every buffer also loads a delay-loaded file's leaves.
+  std::vector<const typename TreeT::LeafNodeType*> leaves;
+  leaves.reserve(grid.tree().leafCount());
+  grid.tree().getNodes(leaves);
+  std::atomic<size_t> firstBad{leaves.size()};
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 64),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t l = r.begin(); l < r.end(); ++l) {
+                        const auto* buf = leaves[l]->buffer().data();
+                        bool ok = true;
+                        for (openvdb::Index i = 0; i < TreeT::LeafNodeType::SIZE; ++i)
+                          ok &= finiteValue(buf[i]);
+                        if (ok) continue;
+                        for (auto v = leaves[l]->cbeginValueOn(); v; ++v)
+                          if (!finiteValue(*v)) {
+                            size_t cur = firstBad.load();
+                            while (l < cur && !firstBad.compare_exchange_weak(cur, l)) {
+                            }
+                            break;
+                          }
+                      }
+                    });
+  if (firstBad.load() < leaves.size())
+    for (auto v = leaves[firstBad.load()]->cbeginValueOn(); v; ++v)
       if (!finiteValue(*v)) fail(v.getCoord(), *v);
-  }
   auto it = grid.tree().cbeginValueOn();
   it.setMaxDepth(TreeT::ValueOnCIter::LEAF_DEPTH - 1);
   for (; it; ++it)
