@@ -185,6 +185,26 @@ struct FloatChannel {
     float b0 = a00 + (a01 - a00) * v, b1 = a10 + (a11 - a10) * v;
     return b0 + (b1 - b0) * u;
   }
+  // Normalised weights trilinear(q) * max(value(q), 0) of the 8 voxels around p
+  // (x fastest in q = (i << 2) | (j << 1) | k), and the cell's first voxel. False where
+  // every weight is 0. All grids of our files share this grid's transform.
+  bool weights(float x, float y, float z, openvdb::Coord& c, float w[8]) const {
+    openvdb::Vec3d ip = xf.worldToIndex(world(x, y, z));
+    openvdb::Vec3d f(std::floor(ip.x()), std::floor(ip.y()), std::floor(ip.z()));
+    c = openvdb::Coord(static_cast<int>(f.x()), static_cast<int>(f.y()), static_cast<int>(f.z()));
+    double u = ip.x() - f.x(), v = ip.y() - f.y(), t = ip.z() - f.z();
+    float total = 0.f;
+    for (int q = 0; q < 8; ++q) {
+      int i = q >> 2, j = (q >> 1) & 1, k = q & 1;
+      double tri = (i ? u : 1 - u) * (j ? v : 1 - v) * (k ? t : 1 - t);
+      float d = acc.getValue(c.offsetBy(i, j, k));
+      w[q] = d > 0.f ? float(tri) * d : 0.f;
+      total += w[q];
+    }
+    if (!(total > 0.f)) return false;
+    for (int q = 0; q < 8; ++q) w[q] /= total;
+    return true;
+  }
   // Gradient of the trilinear interpolant in the cell that contains p, in world
   // space. It reads the same 8 voxels as the value (so the one-voxel apron voxelize
   // writes suffices, where central differences a voxel apart would read past it).
@@ -245,18 +265,42 @@ class GridSampler : public FieldSampler {
         o.shin[i] = 20.f;
       }
     }
-    if (color_) {
-      for (size_t i = 0; i < n; ++i) {
-        openvdb::Vec3s c = color_->wsSample(density_.world(x[i], y[i], z[i]));
-        o.r[i] = c[0];
-        o.g[i] = c[1];
-        o.b[i] = c[2];
+    // Attributes are interpolated with weights trilinear x density of each of the 8
+    // voxels: the apron voxels voxelize writes around an object (density 0) hold
+    // whatever the scene's field is there — another object's colour, a CVG tie — and
+    // plain trilinear interpolation would bleed it into the object's surface.
+    float* dst[4] = {o.ka, o.kd, o.ks, o.shin};
+    const bool anyAttr = color_ || attr_[0] || attr_[1] || attr_[2] || attr_[3];
+    for (size_t i = 0; anyAttr && i < n; ++i) {
+      openvdb::Coord c0;
+      float w[8];
+      if (!density_.weights(x[i], y[i], z[i], c0, w)) {  // no density: plain trilinear
+        if (color_) {
+          openvdb::Vec3s c = color_->wsSample(density_.world(x[i], y[i], z[i]));
+          o.r[i] = c[0];
+          o.g[i] = c[1];
+          o.b[i] = c[2];
+        }
+        for (int a = 0; a < 4; ++a)
+          if (attr_[a]) dst[a][i] = attr_[a]->at(x[i], y[i], z[i]);
+        continue;
+      }
+      if (color_) {
+        openvdb::Vec3s sum(0.f);
+        for (int q = 0; q < 8; ++q)
+          if (w[q] > 0.f) sum += colorAcc_->getValue(c0.offsetBy(q >> 2, (q >> 1) & 1, q & 1)) * w[q];
+        o.r[i] = sum[0];
+        o.g[i] = sum[1];
+        o.b[i] = sum[2];
+      }
+      for (int a = 0; a < 4; ++a) {
+        if (!attr_[a]) continue;
+        float sum = 0.f;
+        for (int q = 0; q < 8; ++q)
+          if (w[q] > 0.f) sum += attr_[a]->acc.getValue(c0.offsetBy(q >> 2, (q >> 1) & 1, q & 1)) * w[q];
+        dst[a][i] = sum;
       }
     }
-    float* dst[4] = {o.ka, o.kd, o.ks, o.shin};
-    for (int a = 0; a < 4; ++a)
-      if (attr_[a])
-        for (size_t i = 0; i < n; ++i) dst[a][i] = attr_[a]->at(x[i], y[i], z[i]);
     // Normals: the gradient of the trilinear interpolant of the geometry grid (the
     // density when there is none; for our files that is a monotone map of opacity, so
     // the direction is the opacity gradient's).

@@ -60,3 +60,36 @@ TEST(DirectVsIndirect, Fig1aAgreesAndConverges) {
   EXPECT_LT(e256, 0.03);
   EXPECT_LT(e256, 0.8 * e128);  // converges with resolution
 }
+
+// Colour must not bleed from the apron: around an opaque red slab, the voxels of the
+// one-voxel apron hold the union's attribute there (a tie at opacity 0 selects the
+// first object's, white). Plain trilinear colour would mix that white into the slab's
+// surface; the renderer weights the attribute voxels by their density.
+TEST(DirectVsIndirect, NoColourBleedingFromTheApron) {
+  field::Scene sc = field::parseScene("bleed.cvg", R"(
+object ball { opacity = length(p - vec3(0, 0.6, 0)) < 0.2 ? 0.05 : 0  red = 1 green = 1 blue = 1 }
+object slab { opacity = abs(y) <= 0.1 && abs(x) <= 0.5 && abs(z) <= 0.5 ? 1 : 0  red = 1 green = 0 blue = 0 }
+scene = union(ball, slab)
+camera { eye = (0, 2, 0.01)  look_at = (0, 0, 0)  fov = 20 }
+render { sampling_distance = 0.01  bounds = (-0.6, -0.2, -0.6, 0.6, 0.9, 0.6) }
+)");
+  std::string path = "/tmp/fieldvol_bleed_" + std::to_string(::getpid()) + ".vdb";
+  voxel::Options vo;
+  vo.resolution = 48;
+  vo.quiet = true;
+  voxel::voxelizeScene(sc, vo, path);
+  render::LiveSource live(sc);
+  render::GridSource grids(path, render::indirectOptions(sc, live));
+  std::remove(path.c_str());
+  render::IntegratorSettings s;
+  s.width = s.height = 16;
+  s.spp = 4;
+  s.shading = false;  // colour = albedo
+  render::Camera cam = render::cameraFromScene(sc, 16, 16);
+  render::Image img = render::renderImage(grids, cam, s);
+  // Pixels away from the ball's shadow: the slab seen from above is red.
+  const float* p = img.px(2, 2);
+  ASSERT_GT(p[3], 0.9f);
+  EXPECT_GT(p[0], 0.9f * p[3]);
+  EXPECT_LT(p[1], 0.05f * p[3]) << "white bled into the red slab";
+}
