@@ -133,20 +133,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    // Refuse a bad output path before any work.
-    {
-      auto lower = output;
-      for (auto& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-      bool ok = lower.size() > 4 && (lower.compare(lower.size() - 4, 4, ".exr") == 0 ||
-                                     lower.compare(lower.size() - 4, 4, ".png") == 0);
-      if (!ok) throw std::runtime_error("output '" + output + "': use a .exr or .png file name");
-      size_t slash = output.find_last_of('/');
-      std::string dir = slash == std::string::npos ? "." : output.substr(0, slash);
-      if (dir.empty()) dir = "/";
-      if (::access(dir.c_str(), W_OK) != 0)
-        throw std::runtime_error("output '" + output + "': directory '" + dir +
-                                 "' is not writable or does not exist");
-    }
+    render::checkImageOutputPath(output);  // refuse a bad output path before any work
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
     auto endsWith = [](const std::string& a, const std::string& b) {

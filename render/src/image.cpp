@@ -141,10 +141,20 @@ Image readExr(const std::string& path) {
 
 }  // namespace
 
+void checkImageOutputPath(const std::string& path) {
+  if (!endsWith(path, ".exr") && !endsWith(path, ".png"))
+    throw std::runtime_error("output '" + path + "': use a .exr or .png file name");
+  size_t slash = path.find_last_of('/');
+  std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
+  if (dir.empty()) dir = "/";
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw std::runtime_error("output '" + path + "': directory '" + dir +
+                             "' is not writable or does not exist");
+}
+
 void writeImage(const Image& img, const std::string& path) {
-  bool exr = endsWith(path, ".exr"), png = endsWith(path, ".png");
-  if (!exr && !png)
-    throw std::runtime_error("output '" + path + "': unknown image format (use .exr or .png)");
+  checkImageOutputPath(path);
+  bool exr = endsWith(path, ".exr");
   std::string tmp = tempPathFor(path);
   try {
     if (exr) writeExr(img, tmp);
