@@ -34,6 +34,7 @@ include(cmake/openvdb.cmake)  # the OpenVDB::openvdb target
 add_subdirectory(libfield)
 add_subdirectory(voxelize)
 add_subdirectory(render)
+add_subdirectory(libfield/vdb)
 add_subdirectory(vdbtools)
 
 if(FIELDVOL_BUILD_TESTS)

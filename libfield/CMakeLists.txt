@@ -16,8 +16,14 @@ add_library(field STATIC
   src/lexer.cpp
   src/parser.cpp
   src/scene_builder.cpp
+  src/dense_volume.cpp
+  src/volume_file.cpp
+  src/dataset_loader.cpp
 )
 target_include_directories(field PUBLIC include)
+# zlib: gzip-encoded NRRD volumes.
+find_package(ZLIB REQUIRED)
+target_link_libraries(field PRIVATE ZLIB::ZLIB)
 # The evaluator kernels are plain loops over SoA blocks: let GCC vectorise them.
 set_source_files_properties(src/batch_eval.cpp src/gradient_eval.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

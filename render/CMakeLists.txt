@@ -17,4 +17,4 @@ target_include_directories(renderlib PUBLIC include)
 target_link_libraries(renderlib PUBLIC field TBB::tbb PRIVATE OpenEXR::OpenEXR PNG::PNG OpenVDB::openvdb)
 
 add_executable(render main.cpp)
-target_link_libraries(render PRIVATE renderlib field CLI11::CLI11)
+target_link_libraries(render PRIVATE renderlib field field_vdb CLI11::CLI11)

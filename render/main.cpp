@@ -2,6 +2,7 @@
 //   render SCENE.cvg -o OUT            direct: the live fields
 //   render SCENE.cvg --volume G.vdb    indirect: every field the grids hold from the grids
 //   render ANY.vdb -o OUT              a third-party file, framed automatically
+#include "field/vdb_dataset.h"
 #include "field/scene.h"
 #include "render/camera.h"
 #include "render/grid_source.h"
@@ -87,6 +88,7 @@ render::LightDesc parseLight(const std::string& spec) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  field::registerVdbDatasetLoader();  // volume("x.vdb") in scenes
   CLI::App app{
       "render: ray-march volumes with one integrator for every input.\n"
       "  render SCENE.cvg -o OUT.png                 direct: the scene's live fields\n"

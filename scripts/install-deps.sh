@@ -15,6 +15,7 @@ packages=(
   libopenexr-dev                   # OpenEXR: float image output
   libglm-dev                       # GLM: vector maths in the renderer
   libpng-dev                       # libpng: 8-bit image output
+  zlib1g-dev                       # zlib: gzip-encoded NRRD volumes
   libcli11-dev                     # CLI11: command-line parsing
   libgtest-dev libbenchmark-dev    # GoogleTest, Google Benchmark
   libopenvdb-tools                 # vdb_print, vdb_render, vdb_tool: peers and file checks

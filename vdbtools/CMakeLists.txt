@@ -10,4 +10,4 @@ target_include_directories(vdbtoolslib PUBLIC include)
 target_link_libraries(vdbtoolslib PUBLIC renderlib PRIVATE voxel field OpenVDB::openvdb)
 
 add_executable(vdbtools main.cpp)
-target_link_libraries(vdbtools PRIVATE vdbtoolslib voxel renderlib field CLI11::CLI11)
+target_link_libraries(vdbtools PRIVATE vdbtoolslib voxel renderlib field field_vdb CLI11::CLI11)

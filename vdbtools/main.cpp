@@ -3,6 +3,7 @@
 //   vdbtools compare A.exr|png B.exr|png [--diff D.png] [--tolerance RMSE]
 //   vdbtools diff A.vdb B.vdb [--grid NAME] [--tolerance RMS]
 //   vdbtools bench SCENE.cvg --out DIR [--res WxH] [--set k=v]
+#include "field/vdb_dataset.h"
 #include "field/scene.h"
 #include "render/image.h"
 #include "vdbtools/bench.h"
@@ -19,6 +20,7 @@
 #include <stdexcept>
 
 int main(int argc, char** argv) {
+  field::registerVdbDatasetLoader();  // volume("x.vdb") in scenes
   CLI::App app{
       "vdbtools: inspect and compare volumes and images.\n"
       "Not yet implemented: import (raw/NRRD), convert."};

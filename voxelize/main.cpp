@@ -1,4 +1,5 @@
 // voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids). A thin layer over libvoxel.
+#include "field/vdb_dataset.h"
 #include "voxel/voxelizer.h"
 
 #include "field/diagnostics.h"
@@ -54,6 +55,7 @@ uint64_t parseBytes(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  field::registerVdbDatasetLoader();  // volume("x.vdb") in scenes
   CLI::App app{"voxelize: sample a CVG scene onto sparse OpenVDB grids (density, color, "
                "attributes), ready for Blender and vdb_render"};
   std::string scenePath, outPath, boundsStr, fieldsStr, maxMem;

@@ -166,6 +166,7 @@ void runTape(const Tape& t, float** R, size_t n) {
         break;
       case TOp::MulAdd: FV_LOOP(a[i] * b[i] + c[i]);
       case TOp::Noise: FV_LOOP(perlinNoise(a[i], b[i], c[i]));  // table lookups: per lane
+      case TOp::Sample: t.datasets()[in.aux]->sample(a, b, c, o, n); break;
       case TOp::AddC: FV_LOOP(a[i] + k);
       case TOp::MulC: FV_LOOP(a[i] * k);
       case TOp::SubCX: FV_LOOP(k - a[i]);

@@ -74,6 +74,7 @@ double applyOp(Op op, double a, double b, double c, double imm,
     }
     case Op::MulAdd: return a * b + c;
     case Op::Noise: return perlinNoise(a, b, c);
+    case Op::Sample: return 0.0;  // needs its dataset: handled by the callers (fold, evalReference)
     case Op::Count: break;
   }
   return 0.0;
@@ -147,6 +148,17 @@ NodeId Dag::isoband(NodeId f, const std::vector<double>& levels, double halfWidt
   return make(Op::Isoband, f, kNoNode, kNoNode, std::fabs(halfWidth), aux);
 }
 
+NodeId Dag::sample(const DatasetPtr& ds, NodeId px, NodeId py, NodeId pz) {
+  uint32_t aux = kNoNode;
+  for (size_t i = 0; i < datasets_.size(); ++i)
+    if (datasets_[i] == ds) aux = static_cast<uint32_t>(i);
+  if (aux == kNoNode) {
+    aux = static_cast<uint32_t>(datasets_.size());
+    datasets_.push_back(ds);
+  }
+  return make(Op::Sample, px, py, pz, 0.0, aux);
+}
+
 NodeId Dag::make(Op op, NodeId a, NodeId b, NodeId c, double imm, uint32_t aux) {
   return fold(op, a, b, c, imm, aux);
 }
@@ -161,6 +173,7 @@ NodeId Dag::fold(Op op, NodeId a, NodeId b, NodeId c, double imm, uint32_t aux) 
   if (allConst) {
     double va = constValue(a), vb = n >= 2 ? constValue(b) : 0,
            vc = n >= 3 ? constValue(c) : 0;
+    if (op == Op::Sample) return constant(datasets_[aux]->sample(va, vb, vc));
     return constant(applyOp(op, va, vb, vc, imm,
                             op == Op::Isoband ? &levelSets_[aux] : nullptr));
   }
@@ -243,7 +256,7 @@ NodeId Dag::fold(Op op, NodeId a, NodeId b, NodeId c, double imm, uint32_t aux) 
   node.b = n >= 2 ? b : kNoNode;
   node.c = n >= 3 ? c : kNoNode;
   node.imm = (op == Op::PowI || op == Op::Isoband) ? imm : 0.0;
-  node.aux = op == Op::Isoband ? aux : 0;
+  node.aux = (op == Op::Isoband || op == Op::Sample) ? aux : 0;
   return intern(node);
 }
 
@@ -313,6 +326,7 @@ double Dag::evalReference(NodeId root, double px, double py, double pz) const {
       case Op::X: r = px; break;
       case Op::Y: r = py; break;
       case Op::Z: r = pz; break;
+      case Op::Sample: r = datasets_[n.aux]->sample(v[n.a], v[n.b], v[n.c]); break;
       default: {
         int k = arity(n.op);
         r = applyOp(n.op, k >= 1 ? v[n.a] : 0, k >= 2 ? v[n.b] : 0,

@@ -204,6 +204,16 @@ size_t GradientEvaluator::evalBlock(const float* x, const float* y, const float*
             od[d][i] = g[0] * ad[d][i] + g[1] * bd[d][i] + g[2] * cd[d][i];
         }
         break;
+      case TOp::Sample: {
+        const Dataset& ds = *t.datasets()[ti.aux];
+        for (size_t i = 0; i < n; ++i) {
+          double g[3];
+          o[i] = static_cast<float>(ds.sample(a[i], b[i], c[i], g));
+          for (int d = 0; d < 3; ++d)
+            od[d][i] = float(g[0]) * ad[d][i] + float(g[1]) * bd[d][i] + float(g[2]) * cd[d][i];
+        }
+        break;
+      }
       case TOp::AddC: FV_CHAIN1(av + k, 1.f);
       case TOp::MulC: FV_CHAIN1(av * k, k);
       case TOp::SubCX: FV_CHAIN1(k - av, -1.f);

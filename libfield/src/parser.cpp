@@ -275,14 +275,32 @@ class Parser {
           e->name = t.text;
           next();
           if (peek().kind != Tok::RParen) {
-            do e->args.push_back(expression());
-            while (accept(Tok::Comma));
+            do {
+              // `key = value`: a named argument (after the positional ones).
+              if (peek().kind == Tok::Ident && peek(1).kind == Tok::Assign) {
+                std::string key = next().text;
+                next();
+                e->args.push_back(expression());
+                e->argNames.push_back(key);
+              } else {
+                if (!e->argNames.empty() && !e->argNames.back().empty())
+                  fail("a named argument 'name = value' (positional arguments come first)");
+                e->args.push_back(expression());
+                e->argNames.push_back("");
+              }
+            } while (accept(Tok::Comma));
           }
           expect(Tok::RParen, "',' or ')'");
           return e;
         }
         auto e = make(Expr::Kind::Name, t.loc);
         e->name = t.text;
+        return e;
+      }
+      case Tok::String: {
+        auto e = make(Expr::Kind::String, t.loc);
+        e->name = t.text;
+        next();
         return e;
       }
       case Tok::LParen: {

@@ -8,7 +8,7 @@ Program Program::compile(const Dag& dag, NodeId root) {
   Program p;
   std::vector<NodeId> order = dag.topoOrder({root});
   std::unordered_map<NodeId, uint32_t> slot;
-  std::unordered_map<uint32_t, uint32_t> levelMap;
+  std::unordered_map<uint32_t, uint32_t> levelMap, datasetMap;
   slot.reserve(order.size() * 2);
   for (NodeId id : order) {
     const Node& n = dag.node(id);
@@ -24,6 +24,13 @@ Program Program::compile(const Dag& dag, NodeId root) {
       if (it == levelMap.end()) {
         it = levelMap.emplace(n.aux, static_cast<uint32_t>(p.levelSets_.size())).first;
         p.levelSets_.push_back(dag.levelSet(n.aux));
+      }
+      in.aux = it->second;
+    } else if (n.op == Op::Sample) {
+      auto it = datasetMap.find(n.aux);
+      if (it == datasetMap.end()) {
+        it = datasetMap.emplace(n.aux, static_cast<uint32_t>(p.datasets_.size())).first;
+        p.datasets_.push_back(dag.dataset(n.aux));
       }
       in.aux = it->second;
     }
@@ -63,6 +70,7 @@ Program Program::shorten(const std::vector<Choice>& choices) const {
   // Emit live, non-aliased instructions with remapped operands.
   Program p;
   p.levelSets_ = levelSets_;
+  p.datasets_ = datasets_;
   std::vector<uint32_t> remap(n, 0);
   for (size_t i = 0; i < n; ++i) {
     if (!live[i] || alias[i] != i) continue;

@@ -2,6 +2,7 @@
 // includes) first, then elaborates lazily with memoisation, so declarations may appear
 // in any order. See docs/scene-language.md.
 #include "field/cvg.h"
+#include "field/dataset_loader.h"
 #include "field/lexer.h"
 #include "field/parser.h"
 #include "field/scene.h"
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <functional>
 #include <set>
+#include <unordered_map>
 #include <sstream>
 
 namespace field {
@@ -100,7 +102,7 @@ const std::set<std::string>& builtinFunctions() {
       "length", "dot", "cross", "normalize", "distance", "union", "intersection",
       "intersect", "difference", "blend", "fog_union", "trim", "cap", "translate",
       "scale", "rotate", "noise", "fbm", "turbulence", "bias", "gain", "stripes", "checker",
-      "wood", "marble", "ramp", "lut"};
+      "wood", "marble", "ramp", "lut", "volume", "warp", "twist", "bend", "taper", "open_up"};
   return s;
 }
 
@@ -200,6 +202,7 @@ class Builder {
   const Stmt* cameraStmt_ = nullptr;
   const Stmt* renderStmt_ = nullptr;
   std::vector<const Stmt*> lightStmts_;
+  std::map<std::string, std::vector<DatasetPtr>> datasets_;  // by file and options
 
   // ---------------------------------------------------------------- files, declarations
 
@@ -561,6 +564,9 @@ class Builder {
         }
         return Value::vec(c[0], c[1], c[2]);
       }
+      case Expr::Kind::String:
+        throw SceneError(e.loc, "a string is only allowed as a file name or a named option "
+                                "(volume(\"file\", interp = \"tricubic\"))");
       case Expr::Kind::List:
         throw SceneError(e.loc, "a list [...] is only allowed as the levels argument of isoband "
                                 "or as a table of lut");
@@ -619,7 +625,17 @@ class Builder {
 
   // ---------------------------------------------------------------- calls
 
+  // Builtins that take `key = value` options.
+  static bool takesNamedArgs(const std::string& n) {
+    return n == "volume" || n == "twist" || n == "taper" || n == "open_up";
+  }
+
   Value call(const Expr& e, const Scope* sc) {
+    for (size_t i = 0; i < e.argNames.size(); ++i)
+      if (!e.argNames[i].empty() && !(builtinFunctions().count(e.name) && takesNamedArgs(e.name) &&
+                                      !declIndex_.count(e.name)))
+        throw SceneError(e.args[i]->loc, "'" + e.name + "' takes no named arguments ('" +
+                                             e.argNames[i] + " = ...')");
     if (sc && sc->vars.count(e.name))
       throw SceneError(e.loc, "'" + e.name + "' is a fn parameter, not a function");
     auto it = declIndex_.find(e.name);
@@ -790,6 +806,8 @@ class Builder {
       return Value::vec(d.div(a.v[0], l), d.div(a.v[1], l), d.div(a.v[2], l));
     }
     if (Value r; procedural(e, sc, r)) return r;
+    if (Value r; discrete(e, sc, r)) return r;
+    if (Value r; spatialMap(e, sc, r)) return r;
     CvgOp cop;
     if (cvgOpFromName(n, cop)) {
       bool variadic = cop == CvgOp::Union || cop == CvgOp::Intersection ||
@@ -840,6 +858,285 @@ class Builder {
       return Value::object(transformObject(d, o, Affine::rotation(angle, axis)));
     }
     throw SceneError(e.loc, "internal error: builtin '" + n + "' not implemented");
+  }
+
+  // ---------------------------------------------------------------- named arguments
+
+  struct CallArgs {
+    std::vector<const Expr*> pos;
+    std::map<std::string, const Expr*> named;
+  };
+
+  CallArgs splitArgs(const Expr& e, const std::vector<std::string>& allowed) {
+    CallArgs r;
+    for (size_t i = 0; i < e.args.size(); ++i) {
+      const std::string key = i < e.argNames.size() ? e.argNames[i] : std::string();
+      if (key.empty()) {
+        r.pos.push_back(e.args[i].get());
+        continue;
+      }
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        std::string list;
+        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        throw SceneError(e.args[i]->loc, "'" + e.name + "' has no option '" + key + "'" +
+                                             suggestion(key, allowed) + " (options: " + list + ")");
+      }
+      if (r.named.count(key))
+        throw SceneError(e.args[i]->loc, "option '" + key + "' given twice");
+      r.named[key] = e.args[i].get();
+    }
+    return r;
+  }
+
+  static std::string stringArg(const Expr& x, const std::string& what) {
+    if (x.kind != Expr::Kind::String)
+      throw SceneError(x.loc, what + " must be a string in double quotes");
+    return x.name;
+  }
+
+  // ---------------------------------------------------------------- discrete fields
+  // volume("file", ...): a dataset (NRRD, raw, or a registered format such as .vdb)
+  // reconstructed at p (or at the point `at`), as a scalar, or a vec3 for vector grids.
+
+  bool discrete(const Expr& e, const Scope* sc, Value& out) {
+    if (e.name != "volume") return false;
+    CallArgs a = splitArgs(e, {"interp", "outside", "grid", "at", "dims", "type", "endian",
+                               "spacing", "origin", "header"});
+    if (a.pos.size() != 1)
+      throw SceneError(e.loc, "'volume' expects one file name and named options, e.g. "
+                              "volume(\"ct.nrrd\", interp = \"tricubic\"), got " +
+                                  plural(a.pos.size(), "positional argument"));
+    std::string file = stringArg(*a.pos[0], "the file name of 'volume'");
+    DatasetOptions o;
+    std::string key;
+    if (auto it = a.named.find("interp"); it != a.named.end()) {
+      std::string s = stringArg(*it->second, "'interp'");
+      if (!parseInterpolation(s, o.interp))
+        throw SceneError(it->second->loc, "unknown interpolation '" + s +
+                                              "' (expected nearest, trilinear or tricubic)");
+    }
+    if (auto it = a.named.find("outside"); it != a.named.end())
+      o.outside = constScalar(*it->second, sc, "'outside'");
+    if (auto it = a.named.find("grid"); it != a.named.end())
+      o.grid = stringArg(*it->second, "'grid'");
+    for (const char* k : {"dims", "type", "endian", "spacing", "origin", "header"})
+      if (a.named.count(k)) o.raw = true;
+    if (o.raw) {
+      auto it = a.named.find("dims");
+      if (it == a.named.end())
+        throw SceneError(e.loc, "a raw volume needs dims = (nx, ny, nz) (and type = \"int16\", "
+                                "endian = \"little\", spacing = (sx, sy, sz) as needed)");
+      Vec3 d = constVec(*it->second, sc, "'dims'");
+      double dv[3] = {d.x, d.y, d.z};
+      for (int k = 0; k < 3; ++k) {
+        if (!(dv[k] >= 1 && dv[k] <= (1 << 20) && std::floor(dv[k]) == dv[k]))
+          throw SceneError(it->second->loc, "dims must be positive integers (at most 1048576)");
+        o.layout.dims[k] = int(dv[k]);
+      }
+      if (auto t = a.named.find("type"); t != a.named.end()) {
+        o.layout.type = stringArg(*t->second, "'type'");
+        if (canonicalSampleType(o.layout.type).empty())
+          throw SceneError(t->second->loc, "unknown sample type '" + o.layout.type +
+                                               "' (expected int8, uint8, int16, uint16, int32, "
+                                               "uint32, float or double)");
+      }
+      if (auto t = a.named.find("endian"); t != a.named.end()) {
+        std::string en = stringArg(*t->second, "'endian'");
+        if (en != "little" && en != "big")
+          throw SceneError(t->second->loc, "endian must be \"little\" or \"big\"");
+        o.layout.bigEndian = en == "big";
+      }
+      if (auto t = a.named.find("spacing"); t != a.named.end()) {
+        Value v = eval(*t->second, sc);
+        Vec3 s = v.type == Type::Scalar
+                     ? Vec3(1, 1, 1) * constScalar(*t->second, sc, "'spacing'")
+                     : constVec(*t->second, sc, "'spacing'");
+        if (!(s.x > 0 && s.y > 0 && s.z > 0))
+          throw SceneError(t->second->loc, "spacing must be positive");
+        o.layout.spacing = {s.x, s.y, s.z};
+      }
+      if (auto t = a.named.find("origin"); t != a.named.end()) {
+        Vec3 v = constVec(*t->second, sc, "'origin'");
+        o.layout.origin = {v.x, v.y, v.z};
+      }
+      if (auto t = a.named.find("header"); t != a.named.end()) {
+        double h = constScalar(*t->second, sc, "'header'");
+        if (!(h >= 0 && std::floor(h) == h && h < 1e12))
+          throw SceneError(t->second->loc, "header must be a non-negative whole number of bytes");
+        o.layout.headerBytes = size_t(h);
+      }
+    }
+    fs::path target(file);
+    if (target.is_relative() && a.pos[0]->loc.file)
+      target = fs::path(a.pos[0]->loc.file->path).parent_path() / target;
+    std::string shown = target.lexically_normal().string();
+    std::ostringstream k;
+    k << canonicalKey(shown) << '|' << int(o.interp) << '|' << o.outside << '|' << o.grid << '|'
+      << o.raw << '|' << o.layout.dims[0] << 'x' << o.layout.dims[1] << 'x' << o.layout.dims[2]
+      << '|' << o.layout.type << o.layout.bigEndian << '|' << o.layout.spacing[0] << ','
+      << o.layout.spacing[1] << ',' << o.layout.spacing[2] << '|' << o.layout.origin[0] << ','
+      << o.layout.origin[1] << ',' << o.layout.origin[2] << '|' << o.layout.headerBytes;
+    auto cached = datasets_.find(k.str());
+    if (cached == datasets_.end()) {
+      std::vector<DatasetPtr> comps;
+      try {
+        comps = loadDataset(shown, o);
+      } catch (const std::exception& ex) {
+        throw SceneError(a.pos[0]->loc, ex.what());
+      }
+      if (comps.size() != 1 && comps.size() != 3)
+        throw SceneError(a.pos[0]->loc, shown + ": a dataset must have 1 or 3 components");
+      cached = datasets_.emplace(k.str(), std::move(comps)).first;
+      for (const DatasetPtr& ds : cached->second) scene_.datasets.push_back(ds);
+    }
+    Value at = Value::vec(dag_->x(), dag_->y(), dag_->z());
+    if (auto it = a.named.find("at"); it != a.named.end()) {
+      at = eval(*it->second, sc);
+      if (at.type != Type::Vec3)
+        throw SceneError(it->second->loc, std::string("'at' must be a vec3 point, found ") + typeName(at.type));
+    }
+    const auto& comps = cached->second;
+    if (comps.size() == 1) {
+      out = Value::scalar(dag_->sample(comps[0], at.v[0], at.v[1], at.v[2]));
+    } else {
+      out = Value::vec(dag_->sample(comps[0], at.v[0], at.v[1], at.v[2]),
+                       dag_->sample(comps[1], at.v[0], at.v[1], at.v[2]),
+                       dag_->sample(comps[2], at.v[0], at.v[1], at.v[2]));
+    }
+    return true;
+  }
+
+  // ---------------------------------------------------------------- spatial transfer functions
+  // E3 -> E3 maps applied to a field, a vec3 or a whole object: the value at p becomes
+  // the value at q(p). See docs/scene-language.md, "Spatial transfer functions".
+
+  Value applyMap(const Value& v, NodeId qx, NodeId qy, NodeId qz) {
+    std::unordered_map<NodeId, NodeId> memo;
+    auto f = [&](NodeId n) { return dag_->substitute(n, qx, qy, qz, memo); };
+    switch (v.type) {
+      case Type::Scalar: return Value::scalar(f(v.s));
+      case Type::Vec3: return Value::vec(f(v.v[0]), f(v.v[1]), f(v.v[2]));
+      case Type::Object: {
+        SpatialObject o;
+        o.opacity = f(v.obj.opacity);
+        for (const auto& kv : v.obj.attributes) o.attributes[kv.first] = f(kv.second);
+        return Value::object(o);
+      }
+      case Type::List: break;
+    }
+    return v;
+  }
+
+  // Index of the axis named by an `axis = "x"|"y"|"z"` option (default `def`).
+  int axisOption(const CallArgs& a, int def) {
+    auto it = a.named.find("axis");
+    if (it == a.named.end()) return def;
+    std::string s = stringArg(*it->second, "'axis'");
+    if (s == "x") return 0;
+    if (s == "y") return 1;
+    if (s == "z") return 2;
+    throw SceneError(it->second->loc, "axis must be \"x\", \"y\" or \"z\"");
+  }
+
+  bool spatialMap(const Expr& e, const Scope* sc, Value& out) {
+    static const std::set<std::string> names = {"warp", "twist", "bend", "taper", "open_up"};
+    const std::string& n = e.name;
+    if (!names.count(n)) return false;
+    Dag& d = *dag_;
+    auto K = [&](double v) { return d.constant(v); };
+    NodeId P[3] = {d.x(), d.y(), d.z()};
+    CallArgs a = splitArgs(e, n == "twist" || n == "taper" ? std::vector<std::string>{"axis"}
+                              : n == "open_up" ? std::vector<std::string>{"lo", "hi", "amount"}
+                                               : std::vector<std::string>{});
+    auto positional = [&](size_t k, const char* signature) {
+      if (a.pos.size() != k)
+        throw SceneError(e.loc, "'" + n + "' expects " + signature + ", got " +
+                                    plural(a.pos.size(), "positional argument"));
+    };
+    auto target = [&]() {
+      Value v = eval(*a.pos[0], sc);
+      if (v.type == Type::List)
+        throw SceneError(a.pos[0]->loc, "'" + n + "' maps an object, a field or a vec3");
+      return v;
+    };
+    if (n == "warp") {
+      positional(2, "(object or field, q) with q a vec3 expression of p");
+      Value v = target();
+      Value q = eval(*a.pos[1], sc);
+      if (q.type != Type::Vec3)
+        throw SceneError(a.pos[1]->loc, std::string("the point map of 'warp' must be a vec3, found ") + typeName(q.type));
+      out = applyMap(v, q.v[0], q.v[1], q.v[2]);
+      return true;
+    }
+    if (n == "twist") {
+      // A rotation about the axis by `rate` degrees per unit of height along it.
+      positional(2, "(object or field, degrees per unit) [, axis = \"y\"]");
+      Value v = target();
+      double rate = constScalar(*a.pos[1], sc, "the twist rate");
+      int ax = axisOption(a, 1), u = (ax + 1) % 3, w = (ax + 2) % 3;
+      NodeId theta = d.mul(P[ax], K(-rate * M_PI / 180.0));
+      NodeId c = d.make(Op::Cos, theta), s = d.make(Op::Sin, theta);
+      NodeId q[3];
+      q[ax] = P[ax];
+      q[u] = d.sub(d.mul(P[u], c), d.mul(P[w], s));
+      q[w] = d.add(d.mul(P[u], s), d.mul(P[w], c));
+      out = applyMap(v, q[0], q[1], q[2]);
+      return true;
+    }
+    if (n == "bend") {
+      // Bends the x axis into a circle of curvature k in the x-y plane (centre (0, 1/k)):
+      // the point at arc length s along x, height h, comes from (s, h).
+      positional(2, "(object or field, curvature)");
+      Value v = target();
+      double k = constScalar(*a.pos[1], sc, "the curvature");
+      if (k == 0) {
+        out = v;
+        return true;
+      }
+      double r = 1.0 / k;
+      NodeId dy = d.sub(K(r), P[1]);  // r - y
+      NodeId ang = k > 0 ? d.make(Op::Atan2, P[0], dy) : d.make(Op::Atan2, d.neg(P[0]), d.neg(dy));
+      NodeId rad = d.make(Op::Sqrt, d.add(d.mul(P[0], P[0]), d.mul(dy, dy)));
+      NodeId qx = d.mul(ang, K(std::fabs(r)));
+      NodeId qy = k > 0 ? d.sub(K(r), rad) : d.add(K(r), rad);
+      out = applyMap(v, qx, qy, P[2]);
+      return true;
+    }
+    if (n == "taper") {
+      // The cross-section at height h along the axis is scaled by 1 + k h.
+      positional(2, "(object or field, k) [, axis = \"y\"]");
+      Value v = target();
+      double k = constScalar(*a.pos[1], sc, "the taper rate");
+      int ax = axisOption(a, 1);
+      NodeId s = d.add(K(1.0), d.mul(P[ax], K(k)));
+      NodeId q[3];
+      for (int i = 0; i < 3; ++i) q[i] = i == ax ? P[i] : d.div(P[i], s);
+      out = applyMap(v, q[0], q[1], q[2]);
+      return true;
+    }
+    // open_up: the paper's section 3.5 map. In the box [lo, hi] with local coordinates
+    // u in [0, 1]^3, u.x' = u.x + phi(u.x) * u.z, phi = -amount for u.x <= 1/2, else
+    // +amount: a wedge opening towards +z is cut out of the middle. Identity outside.
+    positional(1, "(object or field) [, lo = (0, 0, 0), hi = (1, 1, 1), amount = 0.5]");
+    Value v = target();
+    Vec3 lo(0, 0, 0), hi(1, 1, 1);
+    double amount = 0.5;
+    if (auto it = a.named.find("lo"); it != a.named.end()) lo = constVec(*it->second, sc, "'lo'");
+    if (auto it = a.named.find("hi"); it != a.named.end()) hi = constVec(*it->second, sc, "'hi'");
+    if (auto it = a.named.find("amount"); it != a.named.end())
+      amount = constScalar(*it->second, sc, "'amount'");
+    if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
+      throw SceneError(e.loc, "open_up needs lo < hi in every component");
+    NodeId ux = d.div(d.sub(P[0], K(lo.x)), K(hi.x - lo.x));
+    NodeId uz = d.div(d.sub(P[2], K(lo.z)), K(hi.z - lo.z));
+    NodeId inside = d.make(Op::And,
+                           d.make(Op::And, d.make(Op::And, d.make(Op::Ge, P[0], K(lo.x)), d.make(Op::Le, P[0], K(hi.x))),
+                                  d.make(Op::And, d.make(Op::Ge, P[1], K(lo.y)), d.make(Op::Le, P[1], K(hi.y)))),
+                           d.make(Op::And, d.make(Op::Ge, P[2], K(lo.z)), d.make(Op::Le, P[2], K(hi.z))));
+    NodeId phi = d.select(d.make(Op::Le, ux, K(0.5)), K(-amount), K(amount));
+    NodeId qx = d.add(P[0], d.mul(d.mul(phi, uz), K(hi.x - lo.x)));
+    out = applyMap(v, d.select(inside, qx, P[0]), P[1], P[2]);
+    return true;
   }
 
   // ---------------------------------------------------------------- procedural fields

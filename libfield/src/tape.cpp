@@ -33,6 +33,7 @@ Tape Tape::compile(const Program& program) {
   Tape t;
   for (const auto& ls : program.levelSets())
     t.levelSets_.emplace_back(ls.begin(), ls.end());
+  t.datasets_ = program.datasets();
   const auto& ins = program.instrs();
   const size_t n = ins.size();
   if (ins[program.output()].op == Op::Const) {

@@ -16,7 +16,8 @@ struct Expr {
   enum class Kind {
     Number,   // number
     Name,     // name
-    Call,     // name(args...)
+    Call,     // name(args..., key = value...)   argNames: "" for positional arguments
+    String,   // "text"                    name: the unescaped contents
     Unary,    // op args[0]              op: "-", "+", "!"
     Binary,   // args[0] op args[1]      op: "+", "-", "*", "/", "%", "^", "<", ..., "&&", "||"
     Ternary,  // args[0] ? args[1] : args[2]
@@ -31,6 +32,7 @@ struct Expr {
   std::string name;  // Name, Call, Member
   std::string op;    // Unary, Binary
   std::vector<ExprPtr> args;
+  std::vector<std::string> argNames;  // Call: one per argument, "" when positional
 };
 
 // `key = value` inside a `{ ... }` block.

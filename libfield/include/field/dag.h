@@ -5,6 +5,7 @@
 // apply algebraic identities that are exact under the documented numeric semantics
 // (x + 0, x * 1, x * 0, min(x, x), select with a constant condition, ...).
 #pragma once
+#include "field/dataset.h"
 #include "field/ops.h"
 
 #include <cstdint>
@@ -21,7 +22,7 @@ struct Node {
   Op op = Op::Const;
   NodeId a = kNoNode, b = kNoNode, c = kNoNode;
   double imm = 0.0;   // Const: value; PowI: exponent; Isoband: half-width
-  uint32_t aux = 0;   // Isoband: index into Dag::levelSets()
+  uint32_t aux = 0;   // Isoband: index into Dag::levelSets(); Sample: Dag::dataset()
 };
 
 class Dag {
@@ -60,6 +61,10 @@ class Dag {
 
   const std::vector<double>& levelSet(uint32_t aux) const { return levelSets_[aux]; }
 
+  // A discrete field: `ds` reconstructed at the point (px, py, pz) (Op::Sample).
+  NodeId sample(const DatasetPtr& ds, NodeId px, NodeId py, NodeId pz);
+  const DatasetPtr& dataset(uint32_t aux) const { return datasets_[aux]; }
+
   // Rebuild `root` with x, y, z replaced by the given nodes (used for transforms and
   // spatial transfer functions). `memo` may be shared across calls with the same map.
   NodeId substitute(NodeId root, NodeId nx, NodeId ny, NodeId nz,
@@ -88,6 +93,7 @@ class Dag {
   std::vector<Node> nodes_;
   std::unordered_map<Key, NodeId, KeyHash> index_;
   std::vector<std::vector<double>> levelSets_;
+  std::vector<DatasetPtr> datasets_;
   NodeId x_, y_, z_;
 };
 

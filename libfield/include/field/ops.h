@@ -9,6 +9,8 @@
 //   pow(x < 0, y non-integer) = 0;  pow(0, y < 0) = 0 (x^-n = 1/x^n, division rule)
 //   booleans are 0 or 1; select(c, a, b) takes a where c != 0
 //   noise(x, y, z): Perlin's improved noise (field/noise.h); non-finite coordinates count as 0
+//   sample(x, y, z): a discrete dataset (field/dataset.h) reconstructed at the point;
+//                    non-finite coordinates give the dataset's outside value
 // Any NaN that still arises inside a tape (inf*0, inf-inf) is replaced by 0 at the
 // tape's output, and infinities by +-FLT_MAX; evaluators count those replacements.
 #pragma once
@@ -30,7 +32,7 @@ namespace field {
   OP(Lt, 2, false) OP(Le, 2, false) OP(Gt, 2, false) OP(Ge, 2, false) OP(Eq, 2, true)      \
   OP(Ne, 2, true) OP(And, 2, true) OP(Or, 2, true)                                       \
   OP(Select, 3, false) OP(Smoothstep, 3, false) OP(MulAdd, 3, false)                  \
-  OP(Noise, 3, false)
+  OP(Noise, 3, false) OP(Sample, 3, false)
 
 enum class Op : uint8_t {
 #define FIELD_OP_ENUM(name, arity, comm) name,

@@ -15,7 +15,7 @@ struct Instr {
   Op op;
   uint32_t a = 0, b = 0, c = 0;  // operand instruction indices (by arity)
   double imm = 0.0;              // Const value, PowI exponent, Isoband half-width
-  uint32_t aux = 0;              // Isoband: index into Program::levelSets
+  uint32_t aux = 0;              // Isoband: Program::levelSets; Sample: Program::datasets
 };
 
 // Per-instruction branch decision from interval evaluation.
@@ -29,6 +29,7 @@ class Program {
   uint32_t output() const { return output_; }
   size_t size() const { return instrs_.size(); }
   const std::vector<std::vector<double>>& levelSets() const { return levelSets_; }
+  const std::vector<DatasetPtr>& datasets() const { return datasets_; }
   // The program is one constant (after shortening, say).
   bool isConstant() const { return instrs_[output_].op == Op::Const; }
   double constantValue() const { return instrs_[output_].imm; }
@@ -41,6 +42,7 @@ class Program {
   std::vector<Instr> instrs_;
   uint32_t output_ = 0;
   std::vector<std::vector<double>> levelSets_;
+  std::vector<DatasetPtr> datasets_;
 };
 
 }  // namespace field

@@ -51,6 +51,7 @@ struct Scene {
   RenderSettings render;
   std::string path;  // the top-level file
   std::vector<std::string> files;  // every file read (top-level first, then includes)
+  std::vector<DatasetPtr> datasets;  // every dataset the scene loaded (volume(...))
 };
 
 // name=value overrides from the command line (--set). An override naming no `param`

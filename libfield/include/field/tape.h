@@ -39,7 +39,7 @@ struct TapeInstr {
   TOp op;
   uint16_t out = 0, a = 0, b = 0, c = 0;
   float k = 0.f, k2 = 0.f;  // immediates
-  uint32_t aux = 0;         // Isoband: level set index
+  uint32_t aux = 0;         // Isoband: level set index; Sample: dataset index
 };
 
 class Tape {
@@ -52,6 +52,7 @@ class Tape {
   uint16_t numRegisters() const { return numRegs_; }
   uint16_t outputRegister() const { return outReg_; }
   const std::vector<std::vector<float>>& levelSets() const { return levelSets_; }
+  const std::vector<DatasetPtr>& datasets() const { return datasets_; }
   bool isConstant() const { return isConst_; }
   float constantValue() const { return constValue_; }
   std::string dump() const;
@@ -61,6 +62,7 @@ class Tape {
   uint16_t numRegs_ = 3;
   uint16_t outReg_ = 0;
   std::vector<std::vector<float>> levelSets_;
+  std::vector<DatasetPtr> datasets_;
   bool isConst_ = false;
   float constValue_ = 0.f;
 };

@@ -1,0 +1,32 @@
+// Loading datasets named in a scene (`volume("file", ...)`): NRRD and raw volumes are
+// built in; other formats (OpenVDB grids, images) register a loader for their file
+// extension at start-up, so libfield itself stays free of OpenVDB and image libraries.
+#pragma once
+#include "field/dataset.h"
+#include "field/volume_file.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace field {
+
+struct DatasetOptions {
+  Interpolation interp = Interpolation::Trilinear;
+  double outside = 0.0;
+  std::string grid;         // OpenVDB: the grid name ("" = density, else the first float grid)
+  bool raw = false;         // a headerless raw file described by `layout`
+  RawLayout layout;
+};
+
+// One dataset per component: 1 for a scalar volume, 3 for a vec3 grid.
+using DatasetLoader =
+    std::function<std::vector<DatasetPtr>(const std::string& path, const DatasetOptions&)>;
+
+// `extension` in lower case with the dot (".vdb"). A later registration replaces an
+// earlier one.
+void registerDatasetLoader(const std::string& extension, DatasetLoader loader);
+// Throws VolumeFileError naming the file and what was expected.
+std::vector<DatasetPtr> loadDataset(const std::string& path, const DatasetOptions& options);
+
+}  // namespace field

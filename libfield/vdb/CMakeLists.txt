@@ -1,0 +1,7 @@
+# field_vdb: OpenVDB grids as libfield datasets. Kept out of libfield so that the core
+# (and its tests) never include OpenVDB headers.
+find_package(TBB REQUIRED)
+add_library(field_vdb STATIC src/vdb_dataset.cpp)
+target_include_directories(field_vdb PUBLIC include)
+# renderlib: readVdbFile (the structural file check before OpenVDB reads).
+target_link_libraries(field_vdb PUBLIC field PRIVATE renderlib OpenVDB::openvdb TBB::tbb)
