@@ -17,7 +17,7 @@ file(GLOB FIELDVOL_VDB_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_*.cpp)
 if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
   add_executable(fieldvol_vdb_tests ${FIELDVOL_VDB_TEST_SOURCES})
-  target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib field OpenVDB::openvdb GTest::gtest GTest::gtest_main)
+  target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib field field_vdb OpenVDB::openvdb GTest::gtest GTest::gtest_main)
   target_compile_definitions(fieldvol_vdb_tests PRIVATE
     FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")

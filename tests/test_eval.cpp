@@ -2,6 +2,7 @@
 // tape shortening) and forward-mode gradients, on hand-picked and random expressions.
 #include "field/batch_eval.h"
 #include "field/dag.h"
+#include "field/dense_volume.h"
 #include "field/gradient_eval.h"
 #include "field/interval_eval.h"
 #include "field/program.h"
@@ -157,7 +158,15 @@ TEST(Batch, EveryOpMatchesReference) {
   for (int op = static_cast<int>(Op::Neg); op < static_cast<int>(Op::Count); ++op) {
     Op o = static_cast<Op>(op);
     if (o == Op::Isoband) roots.push_back(d.isoband(x, {0.2, 0.35, 0.5}, 0.05));
-    else if (o == Op::PowI) {
+    else if (o == Op::Sample) {
+      // A small tricubic volume of a smooth function (its own tests: test_datasets.cpp).
+      VolumeData v;
+      v.geometry.dims = {8, 8, 8};
+      v.geometry.origin = {-3, -3, -3};
+      v.geometry.axis = {{{6.0 / 7, 0, 0}, {0, 6.0 / 7, 0}, {0, 0, 6.0 / 7}}};
+      for (int i = 0; i < 512; ++i) v.values.push_back(std::sin(0.1f * i));
+      roots.push_back(d.sample(std::make_shared<DenseVolume>(v, Interpolation::Tricubic), x, y, z));
+    } else if (o == Op::PowI) {
       for (int e : {-3, -2, 3, 4, 5}) roots.push_back(d.make(Op::PowI, x, kNoNode, kNoNode, e));
     } else if (arity(o) == 1) roots.push_back(d.make(o, x));
     else if (arity(o) == 2) {

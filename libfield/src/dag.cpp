@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 namespace field {
 
@@ -165,6 +166,8 @@ NodeId Dag::make(Op op, NodeId a, NodeId b, NodeId c, double imm, uint32_t aux) 
 
 NodeId Dag::fold(Op op, NodeId a, NodeId b, NodeId c, double imm, uint32_t aux) {
   const int n = arity(op);
+  if (op == Op::Sample && aux >= datasets_.size())
+    throw std::invalid_argument("Op::Sample needs a dataset: build it with Dag::sample");
   // Constant folding: every operand constant.
   bool allConst = n > 0;
   if (n >= 1 && !isConst(a)) allConst = false;

@@ -245,7 +245,8 @@ Interval DenseVolume::range(const Interval& x, const Interval& y, const Interval
     rhi += w;
   }
   // The float evaluation rounds: widen by a few ulps of the magnitude.
-  double eps = 1e-6 * std::max(std::fabs(rlo), std::fabs(rhi)) + 1e-30;
+  if (rlo == rhi) return {rlo, rhi};  // a constant region reconstructs exactly
+  double eps = 1e-6 * std::max(std::fabs(rlo), std::fabs(rhi));
   return {rlo - eps, rhi + eps};
 }
 

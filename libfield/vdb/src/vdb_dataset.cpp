@@ -138,6 +138,9 @@ class VdbDataset final : public Dataset {
       }
       table_.addLeaf(leaf->origin(), mm);
     }
+    // Tiles: leaf-sized and block-sized tiles join the tables as if they were leaves (so
+    // a region inside a constant tile bounds to exactly its value); larger ones are kept
+    // in a list. Background tiles are left out (a table miss means background).
     auto it = tree.cbeginValueAll();
     it.setMaxDepth(GridT::TreeType::ValueAllCIter::LEAF_DEPTH - 1);  // tiles only
     for (; it; ++it) {
@@ -146,8 +149,17 @@ class VdbDataset final : public Dataset {
       if (v == table_.background) continue;
       openvdb::CoordBBox b;
       it.getBoundingBox(b);
-      table_.tiles.push_back({b, v});
-      table_.all.add(v);
+      MinMax mm;
+      mm.add(v);
+      const int edge = b.dim().x();
+      if (edge <= (1 << RangeTable::kBlockShift)) {
+        for (int x = b.min().x(); x <= b.max().x(); x += 8)
+          for (int y = b.min().y(); y <= b.max().y(); y += 8)
+            for (int z = b.min().z(); z <= b.max().z(); z += 8) table_.addLeaf(Coord(x, y, z), mm);
+      } else {
+        table_.tiles.push_back({b, v});
+        table_.all.add(v);
+      }
     }
     openvdb::CoordBBox ab = grid_->evalActiveVoxelBoundingBox();
     activeLo_ = ab.min();
@@ -232,7 +244,8 @@ class VdbDataset final : public Dataset {
       rlo -= w;
       rhi += w;
     }
-    double eps = 1e-6 * std::max(std::fabs(rlo), std::fabs(rhi)) + 1e-30;
+    if (rlo == rhi) return {rlo, rhi};  // a constant region reconstructs exactly
+    double eps = 1e-6 * std::max(std::fabs(rlo), std::fabs(rhi));
     return {rlo - eps, rhi + eps};
   }
 
