@@ -32,3 +32,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
+if [ "${1:-}" = "--test" ]; then
+  # The real head CT for the figure scenes and their tests (not committed; skipped
+  # by the tests when it cannot be fetched).
+  bash "$(dirname "$0")/../data/fetch-ct-head.sh" ||
+    { apt-get update -qq && bash "$(dirname "$0")/../data/fetch-ct-head.sh"; } ||
+    echo "install-deps.sh: warning: could not fetch the head CT; its scenes will be skipped" >&2
+fi

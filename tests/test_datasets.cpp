@@ -426,10 +426,14 @@ TEST(SpatialMaps, TwistBendTaperOpenUpAndWarp) {
   EXPECT_NEAR(at("tp", 0.6, 0, 0), 0.6, 1e-12);
   // Warp: f evaluated at (z, x, y).
   EXPECT_NEAR(at("w", 1, 2, 3), 3 + 2 * 1 + 3 * 2, 1e-12);
-  // Open up (the paper's section 3.5 map on [0,1]^3): x' = x -+ 0.5 z.
-  EXPECT_NEAR(at("o", 0.4, 0.5, 0.6), 0.4 - 0.5 * 0.6, 1e-12);
-  EXPECT_NEAR(at("o", 0.7, 0.5, 0.6), 0.7 + 0.5 * 0.6, 1e-12);
-  EXPECT_NEAR(at("o", 0.7, 0.5, 1.5), 0.7, 1e-12);  // outside the box: identity
+  // Open up (section 3.5 on [0,1]^3): each half shows content 0.5 z further in, so it
+  // moves outwards; inside the opening wedge the point is sent far outside the box.
+  EXPECT_NEAR(at("o", 0.1, 0.5, 0.6), 0.1 + 0.5 * 0.6, 1e-12);
+  EXPECT_NEAR(at("o", 0.9, 0.5, 0.6), 0.9 - 0.5 * 0.6, 1e-12);
+  EXPECT_LT(at("o", 0.4, 0.5, 0.6), -100);           // 0.4 + 0.3 > 0.5: in the wedge
+  EXPECT_LT(at("o", 0.6, 0.5, 0.6), -100);
+  EXPECT_NEAR(at("o", 0.4, 0.5, 0.0), 0.4, 1e-12);   // no opening at u.z = 0
+  EXPECT_NEAR(at("o", 0.7, 0.5, 1.5), 0.7, 1e-12);   // outside the box: identity
   // A whole object: every field is mapped.
   const SpatialObject& tw = s.objects.at("tw");
   double th = -M_PI / 4 * 2, x = 0.5, y = 0.25;  // height z = 2 along z

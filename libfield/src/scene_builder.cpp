@@ -1115,8 +1115,13 @@ class Builder {
       return true;
     }
     // open_up: the paper's section 3.5 map. In the box [lo, hi] with local coordinates
-    // u in [0, 1]^3, u.x' = u.x + phi(u.x) * u.z, phi = -amount for u.x <= 1/2, else
-    // +amount: a wedge opening towards +z is cut out of the middle. Identity outside.
+    // u in [0, 1]^3 the two halves u.x <= 1/2 and u.x > 1/2 are sheared apart in x in
+    // proportion to u.z: the point u shows the content at u.x + amount*u.z (left half)
+    // or u.x - amount*u.z (right half), so each half moves outwards and a wedge opens
+    // towards +z. Where that content would come from the other half (inside the wedge)
+    // the point is sent far outside the box, so the wedge is empty instead of repeating
+    // the other half (the paper's pure shear would). Identity outside the box, so the
+    // box must leave room for the halves to move.
     positional(1, "(object or field) [, lo = (0, 0, 0), hi = (1, 1, 1), amount = 0.5]");
     Value v = target();
     Vec3 lo(0, 0, 0), hi(1, 1, 1);
@@ -1127,14 +1132,18 @@ class Builder {
       amount = constScalar(*it->second, sc, "'amount'");
     if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z))
       throw SceneError(e.loc, "open_up needs lo < hi in every component");
-    NodeId ux = d.div(d.sub(P[0], K(lo.x)), K(hi.x - lo.x));
+    const double W = hi.x - lo.x;
+    NodeId ux = d.div(d.sub(P[0], K(lo.x)), K(W));
     NodeId uz = d.div(d.sub(P[2], K(lo.z)), K(hi.z - lo.z));
     NodeId inside = d.make(Op::And,
                            d.make(Op::And, d.make(Op::And, d.make(Op::Ge, P[0], K(lo.x)), d.make(Op::Le, P[0], K(hi.x))),
                                   d.make(Op::And, d.make(Op::Ge, P[1], K(lo.y)), d.make(Op::Le, P[1], K(hi.y)))),
                            d.make(Op::And, d.make(Op::Ge, P[2], K(lo.z)), d.make(Op::Le, P[2], K(hi.z))));
-    NodeId phi = d.select(d.make(Op::Le, ux, K(0.5)), K(-amount), K(amount));
-    NodeId qx = d.add(P[0], d.mul(d.mul(phi, uz), K(hi.x - lo.x)));
+    NodeId left = d.make(Op::Le, ux, K(0.5));
+    NodeId shift = d.mul(uz, K(amount));
+    NodeId qu = d.select(left, d.add(ux, shift), d.sub(ux, shift));
+    NodeId valid = d.select(left, d.make(Op::Le, qu, K(0.5)), d.make(Op::Gt, qu, K(0.5)));
+    NodeId qx = d.select(valid, d.add(K(lo.x), d.mul(qu, K(W))), K(lo.x - 1e3 * W));
     out = applyMap(v, d.select(inside, qx, P[0]), P[1], P[2]);
     return true;
   }

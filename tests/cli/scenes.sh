@@ -8,6 +8,11 @@ trap 'rm -rf "$TMP"' EXIT
 fails=0
 for scene in "$SRC"/data/scenes/*.cvg; do
   name=$(basename "$scene" .cvg)
+  # Scenes on the head CT need data/fetch-ct-head.sh to have run (CI runs it).
+  if grep -q 'include/ct_head.cvg' "$scene" && [ ! -f "$SRC/data/ct/head.nhdr" ]; then
+    echo "skip $name: no data/ct/head.nhdr (run data/fetch-ct-head.sh)"
+    continue
+  fi
   "$BIN/voxelize" -q "$scene" -o "$TMP/$name.vdb" --res 24 || { echo "FAIL: voxelize $name"; fails=$((fails + 1)); continue; }
   "$BIN/render" -q "$scene" -o "$TMP/$name.png" --res 16x16 || { echo "FAIL: render $name"; fails=$((fails + 1)); }
   "$BIN/render" -q "$scene" --volume "$TMP/$name.vdb" -o "$TMP/$name-i.png" --res 16x16 || { echo "FAIL: render --volume $name"; fails=$((fails + 1)); }
