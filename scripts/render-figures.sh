@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Render the paper's figure scenes both ways for docs/figures.md: directly from the
+# live fields and indirectly from a voxelisation, and measure how far apart they are.
+#   scripts/render-figures.sh [BUILD_BIN_DIR] [OUT_DIR]      (defaults: build/bin docs/figures)
+# Writes OUT_DIR/NAME.png (direct), OUT_DIR/NAME-indirect.png and OUT_DIR/table.md.
+set -euo pipefail
+BIN=${1:-build/bin}
+OUT=${2:-docs/figures}
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+RES=${RES:-384x384}
+VOXRES=${VOXRES:-256}
+mkdir -p "$OUT"
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+t() { local s e; s=$(date +%s.%N); "$@" > /dev/null; e=$(date +%s.%N); printf '%.2f' "$(echo "$e - $s" | bc)"; }
+{
+  echo "| figure | scene | direct s | voxelise s ($VOXRES³) | indirect s | RMSE direct vs indirect |"
+  echo "|---|---|---|---|---|---|"
+  for fig in 1a:fig1a 1b:fig1b 1c:smoke 1d:marble 2a:fig2a 2b:fig2b 2c:fig2c; do
+    label=${fig%%:*}
+    name=${fig#*:}
+    scene="$SRC/data/scenes/$name.cvg"
+    if grep -q 'include/ct_head.cvg' "$scene" && [ ! -f "$SRC/data/ct/head.nhdr" ]; then
+      echo "| $label | $name.cvg | skipped: run data/fetch-ct-head.sh | | | |"
+      continue
+    fi
+    td=$(t "$BIN/render" -q "$scene" -o "$TMP/$name.exr" --res "$RES")
+    "$BIN/render" -q "$scene" -o "$OUT/$name.png" --res "$RES"
+    tv=$(t "$BIN/voxelize" -q "$scene" -o "$TMP/$name.vdb" --res "$VOXRES")
+    ti=$(t "$BIN/render" -q "$scene" --volume "$TMP/$name.vdb" -o "$TMP/$name-indirect.exr" --res "$RES")
+    "$BIN/render" -q "$scene" --volume "$TMP/$name.vdb" -o "$OUT/$name-indirect.png" --res "$RES"
+    rmse=$("$BIN/vdbtools" compare "$TMP/$name.exr" "$TMP/$name-indirect.exr" | awk '{print $2; exit}')
+    echo "| $label | $name.cvg | $td | $tv | $ti | $rmse |"
+  done
+} | tee "$OUT/table.md"
