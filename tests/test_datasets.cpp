@@ -441,3 +441,30 @@ TEST(SpatialMaps, TwistBendTaperOpenUpAndWarp) {
   EXPECT_NEAR(d.evalReference(tw.opacity, x, y, 2), qx + 2 * qy + 6, 1e-9);
   EXPECT_NEAR(d.evalReference(*tw.get("red"), x, y, 2), qx, 1e-9);
 }
+
+TEST(SceneLut, TablesFromFilesWithColumnsCommentsAndErrors) {
+  fs::path dir = tempDir();
+  writeFile(dir / "ct.lut", "# x red green\n-1000, 0, 0\n\n0\t0.5 0.25   # soft tissue\n1000 1 1\n");
+  Scene s = parseScene((dir / "l.cvg").string(),
+                       "field r = lut(x, \"ct.lut\")\nfield g = lut(x, \"ct.lut\", 2)\n"
+                       "object o { opacity = r + g }\n");
+  const Dag& d = *s.dag;
+  EXPECT_NEAR(d.evalReference(s.fields.at("r"), -500, 0, 0), 0.25, 1e-12);
+  EXPECT_NEAR(d.evalReference(s.fields.at("g"), 500, 0, 0), 0.625, 1e-12);
+  EXPECT_NEAR(d.evalReference(s.fields.at("r"), 5000, 0, 0), 1, 1e-12);   // clamped
+  auto expectError = [&](const std::string& table, const std::string& needle) {
+    writeFile(dir / "bad.lut", table);
+    try {
+      parseScene((dir / "l.cvg").string(), "field r = lut(x, \"bad.lut\")\nobject o { opacity = r }\n");
+      ADD_FAILURE() << table;
+    } catch (const SceneError& e) {
+      std::string m = e.what();
+      EXPECT_NE(m.find("l.cvg:1:18"), std::string::npos) << m;
+      EXPECT_NE(m.find(needle), std::string::npos) << m;
+    }
+  };
+  expectError("0 1\n0 2\n", "bad.lut:2: the x values must be strictly increasing");
+  expectError("0 1\n1 abc\n", "bad.lut:2: 'abc' is not a number");
+  expectError("0\n", "bad.lut:1: 1 column, expected x and at least 1 y column");
+  expectError("# nothing\n", "has no rows");
+}

@@ -1317,9 +1317,19 @@ class Builder {
     }
     // lut(v, [x0, ...], [y0, ...]) =
     //   y0 + sum_i (y_{i+1} - y_i) * clamp((v - x_i) / (x_{i+1} - x_i), 0, 1)
-    exactly(3, "(v, [x0, x1, ...], [y0, y1, ...])");
-    NodeId v = scalar(0);
     std::vector<double> tab[2];
+    if ((argc == 2 || argc == 3) && e.args[1]->kind == Expr::Kind::String) {
+      // lut(v, "table.txt" [, column]): the table from a text file (see the docs).
+      NodeId v = scalar(0);
+      int column = argc == 3 ? int(constArg(2)) : 1;
+      if (argc == 3 && !(constArg(2) >= 1 && std::floor(constArg(2)) == constArg(2)))
+        throw SceneError(e.args[2]->loc, "the lut column must be a whole number >= 1 (1 = the first y column)");
+      readLutFile(*e.args[1], column, tab[0], tab[1]);
+      out = S(lutNodes(v, tab[0], tab[1]));
+      return true;
+    }
+    exactly(3, "(v, [x0, x1, ...], [y0, y1, ...]) or (v, \"table.txt\" [, column])");
+    NodeId v = scalar(0);
     for (int a = 0; a < 2; ++a) {
       const Expr& le = *e.args[1 + a];
       const char* which = a == 0 ? "x" : "y";
@@ -1339,15 +1349,61 @@ class Builder {
         throw SceneError(e.args[1]->args[i]->loc,
                          "the lut x values must be strictly increasing (" + fmt(tab[0][i]) +
                              " follows " + fmt(tab[0][i - 1]) + ")");
-    NodeId sum = K(tab[1][0]);
-    for (size_t i = 0; i + 1 < tab[0].size(); ++i) {
-      double dy = tab[1][i + 1] - tab[1][i];
-      if (dy == 0) continue;
-      NodeId t = unit(d.div(d.sub(v, K(tab[0][i])), K(tab[0][i + 1] - tab[0][i])));
-      sum = d.add(sum, d.mul(K(dy), t));
-    }
-    out = S(sum);
+    out = S(lutNodes(v, tab[0], tab[1]));
     return true;
+  }
+
+  // y0 + sum_i (y_{i+1} - y_i) * clamp((v - x_i) / (x_{i+1} - x_i), 0, 1)
+  NodeId lutNodes(NodeId v, const std::vector<double>& xs, const std::vector<double>& ys) {
+    Dag& d = *dag_;
+    auto unit = [&](NodeId t) { return d.clamp(t, d.constant(0), d.constant(1)); };
+    NodeId sum = d.constant(ys[0]);
+    for (size_t i = 0; i + 1 < xs.size(); ++i) {
+      double dy = ys[i + 1] - ys[i];
+      if (dy == 0) continue;
+      NodeId t = unit(d.div(d.sub(v, d.constant(xs[i])), d.constant(xs[i + 1] - xs[i])));
+      sum = d.add(sum, d.mul(d.constant(dy), t));
+    }
+    return sum;
+  }
+
+  // A lookup table file: one row per line, "x y1 y2 ..." (spaces, tabs or commas), '#'
+  // comments and blank lines ignored; x strictly increasing. `column` 1 is y1.
+  void readLutFile(const Expr& nameExpr, int column, std::vector<double>& xs,
+                   std::vector<double>& ys) {
+    fs::path target(nameExpr.name);
+    if (target.is_relative() && nameExpr.loc.file)
+      target = fs::path(nameExpr.loc.file->path).parent_path() / target;
+    std::string shown = target.lexically_normal().string();
+    std::ifstream in(shown);
+    if (!in) throw SceneError(nameExpr.loc, "cannot read lookup table '" + shown + "': " + std::strerror(errno ? errno : ENOENT));
+    std::string line;
+    int lineNo = 0;
+    while (std::getline(in, line)) {
+      ++lineNo;
+      if (auto h = line.find('#'); h != std::string::npos) line.erase(h);
+      for (char& c : line)
+        if (c == ',' || c == '\t' || c == '\r') c = ' ';
+      std::istringstream ss(line);
+      std::vector<double> row;
+      std::string tok;
+      while (ss >> tok) {
+        double val;
+        if (!parseNumber(tok, val) || !std::isfinite(val))
+          throw SceneError(nameExpr.loc, shown + ":" + std::to_string(lineNo) + ": '" + tok + "' is not a number");
+        row.push_back(val);
+      }
+      if (row.empty()) continue;
+      if (int(row.size()) < column + 1)
+        throw SceneError(nameExpr.loc, shown + ":" + std::to_string(lineNo) + ": " + plural(row.size(), "column") +
+                                           ", expected x and at least " + std::to_string(column) + " y column(s)");
+      if (!xs.empty() && !(row[0] > xs.back()))
+        throw SceneError(nameExpr.loc, shown + ":" + std::to_string(lineNo) + ": the x values must be strictly increasing (" +
+                                           fmt(row[0]) + " follows " + fmt(xs.back()) + ")");
+      xs.push_back(row[0]);
+      ys.push_back(row[size_t(column)]);
+    }
+    if (xs.empty()) throw SceneError(nameExpr.loc, "lookup table '" + shown + "' has no rows");
   }
 
   static std::string fmt(double v) {
