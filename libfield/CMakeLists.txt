@@ -19,6 +19,7 @@ add_library(field STATIC
   src/dense_volume.cpp
   src/volume_file.cpp
   src/dataset_loader.cpp
+  src/image_volume.cpp
 )
 target_include_directories(field PUBLIC include)
 # zlib: gzip-encoded NRRD volumes.

@@ -7,6 +7,7 @@
 #include "field/dataset_loader.h"
 #include "field/dense_volume.h"
 #include "field/gradient_eval.h"
+#include "field/image_volume.h"
 #include "field/interval_eval.h"
 #include "field/program.h"
 #include "field/scene.h"
@@ -467,4 +468,62 @@ TEST(SceneLut, TablesFromFilesWithColumnsCommentsAndErrors) {
   expectError("0 1\n1 abc\n", "bad.lut:2: 'abc' is not a number");
   expectError("0\n", "bad.lut:1: 1 column, expected x and at least 1 y column");
   expectError("# nothing\n", "has no rows");
+}
+
+// ------------------------------------------------------------------- images
+
+namespace {
+// A fake reader: "WxH_k.img" gives a W x H image whose pixel (c, r) has red = c,
+// green = r, blue = k, alpha = 0.5; other names fail like a missing file.
+RgbaImage fakeImage(const std::string& path) {
+  std::string name = fs::path(path).filename().string();
+  int w, h, k;
+  if (std::sscanf(name.c_str(), "%dx%d_%d.img", &w, &h, &k) != 3) throw std::runtime_error("cannot open");
+  RgbaImage im;
+  im.width = w;
+  im.height = h;
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) im.rgba.insert(im.rgba.end(), {float(c), float(r), float(k), 0.5f});
+  return im;
+}
+}  // namespace
+
+TEST(SceneImage, ImagesArePlacedOnASlabAndSequencesAlongZ) {
+  setImageReader(fakeImage);
+  Scene s = parseScene("/tmp/i.cvg",
+                       "fn rgb() = image(\"4x2_7.img\", size = (2, 1, 0.1), interp = \"nearest\")\n"
+                       "field a = image(\"4x2_7.img\", channel = \"a\", size = (2, 1, 0.1))\n"
+                       "field t = images(\"4x2_%d.img\", first = 3, count = 3, channel = \"b\", size = (2, 1, 1))\n"
+                       "object o { opacity = a  red = rgb().x  green = rgb().y  blue = t }\n");
+  const Dag& d = *s.dag;
+  const SpatialObject& o = s.objects.at("o");
+  // 4 x 2 pixels over x in [-1, 1], y in [-0.5, 0.5]: pixel (c, r) centre at
+  // x = -1 + 0.25 + 0.5 c, y = 0.5 - 0.25 - 0.5 r; row 0 is the top.
+  EXPECT_EQ(d.evalReference(*o.get("red"), -0.75, 0.25, 0), 0);
+  EXPECT_EQ(d.evalReference(*o.get("red"), 0.75, 0.25, 0.04), 3);
+  EXPECT_EQ(d.evalReference(*o.get("green"), 0.75, -0.25, 0), 1);
+  // alpha is constant through the slab |z| <= 0.05 and fades to 0 over 0.1 beyond it
+  EXPECT_NEAR(d.evalReference(o.opacity, 0, 0, 0.05), 0.5, 1e-9);
+  EXPECT_NEAR(d.evalReference(o.opacity, 0, 0, 0.1), 0.25, 1e-9);
+  EXPECT_EQ(d.evalReference(o.opacity, 0, 0, 0.2), 0);
+  // the sequence: frames 3, 4, 5 at z = -0.5, 0, 0.5 (blue = frame number)
+  EXPECT_NEAR(d.evalReference(*o.get("blue"), 0, 0, -0.5), 3, 1e-9);
+  EXPECT_NEAR(d.evalReference(*o.get("blue"), 0, 0, 0.25), 4.5, 1e-9);
+  auto expectError = [&](const std::string& text, const std::string& needle) {
+    try {
+      parseScene("/tmp/i.cvg", text + "object o2 { opacity = 1 }\n");
+      ADD_FAILURE() << text;
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expectError("field b = image(\"nope.png\")\n", "/tmp/nope.png: cannot open");
+  expectError("field b = images(\"4x2_%s.img\", count = 2)\n", "exactly one %d");
+  expectError("field b = images(\"4x2_1.img\", count = 2)\n", "exactly one %d");
+  expectError("field b = images(\"%dx2_1.img\", first = 3, count = 2, channel = \"r\")\n",
+              "4x2 pixels, expected 3x2 like /tmp/3x2_1.img");
+  expectError("field b = image(\"4x2_1.img\", channel = \"q\")\n", "unknown channel 'q'");
+  expectError("field b = images(\"4x2_%d.img\")\n", "needs count = N");
+  setImageReader(nullptr);
+  expectError("field b = image(\"4x2_1.img\", channel = \"r\")\n", "no image reader registered");
 }

@@ -1,5 +1,5 @@
 // voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids). A thin layer over libvoxel.
-#include "field/vdb_dataset.h"
+#include "field/file_formats.h"
 #include "voxel/voxelizer.h"
 
 #include "field/diagnostics.h"
@@ -55,7 +55,7 @@ uint64_t parseBytes(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  field::registerVdbDatasetLoader();  // volume("x.vdb") in scenes
+  field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{"voxelize: sample a CVG scene onto sparse OpenVDB grids (density, color, "
                "attributes), ready for Blender and vdb_render"};
   std::string scenePath, outPath, boundsStr, fieldsStr, maxMem;

@@ -3,6 +3,7 @@
 // in any order. See docs/scene-language.md.
 #include "field/cvg.h"
 #include "field/dataset_loader.h"
+#include "field/image_volume.h"
 #include "field/lexer.h"
 #include "field/parser.h"
 #include "field/scene.h"
@@ -12,6 +13,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -102,7 +104,7 @@ const std::set<std::string>& builtinFunctions() {
       "length", "dot", "cross", "normalize", "distance", "union", "intersection",
       "intersect", "difference", "blend", "fog_union", "trim", "cap", "translate",
       "scale", "rotate", "noise", "fbm", "turbulence", "bias", "gain", "stripes", "checker",
-      "wood", "marble", "ramp", "lut", "volume", "warp", "twist", "bend", "taper", "open_up"};
+      "wood", "marble", "ramp", "lut", "volume", "image", "images", "warp", "twist", "bend", "taper", "open_up"};
   return s;
 }
 
@@ -627,7 +629,8 @@ class Builder {
 
   // Builtins that take `key = value` options.
   static bool takesNamedArgs(const std::string& n) {
-    return n == "volume" || n == "twist" || n == "taper" || n == "open_up";
+    return n == "volume" || n == "image" || n == "images" || n == "twist" || n == "taper" ||
+           n == "open_up";
   }
 
   Value call(const Expr& e, const Scope* sc) {
@@ -898,7 +901,105 @@ class Builder {
   // volume("file", ...): a dataset (NRRD, raw, or a registered format such as .vdb)
   // reconstructed at p (or at the point `at`), as a scalar, or a vec3 for vector grids.
 
+  // image("photo.png", ...) and images("fire_%03d.png", first = 1, count = 24, ...):
+  // see docs/scene-language.md, "Images and image sequences".
+  bool imageCall(const Expr& e, const Scope* sc, Value& out) {
+    const bool seq = e.name == "images";
+    CallArgs a = seq ? splitArgs(e, {"channel", "size", "interp", "first", "count"})
+                     : splitArgs(e, {"channel", "size", "interp"});
+    if (a.pos.size() != 1)
+      throw SceneError(e.loc, std::string("'") + e.name + "' expects one file name" +
+                                  (seq ? " pattern" : "") + " and named options, got " +
+                                  plural(a.pos.size(), "positional argument"));
+    std::string file = stringArg(*a.pos[0], "the file name of '" + e.name + "'");
+    Interpolation interp = Interpolation::Trilinear;
+    if (auto it = a.named.find("interp"); it != a.named.end()) {
+      std::string v = stringArg(*it->second, "'interp'");
+      if (!parseInterpolation(v, interp))
+        throw SceneError(it->second->loc, "unknown interpolation '" + v + "' (expected nearest, trilinear or tricubic)");
+    }
+    bool rgb = true;
+    ImageChannel channel = ImageChannel::Red;
+    if (auto it = a.named.find("channel"); it != a.named.end()) {
+      std::string v = stringArg(*it->second, "'channel'");
+      if (!parseImageChannel(v, channel))
+        throw SceneError(it->second->loc, "unknown channel '" + v + "' (expected r, g, b, a or luminance)");
+      rgb = false;
+    }
+    int first = 0, count = 1;
+    if (seq) {
+      if (auto it = a.named.find("first"); it != a.named.end()) {
+        double f = constScalar(*it->second, sc, "'first'");
+        if (!(f >= 0 && f < 1e9 && std::floor(f) == f)) throw SceneError(it->second->loc, "'first' must be a whole number >= 0");
+        first = int(f);
+      }
+      auto it = a.named.find("count");
+      if (it == a.named.end()) throw SceneError(e.loc, "'images' needs count = N (the number of frames)");
+      double c = constScalar(*it->second, sc, "'count'");
+      if (!(c >= 2 && c <= 100000 && std::floor(c) == c)) throw SceneError(it->second->loc, "'count' must be a whole number from 2 to 100000");
+      count = int(c);
+      size_t pc = file.find('%');
+      bool ok = pc != std::string::npos && file.find('%', pc + 1) == std::string::npos;
+      if (ok) {
+        size_t q = pc + 1;
+        while (q < file.size() && std::isdigit(static_cast<unsigned char>(file[q]))) ++q;
+        ok = q < file.size() && file[q] == 'd';
+      }
+      if (!ok) throw SceneError(a.pos[0]->loc, "the frame pattern needs exactly one %d (or %03d ...) for the frame number");
+    }
+    fs::path base = a.pos[0]->loc.file ? fs::path(a.pos[0]->loc.file->path).parent_path() : fs::path();
+    std::vector<std::string> paths;
+    for (int f = 0; f < count; ++f) {
+      std::string name = file;
+      if (seq) {
+        char buf[4096];
+        std::snprintf(buf, sizeof buf, file.c_str(), first + f);
+        name = buf;
+      }
+      fs::path t(name);
+      if (t.is_relative()) t = base / t;
+      paths.push_back(t.lexically_normal().string());
+    }
+    std::vector<RgbaImage> frames;
+    try {
+      for (const std::string& p : paths) frames.push_back(readImageFile(p));
+    } catch (const std::exception& ex) {
+      throw SceneError(a.pos[0]->loc, ex.what());
+    }
+    double w = 1, h = double(frames[0].height) / frames[0].width, depth = seq ? 1.0 : 0.02;
+    if (auto it = a.named.find("size"); it != a.named.end()) {
+      Vec3 sz = constVec(*it->second, sc, "'size'");
+      if (!(sz.x > 0 && sz.y > 0 && sz.z > 0)) throw SceneError(it->second->loc, "the size (width, height, depth) must be positive");
+      w = sz.x;
+      h = sz.y;
+      depth = sz.z;
+    }
+    std::vector<ImageChannel> chans = rgb ? std::vector<ImageChannel>{ImageChannel::Red, ImageChannel::Green, ImageChannel::Blue}
+                                          : std::vector<ImageChannel>{channel};
+    std::vector<NodeId> comps;
+    for (ImageChannel c : chans) {
+      std::ostringstream k;
+      k << "image|" << canonicalKey(paths[0]) << '|' << count << '|' << int(c) << '|' << int(interp) << '|' << w
+        << ',' << h << ',' << depth;
+      auto cached = datasets_.find(k.str());
+      if (cached == datasets_.end()) {
+        DatasetPtr ds;
+        try {
+          ds = std::make_shared<DenseVolume>(imageVolume(frames, paths, c, w, h, depth), interp, 0.0);
+        } catch (const std::exception& ex) {
+          throw SceneError(a.pos[0]->loc, ex.what());
+        }
+        cached = datasets_.emplace(k.str(), std::vector<DatasetPtr>{ds}).first;
+        scene_.datasets.push_back(ds);
+      }
+      comps.push_back(dag_->sample(cached->second[0], dag_->x(), dag_->y(), dag_->z()));
+    }
+    out = rgb ? Value::vec(comps[0], comps[1], comps[2]) : Value::scalar(comps[0]);
+    return true;
+  }
+
   bool discrete(const Expr& e, const Scope* sc, Value& out) {
+    if (e.name == "image" || e.name == "images") return imageCall(e, sc, out);
     if (e.name != "volume") return false;
     CallArgs a = splitArgs(e, {"interp", "outside", "grid", "at", "dims", "type", "endian",
                                "spacing", "origin", "header"});

@@ -1,0 +1,30 @@
+#include "field/file_formats.h"
+
+#include "field/image_volume.h"
+#include "field/vdb_dataset.h"
+#include "render/image.h"
+
+#include <mutex>
+
+namespace field {
+
+void registerFileFormats() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    registerVdbDatasetLoader();
+    setImageReader([](const std::string& path) {
+      render::Image im = render::readImage(path);  // linear, premultiplied
+      RgbaImage out;
+      out.width = im.width;
+      out.height = im.height;
+      out.rgba = std::move(im.rgba);
+      for (size_t i = 0; i + 3 < out.rgba.size(); i += 4) {
+        float a = out.rgba[i + 3];
+        for (int c = 0; c < 3; ++c) out.rgba[i + c] = a > 0 ? out.rgba[i + c] / a : 0.f;
+      }
+      return out;
+    });
+  });
+}
+
+}  // namespace field
