@@ -4,6 +4,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace field {
 
@@ -57,10 +58,17 @@ BatchEvaluator::BatchEvaluator(const Tape& tape)
 
 size_t BatchEvaluator::eval(const float* x, const float* y, const float* z, float* out,
                             size_t n) {
+  if (tape_->numVars() > 0)
+    throw std::logic_error("BatchEvaluator::eval: the tape has extra inputs (use evalWithVars)");
+  return evalWithVars(x, y, z, nullptr, out, n);
+}
+
+size_t BatchEvaluator::evalWithVars(const float* x, const float* y, const float* z,
+                                    const float* const* vars, float* out, size_t n) {
   size_t bad = 0;
   for (size_t i = 0; i < n; i += kLanes) {
     size_t m = n - i < kLanes ? n - i : kLanes;
-    bad += evalBlock(x + i, y + i, z + i, out + i, m);
+    bad += evalBlock(x + i, y + i, z + i, vars, i, out + i, m);
   }
   return bad;
 }
@@ -194,7 +202,7 @@ void runTape(const Tape& t, float** R, size_t n) {
         break;
       case TOp::AbsC: FV_LOOP(std::fabs(a[i] + k));
       case TOp::Fill: FV_LOOP(k);
-      case TOp::Const: case TOp::X: case TOp::Y: case TOp::Z:
+      case TOp::Const: case TOp::X: case TOp::Y: case TOp::Z: case TOp::Var:
         break;  // never emitted
     }
   }
@@ -203,7 +211,8 @@ void runTape(const Tape& t, float** R, size_t n) {
 }  // namespace
 
 size_t BatchEvaluator::evalBlock(const float* x, const float* y, const float* z,
-                                 float* out, size_t n) {
+                                 const float* const* vars, size_t offset, float* out,
+                                 size_t n) {
   const Tape& t = *tape_;
   if (t.isConstant()) {
     for (size_t i = 0; i < n; ++i) out[i] = t.constantValue();
@@ -213,6 +222,7 @@ size_t BatchEvaluator::evalBlock(const float* x, const float* y, const float* z,
   R[0] = const_cast<float*>(x);
   R[1] = const_cast<float*>(y);
   R[2] = const_cast<float*>(z);
+  for (uint16_t k = 0; k < t.numVars(); ++k) R[3 + k] = const_cast<float*>(vars[k] + offset);
   runTape(t, R, n);
   std::memcpy(out, R[t.outputRegister()], n * sizeof(float));
   return sanitize(out, n);

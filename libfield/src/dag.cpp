@@ -22,7 +22,7 @@ double applyOp(Op op, double a, double b, double c, double imm,
                const std::vector<double>* levels) {
   switch (op) {
     case Op::Const: return imm;
-    case Op::X: case Op::Y: case Op::Z: return 0.0;  // leaves: not applicable
+    case Op::X: case Op::Y: case Op::Z: case Op::Var: return 0.0;  // leaves: not applicable
     case Op::Neg: return -a;
     case Op::Abs: return std::fabs(a);
     case Op::Square: return a * a;
@@ -147,6 +147,13 @@ NodeId Dag::isoband(NodeId f, const std::vector<double>& levels, double halfWidt
     levelSets_.push_back(levels);
   }
   return make(Op::Isoband, f, kNoNode, kNoNode, std::fabs(halfWidth), aux);
+}
+
+NodeId Dag::var(uint32_t k) {
+  Node n;
+  n.op = Op::Var;
+  n.aux = k;
+  return intern(n);
 }
 
 NodeId Dag::sample(const DatasetPtr& ds, NodeId px, NodeId py, NodeId pz) {
@@ -275,7 +282,7 @@ NodeId Dag::substitute(NodeId root, NodeId nx, NodeId ny, NodeId nz,
       case Op::X: r = nx; break;
       case Op::Y: r = ny; break;
       case Op::Z: r = nz; break;
-      case Op::Const: r = id; break;
+      case Op::Const: case Op::Var: r = id; break;
       default: {
         int k = arity(n.op);
         NodeId a = k >= 1 ? memo.at(n.a) : kNoNode;
@@ -318,7 +325,8 @@ std::vector<NodeId> Dag::topoOrder(const std::vector<NodeId>& roots) const {
   return order;
 }
 
-double Dag::evalReference(NodeId root, double px, double py, double pz) const {
+double Dag::evalReference(NodeId root, double px, double py, double pz,
+                          const std::vector<double>* vars) const {
   std::vector<NodeId> order = topoOrder({root});
   std::unordered_map<NodeId, double> v;
   v.reserve(order.size() * 2);
@@ -329,6 +337,7 @@ double Dag::evalReference(NodeId root, double px, double py, double pz) const {
       case Op::X: r = px; break;
       case Op::Y: r = py; break;
       case Op::Z: r = pz; break;
+      case Op::Var: r = vars && n.aux < vars->size() ? (*vars)[n.aux] : 0.0; break;
       case Op::Sample: r = datasets_[n.aux]->sample(v[n.a], v[n.b], v[n.c]); break;
       default: {
         int k = arity(n.op);

@@ -6,11 +6,15 @@
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace field {
 
 GradientEvaluator::GradientEvaluator(const Tape& tape)
-    : tape_(&tape), storage_(size_t(tape.numRegisters()) * 4 * kLanes, 0.f) {}
+    : tape_(&tape), storage_(size_t(tape.numRegisters()) * 4 * kLanes, 0.f) {
+  if (tape.numVars() > 0)
+    throw std::logic_error("GradientEvaluator: tapes with extra inputs (Op::Var) are not supported");
+}
 
 size_t GradientEvaluator::eval(const float* x, const float* y, const float* z, float* value,
                                float* dx, float* dy, float* dz, size_t n) {
@@ -237,7 +241,7 @@ size_t GradientEvaluator::evalBlock(const float* x, const float* y, const float*
           od[0][i] = od[1][i] = od[2][i] = 0.f;
         }
         break;
-      case TOp::Const: case TOp::X: case TOp::Y: case TOp::Z:
+      case TOp::Const: case TOp::X: case TOp::Y: case TOp::Z: case TOp::Var:
         break;
     }
   }

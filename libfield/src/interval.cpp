@@ -244,7 +244,7 @@ Interval intervalOp(Op op, const Interval& a, const Interval& b, const Interval&
       return {m.lo + c.lo, m.hi + c.hi};
     }
     case Op::Noise: return noiseI(a, b, c);
-    case Op::Sample: return Interval::everything();  // the evaluator asks the dataset
+    case Op::Sample: case Op::Var: return Interval::everything();  // the evaluator asks the dataset
     case Op::Count: break;
   }
   return Interval::everything();

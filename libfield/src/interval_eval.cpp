@@ -24,6 +24,7 @@ Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Int
       case Op::Y: r = y; break;
       case Op::Z: r = z; break;
       case Op::Const: r = Interval(in.imm); break;
+      case Op::Var: r = Interval::everything(); break;
       case Op::Sample:
         r = program_->datasets()[in.aux]->range(slots_[in.a], slots_[in.b], slots_[in.c]);
         break;

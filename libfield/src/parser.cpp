@@ -11,7 +11,7 @@ namespace {
 
 const std::set<std::string>& keywords() {
   static const std::set<std::string> k = {"param",  "fn",      "field",  "object", "scene",
-                                          "include", "camera", "light", "render"};
+                                          "include", "camera", "light", "render", "npr"};
   return k;
 }
 
@@ -133,8 +133,8 @@ class Parser {
       const Token& s = expect(Tok::String, "a file name in double quotes");
       st.name = s.text;
       st.nameLoc = s.loc;
-    } else if (k == "camera" || k == "render") {
-      st.kind = k == "camera" ? Stmt::Kind::Camera : Stmt::Kind::Render;
+    } else if (k == "camera" || k == "render" || k == "npr") {
+      st.kind = k == "camera" ? Stmt::Kind::Camera : (k == "render" ? Stmt::Kind::Render : Stmt::Kind::Npr);
       st.nameLoc = st.loc;
       st.entries = block();
     } else {  // light

@@ -19,6 +19,7 @@ Program Program::compile(const Dag& dag, NodeId root) {
     if (k >= 2) in.b = slot.at(n.b);
     if (k >= 3) in.c = slot.at(n.c);
     in.imm = n.imm;
+    if (n.op == Op::Var) in.aux = n.aux;
     if (n.op == Op::Isoband) {
       auto it = levelMap.find(n.aux);
       if (it == levelMap.end()) {

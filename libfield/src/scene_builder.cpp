@@ -183,6 +183,7 @@ class Builder {
     if (cameraStmt_) buildCamera(*cameraStmt_);
     for (const Stmt* l : lightStmts_) buildLight(*l);
     if (renderStmt_) buildRender(*renderStmt_);
+    if (nprStmt_) buildNpr(*nprStmt_);
     buildRoot();
     return std::move(scene_);
   }
@@ -203,6 +204,7 @@ class Builder {
   const Stmt* sceneStmt_ = nullptr;
   const Stmt* cameraStmt_ = nullptr;
   const Stmt* renderStmt_ = nullptr;
+  const Stmt* nprStmt_ = nullptr;
   std::vector<const Stmt*> lightStmts_;
   std::map<std::string, std::vector<DatasetPtr>> datasets_;  // by file and options
 
@@ -236,6 +238,7 @@ class Builder {
         case Stmt::Kind::Scene: single(sceneStmt_, st, "scene = ..."); break;
         case Stmt::Kind::Camera: single(cameraStmt_, st, "camera"); break;
         case Stmt::Kind::Render: single(renderStmt_, st, "render"); break;
+        case Stmt::Kind::Npr: single(nprStmt_, st, "npr"); break;
         case Stmt::Kind::Light: lightStmts_.push_back(&st); break;
       }
     }
@@ -439,7 +442,7 @@ class Builder {
     }
     for (NodeId id : dag_->topoOrder({n})) {
       Op op = dag_->node(id).op;
-      if (op == Op::X || op == Op::Y || op == Op::Z) return false;
+      if (op == Op::X || op == Op::Y || op == Op::Z || op == Op::Var) return false;
     }
     out = dag_->evalReference(n, 0, 0, 0);
     return true;
@@ -1554,6 +1557,41 @@ class Builder {
     Vec3 v = vec3(e);
     if (!(v.length() > 0)) throw SceneError(e.value->loc, "'" + e.key + "' must be non-zero");
     return v;
+  }
+
+  // npr { opacity = ...  red = ...  green = ...  blue = ... }: the names O, R, G, B (the
+  // scene's opacity and colour at p) and L (the illumination at p) are in scope.
+  void buildNpr(const Stmt& st) {
+    Scope sc;
+    Dag& d = *dag_;
+    NprFunction& f = scene_.npr;
+    sc.vars["L"] = Value::scalar(d.var(NprFunction::kL));
+    sc.vars["O"] = Value::scalar(d.var(NprFunction::kO));
+    sc.vars["R"] = Value::scalar(d.var(NprFunction::kR));
+    sc.vars["G"] = Value::scalar(d.var(NprFunction::kG));
+    sc.vars["B"] = Value::scalar(d.var(NprFunction::kB));
+    f.enabled = true;
+    f.opacity = sc.vars["O"].s;
+    f.red = sc.vars["R"].s;
+    f.green = sc.vars["G"].s;
+    f.blue = sc.vars["B"].s;
+    std::set<std::string> seen;
+    for (const BlockEntry& e : st.entries) {
+      NodeId* slot = e.key == "opacity" ? &f.opacity
+                     : e.key == "red"   ? &f.red
+                     : e.key == "green" ? &f.green
+                     : e.key == "blue"  ? &f.blue
+                                        : nullptr;
+      if (!slot)
+        throw SceneError(e.keyLoc, "unknown npr key '" + e.key + "'" +
+                                       suggestion(e.key, {"opacity", "red", "green", "blue"}) +
+                                       " (keys: opacity, red, green, blue)");
+      if (!seen.insert(e.key).second) throw SceneError(e.keyLoc, "npr key '" + e.key + "' set twice");
+      Value v = eval(*e.value, &sc);
+      if (v.type != Type::Scalar)
+        throw SceneError(e.value->loc, "npr " + e.key + " must be a scalar, found " + typeName(v.type));
+      *slot = v.s;
+    }
   }
 
   void buildCamera(const Stmt& st) {

@@ -1,5 +1,6 @@
 #include "field/tape.h"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 
@@ -197,7 +198,12 @@ Tape Tape::compile(const Program& program) {
   lastUse[program.output()] = n;  // live to the end
   std::vector<int> reg(n, -1);
   std::vector<uint16_t> freeRegs;
-  uint16_t next = 3;
+  for (const Instr& in : ins)
+    if (in.op == Op::Var) {
+      if (in.aux > 64) throw std::length_error("tape inputs: at most 64 vars");
+      t.numVars_ = std::max<uint16_t>(t.numVars_, static_cast<uint16_t>(in.aux + 1));
+    }
+  uint16_t next = static_cast<uint16_t>(3 + t.numVars_);
   for (size_t i = 0; i < n; ++i) {
     Low& l = low[i];
     if (l.dead) continue;
@@ -205,6 +211,7 @@ Tape Tape::compile(const Program& program) {
     if (src == Op::X) { reg[i] = kRegX; continue; }
     if (src == Op::Y) { reg[i] = kRegY; continue; }
     if (src == Op::Z) { reg[i] = kRegZ; continue; }
+    if (src == Op::Var) { reg[i] = 3 + int(ins[i].aux); continue; }
     TapeInstr ti;
     ti.op = l.op;
     ti.k = l.k;
@@ -226,7 +233,7 @@ Tape Tape::compile(const Program& program) {
     uint32_t ops[3] = {l.a, l.b, l.c};
     for (int q = 0; q < l.nargs; ++q) {
       uint32_t s = ops[q];
-      if (lastUse[s] == i && reg[s] >= 3) {
+      if (lastUse[s] == i && reg[s] >= 3 + int(t.numVars_)) {
         freeRegs.push_back(static_cast<uint16_t>(reg[s]));
         reg[s] = -2;  // released
       }

@@ -43,7 +43,7 @@ struct BlockEntry {
 };
 
 struct Stmt {
-  enum class Kind { Param, Fn, Field, ObjectBlock, ObjectTerm, Scene, Include, Camera, Light, Render };
+  enum class Kind { Param, Fn, Field, ObjectBlock, ObjectTerm, Scene, Include, Camera, Light, Render, Npr };
   Kind kind = Kind::Param;
   SourceLoc loc;                     // the statement's keyword
   std::string name;                  // declared name; Include: the path; Light: the kind

@@ -18,11 +18,16 @@ class BatchEvaluator {
   // Evaluates n points (any n; processed kLanes at a time) into out[0..n).
   // Non-finite results are replaced (NaN -> 0, +-inf -> +-FLT_MAX); returns how many.
   size_t eval(const float* x, const float* y, const float* z, float* out, size_t n);
+  // The same for a tape with extra inputs (Op::Var): vars[k][0..n) is input k, for
+  // k < tape.numVars(). eval() on such a tape throws std::logic_error.
+  size_t evalWithVars(const float* x, const float* y, const float* z,
+                      const float* const* vars, float* out, size_t n);
 
   const Tape& tape() const { return *tape_; }
 
  private:
-  size_t evalBlock(const float* x, const float* y, const float* z, float* out, size_t n);
+  size_t evalBlock(const float* x, const float* y, const float* z, const float* const* vars,
+                   size_t offset, float* out, size_t n);
   const Tape* tape_;
   std::vector<float> storage_;
   std::vector<float*> regs_;

@@ -22,7 +22,7 @@ struct Node {
   Op op = Op::Const;
   NodeId a = kNoNode, b = kNoNode, c = kNoNode;
   double imm = 0.0;   // Const: value; PowI: exponent; Isoband: half-width
-  uint32_t aux = 0;   // Isoband: index into Dag::levelSets(); Sample: Dag::dataset()
+  uint32_t aux = 0;   // Isoband: Dag::levelSets(); Sample: Dag::dataset(); Var: input index
 };
 
 class Dag {
@@ -37,6 +37,9 @@ class Dag {
   NodeId x() const { return x_; }
   NodeId y() const { return y_; }
   NodeId z() const { return z_; }
+  // Extra input k of the tape (Op::Var): for tuple transfer functions, whose inputs are
+  // the object's values and the illumination at the point.
+  NodeId var(uint32_t k);
 
   bool isConst(NodeId id) const { return nodes_[id].op == Op::Const; }
   bool isConst(NodeId id, double v) const { return isConst(id) && nodes_[id].imm == v; }
@@ -75,7 +78,8 @@ class Dag {
 
   // Evaluate one node at one point in double precision by walking the DAG: the scalar
   // reference the tape evaluators are tested against.
-  double evalReference(NodeId root, double px, double py, double pz) const;
+  double evalReference(NodeId root, double px, double py, double pz,
+                       const std::vector<double>* vars = nullptr) const;
 
  private:
   struct Key {

@@ -9,6 +9,8 @@
 //   pow(x < 0, y non-integer) = 0;  pow(0, y < 0) = 0 (x^-n = 1/x^n, division rule)
 //   booleans are 0 or 1; select(c, a, b) takes a where c != 0
 //   noise(x, y, z): Perlin's improved noise (field/noise.h); non-finite coordinates count as 0
+//   var k: an extra input of the tape (a tuple transfer function's O, R, G, B, L), set by
+//          the caller (BatchEvaluator::evalWithVars); 0 in the scalar reference without values
 //   sample(x, y, z): a discrete dataset (field/dataset.h) reconstructed at the point;
 //                    non-finite coordinates give the dataset's outside value
 // Any NaN that still arises inside a tape (inf*0, inf-inf) is replaced by 0 at the
@@ -21,7 +23,7 @@ namespace field {
 // X-macro of every op: name, arity, commutative. The tape's TOp enum starts with the
 // same list, so static_cast<TOp>(op) is valid for every Op.
 #define FIELD_OPS(OP)                                                                  \
-  OP(Const, 0, false) OP(X, 0, false) OP(Y, 0, false) OP(Z, 0, false)                     \
+  OP(Const, 0, false) OP(X, 0, false) OP(Y, 0, false) OP(Z, 0, false) OP(Var, 0, false)   \
   OP(Neg, 1, false) OP(Abs, 1, false) OP(Square, 1, false) OP(Sqrt, 1, false)             \
   OP(Exp, 1, false) OP(Log, 1, false) OP(Sin, 1, false) OP(Cos, 1, false)                 \
   OP(Tan, 1, false) OP(Asin, 1, false) OP(Acos, 1, false) OP(Atan, 1, false)              \

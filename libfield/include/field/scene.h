@@ -40,6 +40,17 @@ struct RenderSettings {
   Vec3 boundsMin, boundsMax;
 };
 
+// A procedural tuple transfer function (o, r, g, b) = npr(p, O, R, G, B, L) applied to
+// the scene's tuple at render time, after lighting (the paper's non-photorealistic
+// texture, Figure 2(d)). Each output is a node over p and the tape inputs (Op::Var)
+// kL, kO, kR, kG, kB: L is the illumination at the point, O, R, G, B the scene's
+// opacity and colour there. Outputs the scene does not set are the identity.
+struct NprFunction {
+  static constexpr uint32_t kL = 0, kO = 1, kR = 2, kG = 3, kB = 4;
+  bool enabled = false;
+  NodeId opacity = kNoNode, red = kNoNode, green = kNoNode, blue = kNoNode;
+};
+
 struct Scene {
   std::shared_ptr<Dag> dag;
   SpatialObject root;  // the `scene = ...` term (or the union of all objects)
@@ -49,6 +60,7 @@ struct Scene {
   Camera camera;
   std::vector<Light> lights;
   RenderSettings render;
+  NprFunction npr;
   std::string path;  // the top-level file
   std::vector<std::string> files;  // every file read (top-level first, then includes)
   std::vector<DatasetPtr> datasets;  // every dataset the scene loaded (volume(...))

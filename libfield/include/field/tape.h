@@ -50,6 +50,8 @@ class Tape {
 
   const std::vector<TapeInstr>& instrs() const { return instrs_; }
   uint16_t numRegisters() const { return numRegs_; }
+  // Extra inputs (Op::Var k lives in register 3 + k), 0 for fields of p alone.
+  uint16_t numVars() const { return numVars_; }
   uint16_t outputRegister() const { return outReg_; }
   const std::vector<std::vector<float>>& levelSets() const { return levelSets_; }
   const std::vector<DatasetPtr>& datasets() const { return datasets_; }
@@ -60,6 +62,7 @@ class Tape {
  private:
   std::vector<TapeInstr> instrs_;
   uint16_t numRegs_ = 3;
+  uint16_t numVars_ = 0;
   uint16_t outReg_ = 0;
   std::vector<std::vector<float>> levelSets_;
   std::vector<DatasetPtr> datasets_;
