@@ -190,13 +190,8 @@ Interval DenseVolume::range(const Interval& x, const Interval& y, const Interval
   if (!std::isfinite(x.lo) || !std::isfinite(x.hi) || !std::isfinite(y.lo) ||
       !std::isfinite(y.hi) || !std::isfinite(z.lo) || !std::isfinite(z.hi)) {
     // Unbounded boxes: anything the reconstruction can produce.
-    double lo = std::min<double>(min_, outside_), hi = std::max<double>(max_, outside_);
-    if (interp_ == Interpolation::Tricubic) {
-      double w = (hi - lo) * kTricubicOvershoot;
-      lo -= w;
-      hi += w;
-    }
-    return {lo, hi};
+    return reconstructionRange(interp_, std::min<double>(min_, outside_),
+                               std::max<double>(max_, outside_));
   }
   // Index-space box of the world box (through its 8 corners).
   double ilo[3] = {INFINITY, INFINITY, INFINITY}, ihi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -239,15 +234,7 @@ Interval DenseVolume::range(const Interval& x, const Interval& y, const Interval
     rlo = std::min(rlo, outside_);
     rhi = std::max(rhi, outside_);
   }
-  if (interp_ == Interpolation::Tricubic) {
-    double w = (rhi - rlo) * kTricubicOvershoot;
-    rlo -= w;
-    rhi += w;
-  }
-  // The float evaluation rounds: widen by a few ulps of the magnitude.
-  if (rlo == rhi) return {rlo, rhi};  // a constant region reconstructs exactly
-  double eps = 1e-6 * std::max(std::fabs(rlo), std::fabs(rhi));
-  return {rlo - eps, rhi + eps};
+  return reconstructionRange(interp_, rlo, rhi);
 }
 
 void DenseVolume::bounds(double lo[3], double hi[3]) const {

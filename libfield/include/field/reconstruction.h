@@ -5,6 +5,7 @@
 #pragma once
 #include "field/dataset.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace field {
@@ -27,6 +28,20 @@ inline void catmullRomWeights(double t, double w[4], double dw[4]) {
 // [min - kTricubicOvershoot*(max-min), max + kTricubicOvershoot*(max-min)] of its 64
 // samples.
 constexpr double kTricubicOvershoot = 3 * (9.0 / 8) * (9.0 / 8) * (1.0 / 8) + 1.0 / 512 + 1e-9;
+
+// Enclosure of every value the reconstruction takes from samples in [mn, mx]: the
+// tricubic overshoot added, and a relative margin for the float evaluation's rounding
+// (none for a constant region, which reconstructs exactly).
+inline Interval reconstructionRange(Interpolation interp, double mn, double mx) {
+  if (interp == Interpolation::Tricubic) {
+    double w = (mx - mn) * kTricubicOvershoot;
+    mn -= w;
+    mx += w;
+  }
+  if (mn == mx) return {mn, mx};
+  double eps = 1e-6 * std::max(std::fabs(mn), std::fabs(mx));
+  return {mn - eps, mx + eps};
+}
 
 // Index-space support of the kernel around a continuous index c: samples
 // floor(c) + lo .. floor(c) + hi are read (nearest: round(c)).

@@ -238,15 +238,7 @@ class VdbDataset final : public Dataset {
       mn = std::min(table_.all.mn, table_.background);
       mx = std::max(table_.all.mx, table_.background);
     }
-    double rlo = mn, rhi = mx;
-    if (interp_ == Interpolation::Tricubic) {
-      double w = (rhi - rlo) * kTricubicOvershoot;
-      rlo -= w;
-      rhi += w;
-    }
-    if (rlo == rhi) return {rlo, rhi};  // a constant region reconstructs exactly
-    double eps = 1e-6 * std::max(std::fabs(rlo), std::fabs(rhi));
-    return {rlo - eps, rhi + eps};
+    return reconstructionRange(interp_, mn, mx);
   }
 
   void bounds(double lo[3], double hi[3]) const override {
