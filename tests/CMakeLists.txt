@@ -1,7 +1,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The numerical-stability cases live in tests/stability (see its README.md): those
+# without OpenVDB (stability/test_*.cpp not ending in _vdb.cpp) join the core tests,
+# those that need grids (stability/test_*_vdb.cpp) the OpenVDB tests below.
+file(GLOB FIELDVOL_STABILITY_VDB_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_*_vdb.cpp)
+file(GLOB FIELDVOL_STABILITY_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_*.cpp)
+if(FIELDVOL_STABILITY_VDB_SOURCES)
+  list(REMOVE_ITEM FIELDVOL_STABILITY_SOURCES ${FIELDVOL_STABILITY_VDB_SOURCES})
+endif()
+
 file(GLOB FIELDVOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(APPEND FIELDVOL_TEST_SOURCES ${FIELDVOL_STABILITY_SOURCES})
 add_executable(fieldvol_tests ${FIELDVOL_TEST_SOURCES})
 target_link_libraries(fieldvol_tests PRIVATE field renderlib GTest::gtest GTest::gtest_main)
 target_compile_definitions(fieldvol_tests PRIVATE
@@ -11,10 +23,9 @@ gtest_discover_tests(fieldvol_tests DISCOVERY_TIMEOUT 60)
 
 # Tests of the voxeliser (OpenVDB) live in their own binary so the core tests do not
 # pull OpenVDB headers.
-# The numerical-stability cases that need grids (tests/stability) join them.
-file(GLOB FIELDVOL_VDB_TEST_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/vdb/test_*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_*.cpp)
+# The numerical-stability cases that need grids (tests/stability/test_*_vdb.cpp) join them.
+file(GLOB FIELDVOL_VDB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vdb/test_*.cpp)
+list(APPEND FIELDVOL_VDB_TEST_SOURCES ${FIELDVOL_STABILITY_VDB_SOURCES})
 if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
   add_executable(fieldvol_vdb_tests ${FIELDVOL_VDB_TEST_SOURCES})
   target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib field field_vdb OpenVDB::openvdb GTest::gtest GTest::gtest_main)

@@ -1,10 +1,13 @@
-# libvdbtools: inspection and grid comparison (OpenVDB, in info.cpp and grid_diff.cpp),
+# libvdbtools: inspection, grid comparison and conversion (OpenVDB, in info.cpp,
+# grid_diff.cpp and convert.cpp),
 # image comparison, and the speed-against-error benchmark (voxel + render).
 add_library(vdbtoolslib STATIC
   src/info.cpp
   src/image_compare.cpp
   src/grid_diff.cpp
   src/bench.cpp
+  src/convert.cpp
+  src/import.cpp
 )
 target_include_directories(vdbtoolslib PUBLIC include)
 target_link_libraries(vdbtoolslib PUBLIC renderlib PRIVATE voxel field OpenVDB::openvdb)

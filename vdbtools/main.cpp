@@ -3,12 +3,17 @@
 //   vdbtools compare A.exr|png B.exr|png [--diff D.png] [--tolerance RMSE]
 //   vdbtools diff A.vdb B.vdb [--grid NAME] [--tolerance RMS]
 //   vdbtools bench SCENE.cvg --out DIR [--res WxH] [--set k=v]
-#include "field/vdb_dataset.h"
+//   vdbtools import IN.nrrd|IN.raw OUT.vdb [--dims NX NY NZ --type T ...]
+//   vdbtools convert IN.vdb OUT.vdb [--half | --float] [--compression none|zip|blosc]
+//                    [--no-active-mask] [--grid NAME ...]
+#include "field/file_formats.h"
 #include "field/scene.h"
 #include "render/image.h"
 #include "vdbtools/bench.h"
+#include "vdbtools/convert.h"
 #include "vdbtools/grid_diff.h"
 #include "vdbtools/image_compare.h"
+#include "vdbtools/import.h"
 #include "vdbtools/info.h"
 
 #include <CLI/CLI.hpp>
@@ -20,10 +25,10 @@
 #include <stdexcept>
 
 int main(int argc, char** argv) {
-  field::registerVdbDatasetLoader();  // volume("x.vdb") in scenes
+  field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{
       "vdbtools: inspect and compare volumes and images.\n"
-      "Not yet implemented: import (raw/NRRD), convert."};
+      "Subcommands: info, compare, diff, bench, convert, import."};
   app.require_subcommand(1);
 
   auto* info = app.add_subcommand(
@@ -75,8 +80,71 @@ int main(int argc, char** argv) {
   bench->add_option("--threads", bo.threads, "Worker threads (default: all cores)");
   bench->add_option("--set", benchSets, "Override a scene param: name=value (repeatable)");
 
-  for (const char* name : {"import", "convert"})
-    app.add_subcommand(name, std::string("(not implemented yet) ") + name);
+  auto* convert = app.add_subcommand(
+      "convert", "Rewrite a .vdb file: float grids stored as half (16-bit) or full float, "
+                 "another compression, only some grids. Transforms, grid classes, grid and "
+                 "file metadata are kept. The input is checked first; the output is written "
+                 "to a temporary file and renamed (never left half-written; IN and OUT may be "
+                 "the same file)");
+  std::string convIn, convOut, convCodec;
+  std::vector<std::string> convGrids;
+  bool convHalf = false, convFloat = false, convNoMask = false, convQuiet = false;
+  convert->add_option("in", convIn, "Input .vdb file")->required();
+  convert->add_option("out", convOut, "Output .vdb file")->required();
+  auto* halfFlag = convert->add_flag(
+      "--half", convHalf, "Store float grids (float, double, vec3s, ...) as half floats: about "
+                          "half the size, 11 significant bits (relative error <= 2^-11)");
+  auto* floatFlag = convert->add_flag("--float", convFloat,
+                                      "Store float grids at full precision (undoes --half; "
+                                      "values already rounded to half stay rounded)");
+  halfFlag->excludes(floatFlag);
+  convert->add_option("--compression", convCodec,
+                      "none, zip or blosc (default: OpenVDB's, i.e. blosc when the library has "
+                      "it, else zip); the active-mask encoding of inactive voxels is kept "
+                      "unless --no-active-mask")
+      ->check(CLI::IsMember({"none", "zip", "blosc"}));
+  convert->add_flag("--no-active-mask", convNoMask,
+                    "Write inactive voxel values in full instead of OpenVDB's active-mask "
+                    "encoding (both are lossless)");
+  convert->add_option("--grid", convGrids,
+                      "Keep only the grid(s) with this name (repeatable, or several names "
+                      "after one --grid, or comma-separated); default: all")
+      ->delimiter(',');
+  convert->add_flag("-q,--quiet", convQuiet, "Print nothing on success");
+  convert->footer("Without --half or --float each grid keeps the precision it was stored "
+                  "with. Exit status: 0 success, 1 error (the output is left untouched).");
+
+  auto* import = app.add_subcommand(
+      "import", "Write a scalar volume (NRRD, or a headerless raw file described by --dims, "
+                "--type, ...) as an OpenVDB float grid with the volume's own geometry "
+                "(spacing, space directions, origin). Samples equal to the background stay "
+                "inactive, so empty space costs nothing");
+  std::string impIn, impOut, impGrid = "density", impType = "uint8", impEndian = "little";
+  std::vector<int> impDims;
+  std::vector<double> impSpacing, impOrigin;
+  double impBackground = 0, impTolerance = 0, impScale = 1, impOffset = 0;
+  size_t impHeader = 0;
+  bool impHalf = false, impFog = false, impQuiet = false;
+  import->add_option("in", impIn, "Input volume: .nrrd / .nhdr, or a raw file with --dims")->required();
+  import->add_option("out", impOut, "Output .vdb file")->required();
+  import->add_option("--grid", impGrid, "Name of the grid (default: density)");
+  import->add_option("--dims", impDims, "Raw: NX NY NZ (makes the input a raw file)")->expected(3);
+  import->add_option("--type", impType, "Raw: int8, uint8, int16, uint16, int32, uint32, float, double (default uint8)");
+  import->add_option("--endian", impEndian, "Raw: little or big (default little)")
+      ->check(CLI::IsMember({"little", "big"}));
+  import->add_option("--spacing", impSpacing, "Raw: SX SY SZ sample spacing (default 1 1 1)")->expected(3);
+  import->add_option("--origin", impOrigin, "Raw: X Y Z of the first sample (default 0 0 0)")->expected(3);
+  import->add_option("--header", impHeader, "Raw: bytes to skip at the start of the file");
+  import->add_option("--background", impBackground, "Value of inactive voxels (default 0)");
+  import->add_option("--tolerance", impTolerance, "Samples within this of the background stay inactive (default 0)");
+  import->add_option("--scale", impScale, "Store value * scale + offset (default 1)");
+  import->add_option("--offset", impOffset, "See --scale (default 0); e.g. --scale 0.001 --offset 1 maps HU -1000 to 0");
+  import->add_flag("--half", impHalf, "Store as 16-bit floats");
+  import->add_flag("--fog", impFog, "Mark the grid as a fog volume (for densities)");
+  import->add_flag("-q,--quiet", impQuiet, "Print nothing on success");
+  import->footer("The grid's transform maps voxel (i, j, k) to the sample's position, so the "
+                 "file renders and imports (Blender) where the header places it. Exit status: "
+                 "0 success, 1 error (no output file is left behind).");
 
   try {
     app.parse(argc, argv);
@@ -116,6 +184,53 @@ int main(int argc, char** argv) {
           return 3;
         }
       }
+      return 0;
+    }
+    if (*convert) {
+      vdbtools::ConvertOptions co;
+      co.precision = convHalf ? vdbtools::ConvertOptions::Precision::Half
+                     : convFloat ? vdbtools::ConvertOptions::Precision::Float
+                                 : vdbtools::ConvertOptions::Precision::Keep;
+      if (!convCodec.empty()) co.codec = vdbtools::parseCodec(convCodec);
+      co.activeMask = !convNoMask;
+      co.grids = convGrids;
+      vdbtools::ConvertResult r = vdbtools::convertVdb(convIn, convOut, co);
+      if (!convQuiet) std::cerr << "vdbtools: " << vdbtools::formatConvert(convOut, r);
+      return 0;
+    }
+    if (*import) {
+      vdbtools::ImportOptions io;
+      io.gridName = impGrid;
+      io.background = impBackground;
+      io.tolerance = impTolerance;
+      io.scale = impScale;
+      io.offset = impOffset;
+      io.half = impHalf;
+      io.fog = impFog;
+      bool rawGiven = !impDims.empty() || *import->get_option("--type") || *import->get_option("--spacing") ||
+                      *import->get_option("--origin") || *import->get_option("--header") ||
+                      *import->get_option("--endian");
+      if (rawGiven) {
+        if (impDims.size() != 3)
+          throw std::runtime_error(impIn + ": a raw volume needs --dims NX NY NZ");
+        field::RawLayout L;
+        for (int k = 0; k < 3; ++k) L.dims[k] = impDims[k];
+        L.type = impType;
+        L.bigEndian = impEndian == "big";
+        if (!impSpacing.empty()) L.spacing = {impSpacing[0], impSpacing[1], impSpacing[2]};
+        if (!impOrigin.empty()) L.origin = {impOrigin[0], impOrigin[1], impOrigin[2]};
+        L.headerBytes = impHeader;
+        io.raw = L;
+      } else if (!field::isNrrdPath(impIn)) {
+        throw std::runtime_error(impIn + ": not a .nrrd/.nhdr file; describe a raw file with --dims NX NY NZ --type T");
+      }
+      vdbtools::ImportResult r = vdbtools::importVolume(impIn, impOut, io);
+      if (!impQuiet)
+        std::fprintf(stderr, "vdbtools: wrote %s: grid '%s', %dx%dx%d %s samples, %llu active voxels, "
+                     "values %g..%g, voxel size %g x %g x %g\n", impOut.c_str(), impGrid.c_str(),
+                     r.dims[0], r.dims[1], r.dims[2], r.sampleType.c_str(),
+                     static_cast<unsigned long long>(r.activeVoxels), r.minValue, r.maxValue,
+                     r.voxelSize[0], r.voxelSize[1], r.voxelSize[2]);
       return 0;
     }
     if (*bench) {

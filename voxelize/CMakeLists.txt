@@ -6,6 +6,7 @@ find_package(TBB CONFIG REQUIRED)
 add_library(voxel STATIC
   src/voxelizer.cpp
   src/density_mapping.cpp
+  src/vdb_write.cpp
 )
 target_include_directories(voxel PUBLIC include)
 target_link_libraries(voxel PUBLIC field PRIVATE OpenVDB::openvdb TBB::tbb)

@@ -34,12 +34,15 @@ run() {
 # --help, for the tool and each implemented command
 run "--help" 0 --help
 grep -q "info" "$TMP/stdout" || fail "--help does not list info"
-for c in info compare diff bench; do
+for c in info compare diff bench convert; do
   run "$c --help" 0 "$c" --help
   grep -q -- "--" "$TMP/stdout" || fail "$c --help prints no options"
 done
 grep -q -- "--tolerance" <("$BIN" diff --help) || fail "diff --help lacks --tolerance"
 grep -q -- "--out" <("$BIN" bench --help) || fail "bench --help lacks --out"
+for o in --half --float --compression --no-active-mask --grid; do
+  grep -q -- "$o" <("$BIN" convert --help) || fail "convert --help lacks $o"
+done
 
 # info on the shared third-party files
 if [ -d "$DATA" ]; then
@@ -98,6 +101,145 @@ if "$VOXELIZE" "$SCENE" -o "$A" --res 40 --quiet && "$VOXELIZE" "$SCENE" -o "$B"
   run "diff no arguments" nz diff
 else
   fail "voxelize failed; diff checks not run"
+fi
+
+# convert: precision, compression, grid selection, metadata, atomic output, bad input
+# (no temporary files may be left in $TMP/conv by any of these)
+C="$TMP/conv"; mkdir -p "$C"
+if [ -s "$A" ]; then
+  H="$C/half.vdb"; F="$C/float.vdb"
+  run "convert --half" 0 convert "$A" "$H" --half
+  grep -q "(half)" "$TMP/stderr" || fail "convert --half: summary does not say half"
+  run "convert --float" 0 convert "$H" "$F" --float --quiet
+  [ -s "$TMP/stderr" ] && fail "convert --quiet printed something"
+  # The round trip float -> half -> float is within half precision: per grid, the max
+  # |error| is at most 2^-11 of the largest |value| (vector length for color) plus the
+  # absolute spacing of half subnormals (2^-24). Bound from `info`, errors from `diff`.
+  "$BIN" info "$A" >"$TMP/info_a" 2>&1
+  awk '/^  [^ ]/ {g = $1} /value range/ {gsub(/[\[\],]/, " "); hi = ($3 < 0 ? -$3 : $3); lo = ($4 < 0 ? -$4 : $4); m = (hi > lo ? hi : lo); print g, m * 2^-11 + 2^-24}' \
+    "$TMP/info_a" >"$TMP/bounds"
+  [ "$(wc -l <"$TMP/bounds")" -eq 3 ] || { fail "convert: expected 3 grids with value ranges"; cat "$TMP/info_a"; }
+  tol=$(awk 'BEGIN {m = 0} {if ($2 > m) m = $2} END {printf "%.9g", m}' "$TMP/bounds")
+  run "convert round trip within half precision (diff --tolerance)" 0 diff "$A" "$F" --tolerance "$tol"
+  grep -q "resampled" "$TMP/stdout" && fail "convert: the transform changed (diff resampled)"
+  awk 'NR == FNR {b[$1] = $2; next} ($1 in b) {n++; if ($4 > b[$1] * 1.000001) {print "FAIL: convert round trip: grid " $1 " max error " $4 " over the half-precision bound " b[$1]; bad++}}
+       END {if (n != 3) {print "FAIL: convert round trip: " n " grids compared, expected 3"; bad++} exit bad > 0}' \
+    "$TMP/bounds" "$TMP/stdout" || fails=$((fails + 1))
+  # ... and half really rounded something (density values are in the hundreds).
+  "$BIN" diff "$A" "$H" >"$TMP/diff_ah" 2>&1
+  awk '$1 == "density" && $4 > 0 {ok = 1} END {exit !ok}' "$TMP/diff_ah" || fail "convert --half: density not rounded"
+  # Converting the float file again changes nothing.
+  run "convert float -> float is lossless" 0 convert "$F" "$C/again.vdb" --quiet
+  run "convert float -> float, diff" 0 diff "$F" "$C/again.vdb" --tolerance 0
+  awk '/^(color|density|geometry) / && $4 != 0 {bad = 1} END {exit bad}' "$TMP/stdout" || fail "convert without --half/--float is not lossless"
+  # Size: --half shrinks the file; with no compression at all, to about half (measured
+  # 0.52: the values dominate; with compression the topology, which half does not
+  # touch, is most of these small files: measured 0.96).
+  [ "$(stat -c %s "$H")" -lt "$(stat -c %s "$A")" ] || fail "convert --half: file did not shrink ($(stat -c %s "$A") -> $(stat -c %s "$H"))"
+  run "convert raw" 0 convert "$A" "$C/raw.vdb" --compression none --no-active-mask --float --quiet
+  run "convert raw half" 0 convert "$A" "$C/rawh.vdb" --compression none --no-active-mask --half --quiet
+  raw=$(stat -c %s "$C/raw.vdb"); rawh=$(stat -c %s "$C/rawh.vdb")
+  [ $((rawh * 10)) -lt $((raw * 6)) ] || fail "convert --half, uncompressed: $raw -> $rawh bytes, expected under 60%"
+  # Compression: each codec round-trips exactly; zip is smaller than none.
+  for codec in none zip blosc; do
+    run "convert --compression $codec" 0 convert "$A" "$C/$codec.vdb" --compression "$codec" --quiet
+    run "convert --compression $codec, diff" 0 diff "$A" "$C/$codec.vdb" --tolerance 0
+    awk '/^(color|density|geometry) / && $4 != 0 {bad = 1} END {exit bad}' "$TMP/stdout" || fail "convert --compression $codec changed values"
+  done
+  [ "$(stat -c %s "$C/zip.vdb")" -lt "$(stat -c %s "$C/none.vdb")" ] || fail "convert: zip not smaller than none"
+  run "convert --compression lz4" nz convert "$A" "$C/lz4.vdb" --compression lz4
+  [ -e "$C/lz4.vdb" ] && fail "convert bad codec: output written"
+  run "convert --half --float" nz convert "$A" "$C/hf.vdb" --half --float
+  [ -e "$C/hf.vdb" ] && fail "convert --half --float: output written"
+  # Metadata (file and grid), classes, voxel sizes, topology kept (info --json), apart
+  # from OpenVDB's own bookkeeping (file_* statistics, is_saved_as_half_float).
+  if command -v python3 >/dev/null; then
+    for f in "$H" "$F"; do
+      "$BIN" info --json "$A" >"$TMP/ja.json"; "$BIN" info --json "$f" >"$TMP/jb.json"
+      python3 - "$TMP/ja.json" "$TMP/jb.json" <<'PY' || fail "convert $(basename "$f"): metadata or grids not kept"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:3])
+def strip(m):
+    return {k: v for k, v in m.items() if not k.startswith("file_") and k != "is_saved_as_half_float"}
+ok = a["metadata"] == b["metadata"] and len(a["metadata"]) > 0
+if not ok: print("file metadata differs:", a["metadata"], b["metadata"])
+if [g["name"] for g in a["grids"]] != [g["name"] for g in b["grids"]]:
+    print("grids differ"); ok = False
+for ga, gb in zip(a["grids"], b["grids"]):
+    for k in ("type", "class", "voxel_size", "active_voxels", "active_tiles", "index_bbox"):
+        if ga.get(k) != gb.get(k): print(ga["name"], k, ga.get(k), gb.get(k)); ok = False
+    if strip(ga["metadata"]) != strip(gb["metadata"]) or len(strip(ga["metadata"])) < 10:
+        print(ga["name"], "metadata", strip(ga["metadata"]), strip(gb["metadata"])); ok = False
+sys.exit(0 if ok else 1)
+PY
+    done
+    grep -q '"is_saved_as_half_float": "true"' <("$BIN" info --json "$H") || fail "convert --half: grids not flagged half"
+    grep -q '"is_saved_as_half_float": "true"' <("$BIN" info --json "$F") && fail "convert --float: a grid still flagged half"
+  else
+    echo "note: python3 not installed; convert metadata check skipped"
+  fi
+  # Grid selection: one --grid, repeated --grid, several names, comma-separated.
+  grids_of() { "$BIN" info --json "$1" | grep -o '{"name": "[^"]*"' | sed 's/{"name": //; s/"//g' | tr '\n' ' '; }
+  run "convert --grid density" 0 convert "$A" "$C/g1.vdb" --grid density --quiet
+  [ "$(grids_of "$C/g1.vdb")" = "density " ] || fail "convert --grid density: grids $(grids_of "$C/g1.vdb")"
+  run "convert --grid x --grid y" 0 convert "$A" "$C/g2.vdb" --grid geometry --grid density --quiet
+  [ "$(grids_of "$C/g2.vdb")" = "density geometry " ] || fail "convert --grid x --grid y: grids $(grids_of "$C/g2.vdb")"
+  run "convert --grid x y" 0 convert "$A" "$C/g3.vdb" --grid color density --quiet
+  [ "$(grids_of "$C/g3.vdb")" = "color density " ] || fail "convert --grid x y: grids $(grids_of "$C/g3.vdb")"
+  run "convert --grid x,y" 0 convert "$A" "$C/g4.vdb" --grid color,geometry --quiet
+  [ "$(grids_of "$C/g4.vdb")" = "color geometry " ] || fail "convert --grid x,y: grids $(grids_of "$C/g4.vdb")"
+  run "convert --grid, diff" 0 diff "$A" "$C/g1.vdb" --grid density --tolerance 0
+  run "convert missing grid" 1 convert "$A" "$C/gm.vdb" --grid density --grid nosuch
+  grep -q "no grid named 'nosuch'" "$TMP/stderr" || fail "convert missing grid: the name is not given"
+  for g in color density geometry; do
+    grep -q "'$g'" "$TMP/stderr" || fail "convert missing grid: '$g' not in the list of grids"
+  done
+  [ -e "$C/gm.vdb" ] && fail "convert missing grid: output written"
+  # In place (IN = OUT).
+  cp "$A" "$C/inplace.vdb"
+  run "convert in place" 0 convert "$C/inplace.vdb" "$C/inplace.vdb" --half --quiet
+  run "convert in place, diff" 0 diff "$A" "$C/inplace.vdb" --tolerance "$tol"
+  # Unwritable output: missing directory, a directory; nothing left behind.
+  run "convert into a missing directory" 1 convert "$A" "$C/nodir/x.vdb"
+  grep -q "nodir/x.vdb" "$TMP/stderr" || fail "convert unwritable: output not named"
+  [ -e "$C/nodir" ] && fail "convert unwritable: created something"
+  mkdir -p "$C/adir"
+  run "convert onto a directory" 1 convert "$A" "$C/adir"
+  grep -q "directory" "$TMP/stderr" || fail "convert onto a directory: unclear message"
+  # A write that fails half-way (file size limit below the output's size, above the
+  # input's, which OpenVDB may copy while reading): error, no partial file, and an
+  # existing output is left exactly as it was.
+  cp "$H" "$C/existing.vdb"
+  ( ulimit -f 2048; "$BIN" convert "$A" "$C/big.vdb" --compression none --no-active-mask ) >"$TMP/stdout" 2>"$TMP/stderr"
+  st=$?
+  [ "$st" -eq 1 ] || { fail "convert over the file size limit: exit status $st, expected 1"; cat "$TMP/stderr"; }
+  grep -q "^vdbtools: error: cannot write '$C/big.vdb'" "$TMP/stderr" || { fail "convert over the size limit: unclear message"; cat "$TMP/stderr"; }
+  [ -e "$C/big.vdb" ] && fail "convert over the size limit: partial output left"
+  ( ulimit -f 2048; "$BIN" convert "$A" "$C/existing.vdb" --compression none --no-active-mask ) >/dev/null 2>&1 \
+    && fail "convert over the size limit onto an existing file: exit status 0"
+  cmp -s "$H" "$C/existing.vdb" || fail "convert failure modified the existing output"
+  # Corrupt or missing input: error naming the file, no output.
+  head -c 2000 "$A" >"$C/trunc.vdb"
+  head -c $(( $(stat -c %s "$A") - 1 )) "$A" >"$C/short.vdb"
+  echo "not a vdb" >"$C/junk.vdb"
+  : >"$C/empty.vdb"
+  for bad in trunc short junk empty missing; do
+    run "convert $bad input" 1 convert "$C/$bad.vdb" "$C/out-$bad.vdb"
+    grep -q "$bad.vdb" "$TMP/stderr" || fail "convert $bad input: file not named"
+    [ -e "$C/out-$bad.vdb" ] && fail "convert $bad input: output written"
+  done
+  grep -q "truncated" < <("$BIN" convert "$C/short.vdb" "$C/o.vdb" 2>&1) || fail "convert short input: not called truncated"
+  if ls -a "$C" | grep -q '\.tmp\.'; then fail "convert: temporary files left"; ls -a "$C"; fi
+  # Third-party files (points, int32 grids): convert keeps every grid.
+  if [ -d "$DATA" ]; then
+    for f in "$DATA"/*.vdb; do
+      run "convert --half $(basename "$f")" 0 convert "$f" "$C/tp.vdb" --half --quiet
+      n1=$("$BIN" info "$f" | head -1); n2=$("$BIN" info "$C/tp.vdb" | head -1)
+      [ "${n1#*: }" = "${n2#*: }" ] || fail "convert $(basename "$f"): grid count $n1 -> $n2"
+    done
+  fi
+else
+  fail "voxelize failed; convert checks not run"
 fi
 
 # compare: images from the render tool

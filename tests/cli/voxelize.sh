@@ -68,6 +68,26 @@ printf 'field F = 1 +\nobject o { opacity = F }\nscene = o\n' >"$TMP/broken.cvg"
 expect_error "malformed scene" "$TMP/bad8.vdb" "$TMP/broken.cvg" -o "$TMP/bad8.vdb"
 grep -q "broken.cvg:" "$TMP/stderr" || fail "scene error has no file:line:column"
 expect_error "missing scene" "$TMP/bad9.vdb" "$TMP/does-not-exist.cvg" -o "$TMP/bad9.vdb"
+# A write that fails half-way (file size limit of 16 KiB, output about 100 KiB): an
+# error, not a death by SIGXFSZ, no partial or temporary file, an existing output kept.
+( ulimit -f 16; expect_error "file size limit" "$TMP/bad10.vdb" "$SCENE" -o "$TMP/bad10.vdb" --res 32; exit $fails ) \
+  || fails=$((fails + 1))
+grep -q "cannot write" "$TMP/stderr" || { fail "file size limit: unclear message"; cat "$TMP/stderr"; }
+cp "$OUT" "$TMP/keep.vdb"
+( ulimit -f 16; "$BIN" "$SCENE" -o "$TMP/keep.vdb" --res 32 --quiet ) 2>/dev/null && fail "file size limit: exit status 0"
+cmp -s "$OUT" "$TMP/keep.vdb" || fail "file size limit: the existing output was modified"
+
+# Far from the world origin the fields are evaluated in a local frame (reported); the
+# grid matches the same object at the origin (tests/stability/test_far_from_origin.cpp
+# checks the values).
+printf 'object b { opacity = length(p - vec3(100000, 0, 0)) <= 0.01 ? 0.3 : 0 }\nscene = b\nrender { sampling_distance = 0.001 bounds = (99999.985, -0.015, -0.015, 100000.015, 0.015, 0.015) }\n' >"$TMP/far.cvg"
+if "$BIN" "$TMP/far.cvg" -o "$TMP/far.vdb" --voxel-size 0.0005 2>"$TMP/stderr"; then
+  grep -q "local frame" "$TMP/stderr" || fail "far object: local frame not reported"
+else
+  fail "far object: voxelize failed"; cat "$TMP/stderr"
+fi
+"$BIN" "$SCENE" -o "$TMP/near.vdb" --res 16 2>"$TMP/stderr" || fail "near run failed"
+grep -q "local frame" "$TMP/stderr" && fail "object at the origin: a local frame reported"
 
 if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
 echo "all voxelize CLI checks passed"

@@ -1,7 +1,8 @@
 // Numerical stability on hard cases of the grid (indirect) path and of third-party
 // files. Each test states what could go wrong and asserts a bound, not only "no crash".
-// (The live-field cases are in tests/test_stability.cpp; interval evaluation near
-// singularities in tests/test_eval.cpp.)
+// (The live-field cases are in test_stability_field.cpp, the voxeliser far from the
+// origin in test_far_from_origin_vdb.cpp; interval evaluation near singularities in
+// tests/test_eval.cpp. The list is in README.md here.)
 #include "field/scene.h"
 #include "render/camera.h"
 #include "render/grid_source.h"

@@ -3,7 +3,11 @@
 // Algorithm
 //  1. Geometry: voxel size h (from --res over the longest side of the bounds, or given);
 //     voxel (i, j, k) is centred at world (i h, j h, k h); the index box is every voxel
-//     whose cell meets the bounds.
+//     whose cell meets the bounds. Far from the world origin (the bounds' centre farther
+//     than 16 times their longest side) the fields are compiled in a local frame whose
+//     origin is the voxel centre o h nearest the bounds' centre (x -> x' + o h in the
+//     DAG) and every point and interval evaluation below uses local coordinates
+//     (i - o) h; near the origin o = 0 and nothing changes.
 //  2. Density topology, top-down: an octree over index space aligned to the VDB tree
 //     (boxes of 4096, 2048, ..., 16, 8 voxels; the VDB node sizes 4096/128/8 are among
 //     them). Each box of voxel centres is interval-evaluated with the opacity program
@@ -25,10 +29,12 @@
 //     interval-checked for constancy (else split down to leaves); its leaves are grouped
 //     by 64^3 block, the programs are shortened per block and per leaf, constant leaves
 //     need no samples, and other leaves are evaluated at their active voxels only.
-//  5. The grids are written atomically: temporary file in the output directory, rename.
+//  5. The grids are written atomically: temporary file in the output directory, rename
+//     (vdb_write.h, shared with `vdbtools convert`).
 #include "voxel/voxelizer.h"
 
 #include "voxel/density_mapping.h"
+#include "voxel/vdb_write.h"
 
 #include "field/batch_eval.h"
 #include "field/interval_eval.h"
@@ -44,21 +50,18 @@
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <cfloat>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
-#include <filesystem>
 #include <map>
 #include <memory>
+#include <iomanip>
 #include <mutex>
 #include <set>
 #include <sstream>
-#include <sys/stat.h>
+#include <unordered_map>
 #include <unistd.h>
 
 #ifndef FIELDVOL_VERSION
@@ -150,6 +153,14 @@ struct EvalCache {
 struct Geometry {
   double h = 1;
   int imin[3] = {0, 0, 0}, imax[3] = {0, 0, 0};
+  // The local frame the fields are compiled and evaluated in: its origin is voxel
+  // `o` (world o * h); (0, 0, 0) keeps the world frame (voxelizeScene: "The local frame").
+  int o[3] = {0, 0, 0};
+  bool isLocal() const { return o[0] != 0 || o[1] != 0 || o[2] != 0; }
+  double origin(int d) const { return double(o[d]) * h; }
+  // The local coordinate of voxel centre index c along axis d (exact in double; with
+  // o = 0 it is c * h, the world coordinate).
+  double local(int c, int d) const { return (double(c) - double(o[d])) * h; }
   // The box of voxel centres of [lo, lo + size) clipped to the index box; false if empty.
   bool clip(const Coord& lo, int size, int a[3], int b[3]) const {
     for (int d = 0; d < 3; ++d) {
@@ -164,8 +175,10 @@ struct Geometry {
       if (lo[d] < imin[d] || lo[d] + size - 1 > imax[d]) return false;
     return true;
   }
+  // The box of voxel centres a..b in the local frame.
   field::Box box(const int a[3], const int b[3]) const {
-    return field::Box{{a[0] * h, a[1] * h, a[2] * h}, {b[0] * h, b[1] * h, b[2] * h}};
+    return field::Box{{local(a[0], 0), local(a[1], 1), local(a[2], 2)},
+                      {local(b[0], 0), local(b[1], 1), local(b[2], 2)}};
   }
   field::Box box(const Coord& lo, int size) const {
     int a[3] = {lo[0], lo[1], lo[2]};
@@ -202,9 +215,13 @@ class Progress {
   std::mutex m_;
 };
 
-// Non-finite values: counts per field and the first position.
+// Non-finite values: counts per field and the first position (world coordinates; the
+// samples are in the local frame of `geo`).
 class NanTracker {
  public:
+  explicit NanTracker(const Geometry& geo) {
+    for (int d = 0; d < 3; ++d) origin_[d] = geo.origin(d);
+  }
   void record(const std::string& field, size_t count, field::BatchEvaluator& be,
               const float* xs, const float* ys, const float* zs, size_t n) {
     std::lock_guard<std::mutex> lock(m_);
@@ -213,14 +230,15 @@ class NanTracker {
     r.field = field;
     r.count += count;
     if (!first) return;
-    r.x = xs[0], r.y = ys[0], r.z = zs[0];
+    size_t at = 0;
     for (size_t i = 0; i < n; ++i) {
       float v;
       if (be.eval(xs + i, ys + i, zs + i, &v, 1) > 0) {
-        r.x = xs[i], r.y = ys[i], r.z = zs[i];
+        at = i;
         break;
       }
     }
+    r.x = origin_[0] + xs[at], r.y = origin_[1] + ys[at], r.z = origin_[2] + zs[at];
   }
   std::vector<NonFiniteReport> reports() const {
     std::vector<NonFiniteReport> out;
@@ -229,6 +247,7 @@ class NanTracker {
   }
 
  private:
+  double origin_[3] = {0, 0, 0};
   std::mutex m_;
   std::map<std::string, NonFiniteReport> reports_;
 };
@@ -339,7 +358,8 @@ struct DensityBuilder {
 struct AttrSpec {
   std::string name;                 // grid name
   std::vector<std::string> fields;  // component field names (for messages)
-  std::vector<ProgPtr> progs;       // null: constant component
+  std::vector<field::NodeId> nodes; // kNoNode: constant component
+  std::vector<ProgPtr> progs;       // compiled from `nodes` in the local frame; null: constant
   std::vector<float> constants;     // value of constant components
 };
 
@@ -458,7 +478,8 @@ AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, con
         for (auto on = item.mask.beginOn(); on; ++on) {
           Coord c = LeafT::offsetToLocalCoord(on.pos()) + item.origin;
           idx[n] = uint16_t(on.pos());
-          xs[n] = float(c[0] * geo.h), ys[n] = float(c[1] * geo.h), zs[n] = float(c[2] * geo.h);
+          xs[n] = float(geo.local(c[0], 0)), ys[n] = float(geo.local(c[1], 1)),
+          zs[n] = float(geo.local(c[2], 2));
           ++n;
         }
         if (n == 0) continue;
@@ -503,95 +524,6 @@ AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, con
   res.evaluations = K ? evals.load() / K : 0;
   res.intervals += intervals.load();
   return res;
-}
-
-// ---------------------------------------------------------------------------------------
-// Atomic output
-
-char gTempPath[4096];
-std::atomic<bool> gTempActive{false};
-
-extern "C" void onSignal(int sig) {
-  if (gTempActive.load()) ::unlink(gTempPath);
-  std::signal(sig, SIG_DFL);
-  std::raise(sig);
-}
-
-class SignalGuard {
- public:
-  explicit SignalGuard(const std::string& path) {
-    std::snprintf(gTempPath, sizeof gTempPath, "%s", path.c_str());
-    gTempActive = true;
-    struct sigaction sa;
-    std::memset(&sa, 0, sizeof sa);
-    sa.sa_handler = onSignal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &oldInt_);
-    sigaction(SIGTERM, &sa, &oldTerm_);
-  }
-  ~SignalGuard() {
-    sigaction(SIGINT, &oldInt_, nullptr);
-    sigaction(SIGTERM, &oldTerm_, nullptr);
-    gTempActive = false;
-  }
-
- private:
-  struct sigaction oldInt_, oldTerm_;
-};
-
-namespace fs = std::filesystem;
-
-std::string tempTemplate(const std::string& outPath) {
-  fs::path p(outPath);
-  fs::path dir = p.parent_path();
-  if (dir.empty()) dir = ".";
-  return (dir / ("." + p.filename().string() + ".tmp.XXXXXX")).string();
-}
-
-// Fails early (before any work) when the output cannot be created.
-void checkWritable(const std::string& outPath) {
-  if (outPath.empty()) throw VoxelizeError("no output path given");
-  std::error_code ec;
-  if (fs::is_directory(outPath, ec))
-    throw VoxelizeError("cannot write '" + outPath + "': it is a directory");
-  std::string t = tempTemplate(outPath);
-  std::vector<char> buf(t.begin(), t.end());
-  buf.push_back('\0');
-  int fd = ::mkstemp(buf.data());
-  if (fd < 0)
-    throw VoxelizeError("cannot write '" + outPath + "': " + std::strerror(errno));
-  ::close(fd);
-  ::unlink(buf.data());
-}
-
-void writeAtomically(const openvdb::GridPtrVec& grids, const openvdb::MetaMap& meta,
-                     const std::string& outPath) {
-  std::string t = tempTemplate(outPath);
-  std::vector<char> buf(t.begin(), t.end());
-  buf.push_back('\0');
-  int fd = ::mkstemp(buf.data());
-  if (fd < 0) throw VoxelizeError("cannot write '" + outPath + "': " + std::strerror(errno));
-  // mkstemp creates the file 0600; give the result the usual 0666 & ~umask, as any
-  // file the user writes (Blender on another account must be able to read it).
-  mode_t mask = ::umask(0);
-  ::umask(mask);
-  ::fchmod(fd, 0666 & ~mask);
-  ::close(fd);
-  std::string tmp(buf.data());
-  SignalGuard guard(tmp);
-  try {
-    openvdb::io::File file(tmp);
-    file.write(grids, meta);
-    file.close();
-  } catch (const std::exception& e) {
-    ::unlink(tmp.c_str());
-    throw VoxelizeError("cannot write '" + outPath + "': " + e.what());
-  }
-  if (std::rename(tmp.c_str(), outPath.c_str()) != 0) {
-    int err = errno;
-    ::unlink(tmp.c_str());
-    throw VoxelizeError("cannot write '" + outPath + "': " + std::strerror(err));
-  }
 }
 
 uint64_t defaultMemoryLimit() {
@@ -745,14 +677,13 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
       for (const char* c : {"red", "green", "blue"}) {
         p.spec.fields.push_back(c);
         auto it = attrs.find(c);
-        p.spec.progs.push_back(it == attrs.end() ? nullptr
-                                                 : makeProg(field::Program::compile(*scene.dag, it->second)));
+        p.spec.nodes.push_back(it == attrs.end() ? field::kNoNode : it->second);
         p.spec.constants.push_back(float(field::attributeDefault(c)));
       }
     } else {
       p.kind = Plan::Float;
       p.spec.fields.push_back(f);
-      p.spec.progs.push_back(makeProg(field::Program::compile(*scene.dag, attrs.at(f))));
+      p.spec.nodes.push_back(attrs.at(f));
       p.spec.constants.push_back(float(field::attributeDefault(f)));
     }
     p.spec.name = f;
@@ -780,7 +711,13 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   }
   double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
 
-  if (!opt.skipWrite) checkWritable(outPath);
+  if (!opt.skipWrite) {
+    try {
+      checkVdbWritable(outPath);
+    } catch (const std::runtime_error& e) {
+      throw VoxelizeError(e.what());
+    }
+  }
 
   uint64_t limit = opt.maxMemoryBytes ? opt.maxMemoryBytes : defaultMemoryLimit();
   double attrLeafBytes = 0;
@@ -795,8 +732,19 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
     gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                size_t(opt.threads));
 
-  ProgPtr opacity = makeProg(field::Program::compile(*scene.dag, scene.root.opacity));
-
+  // The local frame: when the bounds' centre lies farther from the world origin than 16
+  // times their longest side (the rule of render::localFrameOrigin), the fields are
+  // compiled with x -> x' + ox (etc.) and evaluated at x' = x - ox, where (ox, oy, oz) is
+  // the voxel centre nearest the bounds' centre: float coordinates around 1e5 are 0.008
+  // apart, local ones keep the object's detail. Constant offsets fold in double in the
+  // DAG ((x' + ox) - c = x' + (ox - c)). Otherwise the world frame is kept, and with it
+  // exactly the programs and sample coordinates of an object near the origin.
+  bool farAway = false;
+  {
+    double far = 0;
+    for (int d = 0; d < 3; ++d) far = std::max(far, std::fabs(0.5 * (lo[d] + hi[d])));
+    farAway = far > 16 * extent;
+  }
   auto geometryFor = [&](double h) {
     Geometry g;
     g.h = h;
@@ -807,19 +755,41 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
                             boundsString(lo, hi) + " (index coordinates beyond 2^30)");
       g.imin[d] = int(a);
       g.imax[d] = std::max(int(a), int(b));
+      if (farAway)
+        g.o[d] = std::clamp(int(std::lround(0.5 * (lo[d] + hi[d]) / h)), g.imin[d], g.imax[d]);
     }
     return g;
+  };
+  // A field compiled in g's local frame; `memo` is shared by the fields of one frame.
+  auto compileIn = [&](const Geometry& g, std::unordered_map<field::NodeId, field::NodeId>& memo,
+                       field::NodeId node) {
+    field::Dag& dag = *scene.dag;
+    if (g.isLocal())
+      node = dag.substitute(node, dag.add(dag.x(), dag.constant(g.origin(0))),
+                            dag.add(dag.y(), dag.constant(g.origin(1))),
+                            dag.add(dag.z(), dag.constant(g.origin(2))), memo);
+    return makeProg(field::Program::compile(dag, node));
   };
   double h = opt.voxelSize > 0 ? opt.voxelSize : extent / opt.resolution;
   if (!(h > 0) || !std::isfinite(h)) throw VoxelizeError("bad voxel size " + fmtDouble(h));
   Geometry geo = geometryFor(h);
+  std::unordered_map<field::NodeId, field::NodeId> localMemo;
+  ProgPtr opacity = compileIn(geo, localMemo, scene.root.opacity);
+  for (auto& p : plans)
+    for (field::NodeId n : p.spec.nodes)
+      p.spec.progs.push_back(n == field::kNoNode ? nullptr : compileIn(geo, localMemo, n));
 
   // Step 2: density topology, with the memory check.
   DensityCollect dc;
   {
     auto runTopology = [&](const Geometry& g, uint64_t maxLeaves, bool& aborted, uint64_t& leaves) {
       DensityBuilder db{g, delta, opt.tileTolerance, maxLeaves};
-      DensityCollect c = db.run(opacity);
+      ProgPtr prog = opacity;
+      if (g.o[0] != geo.o[0] || g.o[1] != geo.o[1] || g.o[2] != geo.o[2]) {
+        std::unordered_map<field::NodeId, field::NodeId> memo;  // another lattice, another frame
+        prog = compileIn(g, memo, scene.root.opacity);
+      }
+      DensityCollect c = db.run(prog);
       aborted = db.aborted.load();
       leaves = db.leafCount.load();
       return c;
@@ -858,7 +828,7 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   st.intervalEvaluations += dc.intervals;
 
   // Step 3: density values.
-  NanTracker nans;
+  NanTracker nans(geo);
   auto density = std::make_shared<FloatTree>(0.f);
   uint64_t densityEvals = 0;
   {
@@ -900,7 +870,8 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
                             cy > geo.imax[1] || cz < geo.imin[2] || cz > geo.imax[2]))
                 continue;
               idx[n] = uint16_t((x << 6) | (y << 3) | z);
-              xs[n] = float(cx * geo.h), ys[n] = float(cy * geo.h), zs[n] = float(cz * geo.h);
+              xs[n] = float(geo.local(cx, 0)), ys[n] = float(geo.local(cy, 1)),
+              zs[n] = float(geo.local(cz, 2));
               ++n;
             }
         field::BatchEvaluator& be = cache.get(dc.leaves[i].prog);
@@ -1023,7 +994,13 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   }
 
   // Step 5.
-  if (!opt.skipWrite) writeAtomically(grids, meta, outPath);
+  if (!opt.skipWrite) {
+    try {
+      writeVdbAtomically(grids, meta, outPath);
+    } catch (const std::runtime_error& e) {
+      throw VoxelizeError(e.what());
+    }
+  }
 
   st.grids = gstats;
   for (auto& g : gstats) {
@@ -1042,6 +1019,7 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   for (int d = 0; d < 3; ++d) {
     st.boundsMin[d] = lo[d], st.boundsMax[d] = hi[d];
     st.indexMin[d] = geo.imin[d], st.indexMax[d] = geo.imax[d];
+    st.localOrigin[d] = geo.origin(d);
   }
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return st;
@@ -1054,6 +1032,10 @@ std::string formatSummary(const Stats& st) {
     s << "  " << g.name << " (" << g.type << "): " << g.activeVoxels << " active voxels, "
       << g.activeTiles << " tiles, " << g.leaves << " leaves, " << fmtBytes(double(g.memoryBytes))
       << ", " << g.evaluations << " evaluations\n";
+  if (st.localOrigin[0] != 0 || st.localOrigin[1] != 0 || st.localOrigin[2] != 0)
+    s << "local frame: fields evaluated relative to (" << std::setprecision(12)
+      << st.localOrigin[0] << ", " << st.localOrigin[1] << ", " << st.localOrigin[2]
+      << std::setprecision(6) << ") (far from the world origin)\n";
   s << "resolution: " << st.resolution << " (voxel size " << fmtDouble(st.voxelSize) << ", bounds "
     << boundsString(st.boundsMin, st.boundsMax) << ")\n";
   s << "active voxels: " << st.activeVoxels << ", active tiles: " << st.activeTiles << "\n";

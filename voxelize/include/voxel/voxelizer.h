@@ -13,6 +13,10 @@
 //    centre at world (i*h, j*h, k*h) (OpenVDB's convention: index coordinates are voxel
 //    centres; the world origin is a voxel centre) and covers [(i-1/2)h, (i+1/2)h] etc.
 //    The index box is every voxel whose cell meets the bounds.
+//  - Far from the world origin (the bounds' centre farther than 16 times their longest
+//    side) the fields are evaluated in a local frame centred on a voxel near the bounds'
+//    centre, so float coordinates keep the object's detail; the grids and their
+//    transform are the same world lattice either way.
 #pragma once
 #include "field/scene.h"
 
@@ -86,6 +90,9 @@ struct Stats {
   int resolution = 0;               // voxels along the longest side of the bounds
   double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};
   int indexMin[3] = {0, 0, 0}, indexMax[3] = {0, 0, 0};  // inclusive
+  // Origin (world) of the local frame the fields were evaluated in: (0, 0, 0) unless
+  // the bounds lie far from the world origin (voxelizer.cpp, step 1).
+  double localOrigin[3] = {0, 0, 0};
   std::vector<NonFiniteReport> nonFinite;
 };
 

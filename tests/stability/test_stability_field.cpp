@@ -1,5 +1,7 @@
-// Numerical stability on hard cases. Each test states what could go wrong and bounds
-// it, rather than only checking that nothing crashes.
+// Numerical stability on hard cases of the live fields (no OpenVDB; built into
+// fieldvol_tests). Each test states what could go wrong and bounds it, rather than only
+// checking that nothing crashes. The grid cases are in test_stability_vdb.cpp and
+// test_far_from_origin_vdb.cpp; the list is in README.md here.
 #include "field/batch_eval.h"
 #include "field/gradient_eval.h"
 #include "field/program.h"

@@ -1,0 +1,102 @@
+// vdbtools import: NRRD and raw volumes written as OpenVDB grids keep their values,
+// orientation and spacing (checked against the volume read directly, through the same
+// dataset interface the scenes use), stay sparse where the scan is empty, and refuse
+// bad input without leaving an output file.
+#include "field/dense_volume.h"
+#include "field/vdb_dataset.h"
+#include "field/volume_file.h"
+#include "vdbtools/import.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using namespace field;
+
+namespace {
+std::string tmp(const std::string& name) {
+  return (fs::temp_directory_path() / ("fieldvol_import_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+}  // namespace
+
+TEST(Import, ToothNrrdMatchesTheVolumeEverywhere) {
+  const fs::path src = fs::path(FIELDVOL_SOURCE_DIR) / "data/volumes/tooth.nrrd";
+  const std::string out = tmp("tooth.vdb");
+  vdbtools::ImportOptions o;
+  o.background = 0;
+  auto res = vdbtools::importVolume(src.string(), out, o);
+  EXPECT_EQ(res.dims[0], 103);
+  EXPECT_EQ(res.sampleType, "uint8");
+  EXPECT_EQ(res.voxelSize[0], 1.0);
+  DenseVolume ref(readNrrd(src.string()), Interpolation::Trilinear);
+  DatasetOptions dopt;
+  auto grid = loadVdbDataset(out, dopt)[0];
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> ux(-2, 104), uy(-2, 95), uz(-2, 162);
+  for (int n = 0; n < 3000; ++n) {
+    double x = ux(rng), y = uy(rng), z = uz(rng);
+    ASSERT_NEAR(grid->sample(x, y, z), ref.sample(x, y, z), 1e-3) << x << " " << y << " " << z;
+  }
+  fs::remove(out);
+}
+
+TEST(Import, ObliqueSpacingBackgroundAndScale) {
+  const std::string hdr = tmp("o.nhdr"), raw = tmp("o.raw"), out = tmp("o.vdb");
+  {
+    std::ofstream r(raw, std::ios::binary);
+    for (int i = 0; i < 4 * 3 * 2; ++i) {
+      int16_t v = int16_t(i % 5 == 0 ? -1000 : i * 10);
+      r.write(reinterpret_cast<const char*>(&v), 2);
+    }
+    std::ofstream h(hdr);
+    h << "NRRD0004\ntype: int16\ndimension: 3\nsizes: 4 3 2\nendian: little\nencoding: raw\n"
+         "space directions: (0.5,0.5,0) (-0.5,0.5,0) (0,0,2)\nspace origin: (1,2,3)\n"
+         "data file: " << fs::path(raw).filename().string() << "\n";
+  }
+  vdbtools::ImportOptions o;
+  o.scale = 0.001;
+  o.offset = 1;  // HU -> a density-like value: -1000 -> 0, the background
+  auto res = vdbtools::importVolume(hdr, out, o);
+  EXPECT_EQ(res.activeVoxels, 24u - 5u);  // the -1000 samples map to the background 0
+  DenseVolume ref(readNrrd(hdr), Interpolation::Nearest);
+  DatasetOptions dopt;
+  dopt.interp = Interpolation::Nearest;
+  auto grid = loadVdbDataset(out, dopt)[0];
+  // sample (i, j, k) at origin + i*(0.5,0.5,0) + j*(-0.5,0.5,0) + k*(0,0,2)
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 4; ++i) {
+        double x = 1 + 0.5 * i - 0.5 * j, y = 2 + 0.5 * i + 0.5 * j, z = 3 + 2 * k;
+        EXPECT_NEAR(grid->sample(x, y, z), ref.sample(x, y, z) * 0.001 + 1, 1e-6);
+      }
+  fs::remove(out);
+  fs::remove(hdr);
+  fs::remove(raw);
+}
+
+TEST(Import, BadInputLeavesNoOutput) {
+  const std::string raw = tmp("b.raw"), out = tmp("b.vdb");
+  {
+    std::ofstream r(raw, std::ios::binary);
+    r << std::string(10, '\0');
+  }
+  vdbtools::ImportOptions o;
+  RawLayout L;
+  L.dims = {2, 2, 2};
+  L.type = "int16";
+  o.raw = L;
+  try {
+    vdbtools::importVolume(raw, out, o);
+    FAIL();
+  } catch (const VolumeFileError& e) {
+    EXPECT_NE(std::string(e.what()).find("10 bytes, expected 16 (2x2x2 int16)"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_THROW(vdbtools::importVolume(raw, "/nonexistent-dir/x.vdb", o), std::runtime_error);
+  fs::remove(raw);
+}

@@ -1,0 +1,33 @@
+// Writing a .vdb file atomically: shared by `voxelize` and `vdbtools convert`.
+//
+// The grids go to a temporary file in the output's directory (".NAME.tmp.XXXXXX", mode
+// 0666 & ~umask like any file the user writes), which is checked for write errors
+// (disk full, file size limit: SIGXFSZ is ignored while writing so they surface as
+// errors), flushed to disk and renamed over `outPath`. On any error, and on SIGINT or
+// SIGTERM while writing, the temporary file is removed: `outPath` is either the
+// complete new file or untouched.
+//
+// OpenVDB types: include only from translation units that already use OpenVDB
+// (voxelizer.h stays free of them).
+#pragma once
+#include <openvdb/openvdb.h>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace voxel {
+
+// Fails early (before any work) when `outPath` cannot be created: empty, a directory,
+// a missing or unwritable directory. Throws std::runtime_error naming the path.
+void checkVdbWritable(const std::string& outPath);
+
+// Writes `grids` and the file metadata `meta` to `outPath` atomically (see above), with
+// `compression` (openvdb::io::COMPRESS_* flags) when given, else OpenVDB's default.
+// Grids are written as their own saveFloatAsHalf() says. Throws std::runtime_error
+// ("cannot write 'outPath': ...").
+void writeVdbAtomically(const openvdb::GridPtrVec& grids, const openvdb::MetaMap& meta,
+                        const std::string& outPath,
+                        std::optional<uint32_t> compression = std::nullopt);
+
+}  // namespace voxel

@@ -1,0 +1,160 @@
+// Atomic .vdb output (vdb_write.h). Moved here from voxelizer.cpp so that `vdbtools
+// convert` writes through the same code.
+#include "voxel/vdb_write.h"
+
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <vector>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace voxel {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The temporary file being written, for the signal handler (one write at a time).
+char gTempPath[4096];
+std::atomic<bool> gTempActive{false};
+
+extern "C" void onSignal(int sig) {
+  if (gTempActive.load()) ::unlink(gTempPath);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+// While alive: SIGINT/SIGTERM remove the temporary file (then act as usual); SIGXFSZ
+// is ignored, so exceeding the file size limit is a write error, not a silent death
+// that leaves the temporary file behind.
+class SignalGuard {
+ public:
+  explicit SignalGuard(const std::string& path) {
+    std::snprintf(gTempPath, sizeof gTempPath, "%s", path.c_str());
+    gTempActive = true;
+    struct sigaction sa;
+    std::memset(&sa, 0, sizeof sa);
+    sa.sa_handler = onSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &oldInt_);
+    sigaction(SIGTERM, &sa, &oldTerm_);
+    struct sigaction ign;
+    std::memset(&ign, 0, sizeof ign);
+    ign.sa_handler = SIG_IGN;
+    sigemptyset(&ign.sa_mask);
+    sigaction(SIGXFSZ, &ign, &oldXfsz_);
+  }
+  ~SignalGuard() {
+    sigaction(SIGINT, &oldInt_, nullptr);
+    sigaction(SIGTERM, &oldTerm_, nullptr);
+    sigaction(SIGXFSZ, &oldXfsz_, nullptr);
+    gTempActive = false;
+  }
+  SignalGuard(const SignalGuard&) = delete;
+  SignalGuard& operator=(const SignalGuard&) = delete;
+
+ private:
+  struct sigaction oldInt_, oldTerm_, oldXfsz_;
+};
+
+std::string tempTemplate(const std::string& outPath) {
+  fs::path p(outPath);
+  fs::path dir = p.parent_path();
+  if (dir.empty()) dir = ".";
+  return (dir / ("." + p.filename().string() + ".tmp.XXXXXX")).string();
+}
+
+[[noreturn]] void fail(const std::string& outPath, const std::string& why) {
+  throw std::runtime_error("cannot write '" + outPath + "': " + why);
+}
+
+// OpenVDB's io::File::write opens its own stream and never checks it after writing
+// (a full disk gives a truncated file). The archive writer on a stream of ours, with
+// grid offsets (seekable) exactly as io::File writes them, lets us check.
+class CheckedArchive : public openvdb::io::Archive {
+ public:
+  void writeTo(std::ostream& os, const openvdb::GridPtrVec& grids,
+               const openvdb::MetaMap& meta) const {
+    write(os, grids, /*seekable=*/true, meta);
+  }
+};
+
+}  // namespace
+
+void checkVdbWritable(const std::string& outPath) {
+  if (outPath.empty()) throw std::runtime_error("no output path given");
+  std::error_code ec;
+  if (fs::is_directory(outPath, ec)) fail(outPath, "it is a directory");
+  std::string t = tempTemplate(outPath);
+  std::vector<char> buf(t.begin(), t.end());
+  buf.push_back('\0');
+  int fd = ::mkstemp(buf.data());
+  if (fd < 0) fail(outPath, std::strerror(errno));
+  ::close(fd);
+  ::unlink(buf.data());
+}
+
+void writeVdbAtomically(const openvdb::GridPtrVec& grids, const openvdb::MetaMap& meta,
+                        const std::string& outPath, std::optional<uint32_t> compression) {
+  if (outPath.empty()) throw std::runtime_error("no output path given");
+  std::error_code ec;
+  if (fs::is_directory(outPath, ec)) fail(outPath, "it is a directory");
+  std::string t = tempTemplate(outPath);
+  std::vector<char> buf(t.begin(), t.end());
+  buf.push_back('\0');
+  int fd = ::mkstemp(buf.data());
+  if (fd < 0) fail(outPath, std::strerror(errno));
+  std::string tmp(buf.data());
+  SignalGuard guard(tmp);
+  // mkstemp creates the file 0600; give the result the usual 0666 & ~umask, as any
+  // file the user writes (Blender on another account must be able to read it).
+  mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, 0666 & ~mask);
+  ::close(fd);
+
+  std::string error;
+  try {
+    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    if (!os) {
+      error = std::strerror(errno);
+    } else {
+      CheckedArchive archive;
+      if (compression) archive.setCompression(*compression);
+      errno = 0;
+      archive.writeTo(os, grids, meta);
+      os.flush();
+      int err = errno;
+      if (!os) error = std::string("write failed (") + (err ? std::strerror(err) : "I/O error") + ")";
+      os.close();
+      if (error.empty() && os.fail()) error = "write failed (closing the file)";
+    }
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  if (error.empty()) {
+    // On disk before the rename, so a crash cannot leave a renamed, empty file.
+    int rfd = ::open(tmp.c_str(), O_RDONLY);
+    if (rfd < 0 || ::fsync(rfd) != 0) error = std::string("sync failed (") + std::strerror(errno) + ")";
+    if (rfd >= 0) ::close(rfd);
+  }
+  if (!error.empty()) {
+    ::unlink(tmp.c_str());
+    fail(outPath, error);
+  }
+  if (std::rename(tmp.c_str(), outPath.c_str()) != 0) {
+    int err = errno;
+    ::unlink(tmp.c_str());
+    fail(outPath, std::strerror(err));
+  }
+}
+
+}  // namespace voxel
