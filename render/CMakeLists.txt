@@ -1,5 +1,5 @@
 # librender: camera, integrator, field sources, image output. OpenVDB only in
-# grid_source.cpp.
+# grid_source.cpp and tree_dda.cpp (the hierarchical DDA over a grid's topology).
 find_package(TBB REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(PNG REQUIRED)
@@ -10,6 +10,7 @@ add_library(renderlib STATIC
   src/occupancy.cpp
   src/integrator.cpp
   src/grid_source.cpp
+  src/tree_dda.cpp
   src/vdb_file_check.cpp
   src/scene_setup.cpp
 )

@@ -2,7 +2,7 @@
 //   render SCENE.cvg -o OUT            direct: the live fields
 //   render SCENE.cvg --volume G.vdb    indirect: every field the grids hold from the grids
 //   render ANY.vdb -o OUT              a third-party file, framed automatically
-#include "field/vdb_dataset.h"
+#include "field/file_formats.h"
 #include "field/scene.h"
 #include "render/camera.h"
 #include "render/grid_source.h"
@@ -88,7 +88,7 @@ render::LightDesc parseLight(const std::string& spec) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  field::registerVdbDatasetLoader();  // volume("x.vdb") in scenes
+  field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{
       "render: ray-march volumes with one integrator for every input.\n"
       "  render SCENE.cvg -o OUT.png                 direct: the scene's live fields\n"
@@ -176,6 +176,7 @@ int main(int argc, char** argv) {
     st.shadowCache = !exactShadows;
     if (shadowStep < 0) throw std::runtime_error("--shadow-step must be positive");
     if (shadowStep > 0) st.shadowStepFactor = shadowStep;
+    st.background = render::toDvec3(scene.render.background);  // black for .vdb input
     st.shading = !flat;
     st.depth = depth;
     st.threads = threads;

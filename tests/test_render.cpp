@@ -6,10 +6,13 @@
 #include "render/camera.h"
 #include "render/integrator.h"
 #include "render/live_source.h"
+#include "render/occupancy.h"
+#include "render/scene_setup.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 using namespace render;
 
@@ -209,4 +212,82 @@ TEST(Render, ShadowThroughSemiTransparentSlabIsExpMinusTau) {
   LiveSource src(sc);
   double T = transmittance(src, {0, 0, -1}, {0, 0, 1}, 0.0025);
   EXPECT_NEAR(T, std::pow(0.95, 50), 2e-3);
+}
+
+TEST(Render, BackgroundCompositedUnderTheRemainingTransmittance) {
+  // A semi-transparent slab in front of part of the view: every pixel must be the
+  // volume's colour plus the background times (1 - alpha), and opaque.
+  auto sc = scene(
+      "object slab { opacity = (abs(z) <= 0.25 && x < 0) ? 0.05 : 0 }\n"
+      "render { sampling_distance = 0.01  bounds = (-1,-1,-1, 1,1,1)  background = (0.2, 0.4, 0.6) }\n");
+  LiveSource src(sc);
+  Camera cam({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 40, 16, 16);
+  IntegratorSettings s = flat(16, 16, 0.01);
+  Image plain = renderImage(src, cam, s);
+  s.background = toDvec3(sc.render.background);
+  Image comp = renderImage(src, cam, s);
+  int covered = 0, empty = 0;
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 16; ++x) {
+      const float* p = plain.px(x, y);
+      const float* q = comp.px(x, y);
+      const float T = 1.f - p[3];
+      EXPECT_NEAR(q[0], p[0] + 0.2f * T, 1e-6f);
+      EXPECT_NEAR(q[1], p[1] + 0.4f * T, 1e-6f);
+      EXPECT_NEAR(q[2], p[2] + 0.6f * T, 1e-6f);
+      EXPECT_EQ(q[3], 1.f);
+      covered += p[3] > 0.1f;
+      if (p[3] == 0.f) {
+        ++empty;
+        EXPECT_EQ(q[0], 0.2f);  // nothing in front: exactly the background
+        EXPECT_EQ(q[2], 0.6f);
+      }
+    }
+  EXPECT_GT(covered, 0);
+  EXPECT_GT(empty, 0);
+}
+
+TEST(Render, OccupancyWalkerCoversEveryOccupiedCell) {
+  // The 3D DDA over the uniform occupancy grid reports runs of occupied cells; every
+  // point of a ray inside an occupied cell must lie in a reported span.
+  auto sc = scene(
+      "object blobs { opacity = (x - 0.5)^2 + y^2 + z^2 < 0.04 || (x + 0.4)^2 + (y - 0.3)^2 + z^2 < 0.01 ? 0.5 : 0 }\n"
+      "render { sampling_distance = 0.01  bounds = (-1,-1,-1, 1,1,1) }\n");
+  LiveSource src(sc);
+  OccupancyGrid occ(src, 32);
+  ASSERT_GT(occ.fractionOccupied(), 0.0);
+  ASSERT_LT(occ.fractionOccupied(), 0.5);
+  OccupancyWalker w(occ);
+  uint32_t seed = 12345;
+  auto rnd = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 8) * (1.0 / 16777216.0);
+  };
+  int inside = 0;
+  for (int r = 0; r < 400; ++r) {
+    dvec3 o(rnd() * 4 - 2, rnd() * 4 - 2, rnd() * 4 - 2);
+    dvec3 target(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+    if (r % 7 == 0) target.x = o.x;  // axis-parallel components
+    Ray ray{o, glm::normalize(target - o)};
+    double t0, t1;
+    if (!intersect(ray, occ.bounds(), 0.0, 1e30, t0, t1)) continue;
+    std::vector<std::pair<double, double>> spans;
+    w.begin(ray, t0, t1);
+    double a, b, prev = t0;
+    while (w.next(a, b)) {
+      EXPECT_GE(a, prev - 1e-9);
+      EXPECT_GE(b, a);
+      spans.push_back({a, b});
+      prev = b;
+    }
+    for (double t = t0 + 1e-7; t < t1 - 1e-7; t += 0.002) {
+      if (!occ.occupied(ray.origin + t * ray.dir)) continue;
+      ++inside;
+      bool in = false;
+      for (auto& s : spans) in |= t >= s.first - 1e-9 && t <= s.second + 1e-9;
+      EXPECT_TRUE(in) << "ray " << r << " t " << t;
+      if (!in) return;
+    }
+  }
+  EXPECT_GT(inside, 100);
 }

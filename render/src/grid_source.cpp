@@ -2,6 +2,7 @@
 
 #include "render/vdb_read.h"
 #include "render/vdb_file_check.h"
+#include "tree_dda.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
@@ -102,6 +103,7 @@ struct GridSource::Impl {
   dvec3 origin{0, 0, 0};  // of the samplers' local frame
   std::vector<GridInfo> infos;
   const FieldSource* fallback = nullptr;
+  std::unique_ptr<TreeDda> dda;  // empty-space skipping (linear transforms)
 
   // Optical depth per Delta from a sampled density (or distance, for level sets).
   float tauOf(float v) const {
@@ -144,14 +146,37 @@ struct FloatChannel {
         w2i[3][c] += origin.x() * w2i[0][c] + origin.y() * w2i[1][c] + origin.z() * w2i[2][c];
     }
   }
-  mutable openvdb::Coord lastOrigin_{openvdb::Coord::max()};
-  mutable const LeafT* lastLeaf_ = nullptr;
+  // The leaves (or, where there is none, the constant tile or background value of the
+  // 8^3 block) of the last blocks sampled: one per parity of the block coordinates, so
+  // the up to 8 blocks a trilinear stencil straddles never evict each other and the
+  // accessor is asked once per block, not once per voxel.
+  struct Block {
+    openvdb::Coord origin{openvdb::Coord::max()};
+    const float* buf = nullptr;  // nullptr: constant `value`
+    float value = 0.f;
+  };
+  mutable Block blocks_[8];
+  __attribute__((always_inline)) const Block& block(const openvdb::Coord& c) const {
+    const openvdb::Coord o(c.x() & ~7, c.y() & ~7, c.z() & ~7);
+    Block& b = blocks_[((o.x() >> 3) & 1) | (((o.y() >> 3) & 1) << 1) | (((o.z() >> 3) & 1) << 2)];
+    if (b.origin != o) {
+      b.origin = o;
+      const LeafT* leaf = acc.probeConstLeaf(o);
+      b.buf = leaf ? leaf->buffer().data() : nullptr;
+      b.value = leaf ? 0.f : acc.getValue(o);
+    }
+    return b;
+  }
+  float voxel(const openvdb::Coord& c) const {
+    const Block& b = block(c);
+    return b.buf ? b.buf[((c.x() & 7) << 6) | ((c.y() & 7) << 3) | (c.z() & 7)] : b.value;
+  }
   openvdb::Vec3d world(float x, float y, float z) const {
     return openvdb::Vec3d(origin.x() + x, origin.y() + y, origin.z() + z);
   }
   // Trilinear sample at a world position: the same values as OpenVDB's BoxSampler
   // (which interpolates the raw values of the 8 voxels), read straight from the leaf
-  // buffer when the 8 voxels share a leaf.
+  // buffers through the block cache.
   float at(float x, float y, float z) const {
     if (!linear) return s.wsSample(world(x, y, z));
     double ix = x * w2i[0][0] + y * w2i[1][0] + z * w2i[2][0] + w2i[3][0];
@@ -162,23 +187,31 @@ struct FloatChannel {
     float u = float(ix - fx), v = float(iy - fy), t = float(iz - fz);
     float d[8];  // d[(i<<2)|(j<<1)|k] = value at c + (i, j, k)
     const int ox = c.x() & 7, oy = c.y() & 7, oz = c.z() & 7;
-    const LeafT* leaf = nullptr;
     if (ox < 7 && oy < 7 && oz < 7) {
-      // the last leaf, cached here: cheaper than the accessor's own lookup
-      openvdb::Coord lo(c.x() & ~7, c.y() & ~7, c.z() & ~7);
-      if (lo != lastOrigin_) {
-        lastOrigin_ = lo;
-        lastLeaf_ = acc.probeConstLeaf(c);
+      const Block& bl = block(c);
+      if (bl.buf) {
+        const float* b = bl.buf;
+        const int o = (ox << 6) | (oy << 3) | oz;
+        d[0] = b[o];      d[1] = b[o + 1];      d[2] = b[o + 8];      d[3] = b[o + 9];
+        d[4] = b[o + 64]; d[5] = b[o + 65];     d[6] = b[o + 72];     d[7] = b[o + 73];
+      } else {
+        return bl.value;  // inside a tile: constant
       }
-      leaf = lastLeaf_;
-    }
-    if (leaf) {
-      const float* b = leaf->buffer().data();
-      const int o = (ox << 6) | (oy << 3) | oz;
-      d[0] = b[o];      d[1] = b[o + 1];      d[2] = b[o + 8];      d[3] = b[o + 9];
-      d[4] = b[o + 64]; d[5] = b[o + 65];     d[6] = b[o + 72];     d[7] = b[o + 73];
     } else {
-      for (int q = 0; q < 8; ++q) d[q] = acc.getValue(c.offsetBy(q >> 2, (q >> 1) & 1, q & 1));
+      // The stencil straddles blocks: look each block up once (up to 8).
+      const int cx = ox == 7, cy = oy == 7, cz = oz == 7;
+      const Block* B[8];
+      for (int q = 0; q < 8; ++q) {
+        const int i = (q >> 2) & cx, j = ((q >> 1) & 1) & cy, k = q & 1 & cz;
+        const int key = (i << 2) | (j << 1) | k;
+        B[q] = key == q || q == 0 ? &block(c.offsetBy(i * (8 - ox), j * (8 - oy), k * (8 - oz)))
+                                  : B[key];
+      }
+      for (int q = 0; q < 8; ++q) {
+        const Block& bl = *B[q];
+        const int vx = (ox + (q >> 2)) & 7, vy = (oy + ((q >> 1) & 1)) & 7, vz = (oz + (q & 1)) & 7;
+        d[q] = bl.buf ? bl.buf[(vx << 6) | (vy << 3) | vz] : bl.value;
+      }
     }
     float a00 = d[0] + (d[1] - d[0]) * t, a01 = d[2] + (d[3] - d[2]) * t;
     float a10 = d[4] + (d[5] - d[4]) * t, a11 = d[6] + (d[7] - d[6]) * t;
@@ -464,6 +497,12 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
       m.box.extend({w.x(), w.y(), w.z()});
     }
   }
+  // Empty-space skipping over the tree: blocks with a visible voxel (any non-zero
+  // opacity; for level sets the whole band) or a visible tile.
+  if (m.density->transform().isLinear())
+    m.dda = std::make_unique<TreeDda>(*m.density, [&m](float v) {
+      return m.levelSet || m.opacityOf(v) > 0.f;
+    });
   // One local frame with the fallback (their samples are taken at the same points).
   m.origin = m.fallback ? m.fallback->origin() : localFrameOrigin(m.box);
 }
@@ -478,6 +517,12 @@ dvec3 GridSource::origin() const { return impl_->origin; }
 double GridSource::samplingDistance() const { return impl_->delta; }
 double GridSource::defaultStep() const { return impl_->voxel; }
 double GridSource::minCellSize() const { return impl_->voxel * 8; }
+std::unique_ptr<SpanWalker> GridSource::makeSpanWalker() const {
+  return impl_->dda ? impl_->dda->makeWalker() : nullptr;
+}
+double GridSource::occupiedFraction() const {
+  return impl_->dda ? impl_->dda->occupiedFraction() : 1.0;
+}
 bool GridSource::isLevelSet() const { return impl_->levelSet; }
 bool GridSource::writtenByFieldvol() const { return impl_->ours; }
 double GridSource::voxelSize() const { return impl_->voxel; }

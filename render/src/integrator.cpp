@@ -50,8 +50,20 @@ struct Counters {
   uint64_t rays = 0, opacity = 0, shading = 0, shadow = 0;
 };
 
+// A ray's position among its non-empty spans.
+struct Spans {
+  SpanWalker* walker = nullptr;
+  double end = -INFINITY;  // end of the current span
+  void begin(SpanWalker* w, const Ray& ray, double t0, double t1) {
+    walker = w;
+    end = -INFINITY;
+    w->begin(ray, t0, t1);
+  }
+};
+
 struct Context {
   std::unique_ptr<FieldSampler> sampler;
+  std::unique_ptr<SpanWalker> walk, shadowWalk;  // primary and shadow rays
   float x[K], y[K], z[K], t[K], op[K], w[K];
   float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
   float sx[K], sy[K], sz[K], sop[K];
@@ -167,11 +179,14 @@ class Marcher {
     double t0, t1;
     if (!intersect(ray, occ_.bounds(), 0.0, tmax, t0, t1)) return 1.f;
     float T = 1.f;
-    double t = std::max(t0, 0.0) + shadowStep_;
+    Spans sp;
+    sp.begin(c.shadowWalk.get(), ray, std::max(t0, 0.0), t1);
+    // Midpoint rule: sample k stands for [t0 + k h, t0 + (k + 1) h] (starting a whole
+    // step out would drop the first half step of optical depth next to the point).
+    double t = std::max(t0, 0.0) + 0.5 * shadowStep_;
     int batch = 8;  // grows: dense media end a shadow ray after a few samples
-    double cellEnd = -INFINITY;
     while (t < t1 && T > 1e-3f) {
-      int m = gather(ray, t, cellEnd, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
+      int m = gather(sp, ray, t, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
       if (!m) break;
       c.sampler->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
       c.n.shadow += m;
@@ -228,24 +243,31 @@ class Marcher {
     }
   }
 
-  // Next batch of up to `batch` sample positions t, t + step, ... before tFar, in
-  // occupied cells only: empty cells are jumped over whole steps, so the samples stay
-  // on the ray's lattice. Advances t; `cellEnd` (per ray, start at -inf) is where the
-  // current occupied cell ends, so the grid is looked up once per cell, not per
-  // sample. `ts` (optional) receives the parameters.
-  int gather(const Ray& ray, double& t, double& cellEnd, double tFar, double step, int batch,
+  // Next batch of up to `batch` sample positions t, t + step, ... before tFar, inside
+  // the ray's non-empty spans only: empty space is jumped over whole steps, so the
+  // samples stay on the ray's lattice. Advances t (to +inf when no span is left).
+  // `ts` (optional) receives the parameters.
+  int gather(Spans& sp, const Ray& ray, double& t, double tFar, double step, int batch,
              float* xs, float* ys, float* zs, float* ts) const {
     int m = 0;
     while (m < batch && t < tFar) {
-      dvec3 p = ray.origin + t * ray.dir;
-      if (t >= cellEnd) {
-        if (!occ_.occupied(p)) {
-          double te = occ_.cellExit(ray, t);
-          t += std::max(1.0, std::ceil((te - t) / step)) * step;
-          continue;
+      if (t >= sp.end) {
+        double a, b;
+        bool found = false;
+        while (sp.walker->next(a, b))
+          if (b > t) {
+            found = true;
+            break;
+          }
+        if (!found) {
+          t = INFINITY;
+          break;
         }
-        cellEnd = occ_.cellExit(ray, t);
+        sp.end = b;
+        if (t < a) t += std::ceil((a - t) / step) * step;
+        continue;
       }
+      dvec3 p = ray.origin + t * ray.dir;
       xs[m] = float(p.x - origin_.x);  // the samplers' local frame
       ys[m] = float(p.y - origin_.y);
       zs[m] = float(p.z - origin_.z);
@@ -255,9 +277,9 @@ class Marcher {
     }
     return m;
   }
-  int gather(Context& c, const Ray& ray, double& t, double& cellEnd, double tFar,
+  int gather(Context& c, Spans& sp, const Ray& ray, double& t, double tFar,
              int batch = K) const {
-    return gather(ray, t, cellEnd, tFar, step_, batch, c.x, c.y, c.z, c.t);
+    return gather(sp, ray, t, tFar, step_, batch, c.x, c.y, c.z, c.t);
   }
 
   void dvr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
@@ -265,9 +287,10 @@ class Marcher {
     double t = tNear + jitter * step_;
     float A = 0.f, C[3] = {0, 0, 0};
     int batch = 8;  // grows to K: opaque matter ends a ray after a few samples
-    double cellEnd = -INFINITY;
+    Spans sp;
+    sp.begin(c.walk.get(), ray, tNear, tFar);
     while (t < tFar && A < s_.terminationAlpha) {
-      int m = gather(c, ray, t, cellEnd, tFar, batch);
+      int m = gather(c, sp, ray, t, tFar, batch);
       batch = std::min(K, batch * 2);
       if (!m) break;
       c.sampler->opticalDepth(c.x, c.y, c.z, c.op, m);
@@ -312,11 +335,12 @@ class Marcher {
   void mip(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
            float& depth) const {
     double t = tNear + jitter * step_;
-    double cellEnd = -INFINITY;
+    Spans sp;
+    sp.begin(c.walk.get(), ray, tNear, tFar);
     float best = 0.f;
     float bx = 0, by = 0, bz = 0, bt = 0;
     while (t < tFar) {
-      int m = gather(c, ray, t, cellEnd, tFar);
+      int m = gather(c, sp, ray, t, tFar);
       if (!m) break;
       c.sampler->opacity(c.x, c.y, c.z, c.op, m);
       c.n.opacity += m;
@@ -344,13 +368,14 @@ class Marcher {
   void iso(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
            float& depth) const {
     double t = tNear + jitter * step_;
-    double cellEnd = -INFINITY;
+    Spans sp;
+    sp.begin(c.walk.get(), ray, tNear, tFar);
     float A = 0.f, C[3] = {0, 0, 0};
     bool havePrev = false;
     float prevS = 0, prevT = 0;
     float sv[K];
     while (t < tFar && A < s_.terminationAlpha) {
-      int m = gather(c, ray, t, cellEnd, tFar);
+      int m = gather(c, sp, ray, t, tFar);
       if (!m) break;
       c.sampler->scalar(c.x, c.y, c.z, sv, m);
       c.n.opacity += m;
@@ -428,13 +453,28 @@ Image renderImage(const FieldSource& source, const Camera& camera,
   int threads = settings.threads > 0 ? settings.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   std::unique_ptr<OccupancyGrid> occ;
-  arena.execute([&] { occ = std::make_unique<OccupancyGrid>(source); });
+  // Sources with their own empty-space skipping (grids: a hierarchical DDA over the
+  // tree) need the uniform grid only for its bounds.
+  const bool ownWalker = source.makeSpanWalker() != nullptr;
+  arena.execute([&] {
+    occ = ownWalker ? std::make_unique<OccupancyGrid>(source, OccupancyGrid::BoundsOnly())
+                    : std::make_unique<OccupancyGrid>(source);
+  });
+  auto makeWalker = [&]() -> std::unique_ptr<SpanWalker> {
+    if (ownWalker) return source.makeSpanWalker();
+    return std::make_unique<OccupancyWalker>(*occ);
+  };
   Marcher marcher(source, *occ, settings);
   tbb::enumerable_thread_specific<Context> contexts([&] {
     Context c;
     c.sampler = source.makeSampler();
+    c.walk = makeWalker();
+    c.shadowWalk = makeWalker();
     return c;
   });
+  const bool composite = settings.background != dvec3(0);
+  const float bg[3] = {float(settings.background.x), float(settings.background.y),
+                       float(settings.background.z)};
   std::atomic<int> rowsDone{0};
   const int spp = std::max(1, settings.spp);
   const int sq = int(std::ceil(std::sqrt(double(spp))));
@@ -459,7 +499,7 @@ Image renderImage(const FieldSource& source, const Camera& camera,
                 float d = INFINITY;
                 double t0, t1;
                 ++c.n.rays;
-                if (intersect(ray, occ->bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1)) {
+                if (!occ->bounds().empty() && intersect(ray, occ->bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1)) {
                   switch (settings.mode) {
                     case RenderMode::Dvr: marcher.dvr(c, ray, t0, t1, jt, out, d); break;
                     case RenderMode::Mip: marcher.mip(c, ray, t0, t1, jt, out, d); break;
@@ -471,6 +511,13 @@ Image renderImage(const FieldSource& source, const Camera& camera,
               }
               float* p = img.px(x, y);
               for (int k = 0; k < 4; ++k) p[k] = acc[k] / spp;
+              if (composite) {  // the background under the remaining transmittance
+                const float T = 1.f - p[3];
+                p[0] += bg[0] * T;
+                p[1] += bg[1] * T;
+                p[2] += bg[2] * T;
+                p[3] = 1.f;
+              }
               if (settings.depth) img.depth[pix] = depth;
             }
             if (r.cols().end() == settings.width) {
@@ -488,7 +535,7 @@ Image renderImage(const FieldSource& source, const Camera& camera,
       stats->shadingSamples += c.n.shading;
       stats->shadowSamples += c.n.shadow;
     }
-    stats->occupiedFraction = occ->fractionOccupied();
+    stats->occupiedFraction = ownWalker ? source.occupiedFraction() : occ->fractionOccupied();
     stats->seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }

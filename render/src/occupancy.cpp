@@ -3,7 +3,9 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace render {
 
@@ -54,6 +56,50 @@ OccupancyGrid::OccupancyGrid(const FieldSource& source, int maxCells) {
           if (s.maxOpacity(box(i, j, k, i + 1, j + 1, k + 1)) > 0)
             occ_[(size_t(k) * n_[1] + j) * n_[0] + i] = 1;
   });
+}
+
+OccupancyGrid::OccupancyGrid(const FieldSource& source, BoundsOnly) {
+  bounds_ = source.bounds();
+  n_[0] = n_[1] = n_[2] = 0;
+}
+
+void OccupancyWalker::begin(const Ray& r, double t0, double t1) {
+  t_ = t0;
+  t1_ = t1;
+  done_ = g_.occ_.empty() || !(t0 < t1);
+  if (done_) return;
+  dvec3 p = r.origin + t0 * r.dir;
+  for (int a = 0; a < 3; ++a) {
+    double cs = g_.cellSize_[a], d = r.dir[a];
+    double u = (p[a] - g_.bounds_.lo[a]) / cs;
+    c_[a] = std::min(g_.n_[a] - 1, std::max(0, int(std::floor(u))));
+    if (d == 0) {
+      step_[a] = 0;
+      tMax_[a] = tDelta_[a] = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    step_[a] = d > 0 ? 1 : -1;
+    double face = g_.bounds_.lo[a] + (d > 0 ? c_[a] + 1 : c_[a]) * cs;
+    tMax_[a] = std::max(t0, (face - r.origin[a]) / d);
+    tDelta_[a] = cs / std::fabs(d);
+  }
+}
+
+void OccupancyWalker::advance() {
+  int a = tMax_[0] < tMax_[1] ? (tMax_[0] < tMax_[2] ? 0 : 2) : (tMax_[1] < tMax_[2] ? 1 : 2);
+  t_ = tMax_[a];
+  c_[a] += step_[a];
+  tMax_[a] += tDelta_[a];
+  if (c_[a] < 0 || c_[a] >= g_.n_[a] || !(t_ < t1_)) done_ = true;
+}
+
+bool OccupancyWalker::next(double& a, double& b) {
+  while (!done_ && !g_.cell(c_[0], c_[1], c_[2])) advance();
+  if (done_) return false;
+  a = t_;
+  while (!done_ && g_.cell(c_[0], c_[1], c_[2])) advance();
+  b = std::min(t_, t1_);
+  return true;
 }
 
 bool OccupancyGrid::occupied(const dvec3& p) const {

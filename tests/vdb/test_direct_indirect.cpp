@@ -11,9 +11,11 @@
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
 
 #include <cstdio>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 namespace {
@@ -92,4 +94,63 @@ render { sampling_distance = 0.01  bounds = (-0.6, -0.2, -0.6, 0.6, 0.9, 0.6) }
   ASSERT_GT(p[3], 0.9f);
   EXPECT_GT(p[0], 0.9f * p[3]);
   EXPECT_LT(p[1], 0.05f * p[3]) << "white bled into the red slab";
+}
+
+// The hierarchical DDA over a grid's topology (GridSource's own empty-space skipping)
+// must never skip a sample that has non-zero opacity: scattered voxels at leaf corners
+// and faces, a tile, and rays in every direction (axis-parallel ones included), marched
+// at a tenth of a voxel, every sample with opacity > 0 inside a reported span.
+TEST(GridSpans, HierarchicalDdaNeverSkipsAVisibleSample) {
+  openvdb::initialize();
+  auto grid = openvdb::FloatGrid::create(0.f);
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(0.05));
+  grid->setName("density");
+  auto acc = grid->getAccessor();
+  for (const openvdb::Coord& c : {openvdb::Coord(0, 0, 0), openvdb::Coord(7, 7, 7),
+                                  openvdb::Coord(8, -1, 3), openvdb::Coord(-9, 15, -8),
+                                  openvdb::Coord(23, 4, -17), openvdb::Coord(-1, -1, -1)})
+    acc.setValue(c, 0.7f);
+  acc.setValueOn(openvdb::Coord(16, 16, 16), 0.f);  // active but invisible
+  grid->tree().addTile(1, openvdb::Coord(-32, -32, 8), 0.4f, true);  // an 8^3 tile
+  std::string path = "/tmp/fieldvol_spans_" + std::to_string(::getpid()) + ".vdb";
+  openvdb::io::File(path).write({grid});
+  render::GridSource src(path, render::GridSourceOptions());
+  std::remove(path.c_str());
+  auto walker = src.makeSpanWalker();
+  ASSERT_TRUE(walker);
+  EXPECT_LT(src.occupiedFraction(), 0.5);
+  auto sampler = src.makeSampler();
+  const render::Aabb box = src.bounds();
+  uint32_t seed = 99;
+  auto rnd = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return (seed >> 8) * (1.0 / 16777216.0);
+  };
+  int visible = 0;
+  const double h = 0.005;  // a tenth of a voxel
+  for (int r = 0; r < 3000; ++r) {
+    render::dvec3 o = box.lo + (box.hi - box.lo) * render::dvec3(rnd(), rnd(), rnd());
+    render::dvec3 d(rnd() - 0.5, rnd() - 0.5, rnd() - 0.5);
+    if (r % 5 == 0) d[r % 3] = 0;  // axis-parallel components
+    if (r % 11 == 0) d = render::dvec3(r % 2 ? 1 : -1, 0, 0);
+    if (!(glm::length(d) > 0)) continue;
+    render::Ray ray{o, glm::normalize(d)};
+    double t0, t1;
+    if (!render::intersect(ray, box, 0.0, 1e30, t0, t1)) continue;
+    std::vector<std::pair<double, double>> spans;
+    walker->begin(ray, t0, t1);
+    double a, b;
+    while (walker->next(a, b)) spans.push_back({a, b});
+    for (double t = t0; t < t1; t += h) {
+      render::dvec3 p = ray.origin + t * ray.dir - src.origin();
+      float x = float(p.x), y = float(p.y), z = float(p.z), op = 0.f;
+      sampler->opacity(&x, &y, &z, &op, 1);
+      if (!(op > 0.f)) continue;
+      ++visible;
+      bool in = false;
+      for (auto& s : spans) in |= t >= s.first && t < s.second;
+      ASSERT_TRUE(in) << "ray " << r << ": a visible sample at t = " << t << " was skipped";
+    }
+  }
+  EXPECT_GT(visible, 200);
 }

@@ -46,6 +46,20 @@ class FieldSampler {
   virtual double maxOpacity(const Aabb& box) = 0;
 };
 
+// Per-thread, per-ray empty-space skipping: the intervals of a ray outside which the
+// opacity is provably zero. Not thread-safe; one per ray in flight (a shadow ray started
+// while a primary ray is marched needs its own).
+class SpanWalker {
+ public:
+  virtual ~SpanWalker() = default;
+  // Start a ray; spans are reported inside [t0, t1].
+  virtual void begin(const Ray& ray, double t0, double t1) = 0;
+  // The next interval [a, b] (a >= the previous b, within [t0, t1]) that may hold
+  // non-zero opacity; false when the ray has none left. Samples outside every reported
+  // interval would have opacity zero.
+  virtual bool next(double& a, double& b) = 0;
+};
+
 class FieldSource {
  public:
   virtual ~FieldSource() = default;
@@ -65,6 +79,12 @@ class FieldSource {
   // Optional bulk form of maxOpacity for the whole empty-space grid (n[0] x n[1] x n[2]
   // cells of size `cell` from `origin`, x fastest): grids rasterise their active nodes
   // instead of answering per cell. Returns false when not provided.
+  // Empty-space skipping along rays provided by the source itself (grids: a
+  // hierarchical DDA over the tree's active topology). nullptr (the default): the
+  // integrator walks its uniform occupancy grid (maxOpacity / fillOccupancy).
+  virtual std::unique_ptr<SpanWalker> makeSpanWalker() const { return nullptr; }
+  // Fraction of the bounds the source's own walker may visit (statistics only).
+  virtual double occupiedFraction() const { return 1.0; }
   virtual bool fillOccupancy(const dvec3& /*origin*/, const dvec3& /*cell*/,
                              const int* /*n*/, unsigned char* /*occ*/) const {
     return false;

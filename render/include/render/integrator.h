@@ -44,6 +44,10 @@ struct IntegratorSettings {
   double terminationAlpha = 0.995;
   std::vector<LightDesc> lights;
   dvec3 ambientLight{1, 1, 1};
+  // Composited behind the volume: each pixel gets background * (1 - alpha) added to
+  // its colour, and then is opaque (alpha 1). Black (the default) leaves the image as
+  // rendered, with the volume's alpha.
+  dvec3 background{0, 0, 0};
   bool depth = false;       // fill Image::depth
   uint32_t seed = 1;
   int threads = 0;          // 0: all cores
