@@ -11,6 +11,7 @@ add_library(renderlib STATIC
   src/integrator.cpp
   src/grid_source.cpp
   src/tree_dda.cpp
+  src/npr.cpp
   src/vdb_file_check.cpp
   src/scene_setup.cpp
 )

@@ -203,6 +203,12 @@ int main(int argc, char** argv) {
     }
     const render::FieldSource& source =
         grids ? static_cast<const render::FieldSource&>(*grids) : *live;
+    // The scene's npr { } block: evaluated after lighting, on both paths (dvr mode).
+    if (!vdbInput) {
+      st.npr = render::NprProgram::compile(scene, source.origin());
+      if (st.npr && st.mode != render::RenderMode::Dvr)
+        std::fprintf(stderr, "render: warning: the scene's npr block applies in dvr mode only\n");
+    }
     if (stepVoxels < 0) throw std::runtime_error("--step-voxels must be positive");
     // The indirect path marches like the direct one (the scene's step, else Delta), so
     // the two images differ only by the representation.

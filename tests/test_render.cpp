@@ -291,3 +291,76 @@ TEST(Render, OccupancyWalkerCoversEveryOccupiedCell) {
   }
   EXPECT_GT(inside, 100);
 }
+
+// The scene's npr block (render/npr.h) against closed forms: its colour replaces the
+// shaded colour, its opacity replaces the scene's (step-corrected), and L is the
+// illumination N.L of the light (here 1 on the face of a slab facing the light).
+TEST(Npr, ColourOpacityAndIlluminationReachTheImage) {
+  const std::string slab =
+      "object s { opacity = 0.3 * (abs(z) < 0.1) * (abs(x) < 0.5) * (abs(y) < 0.5)  geometry = -z }\n"
+      "light directional { direction = (0, 0, -1) }\n"
+      "render { sampling_distance = 0.01  bounds = (-0.5, -0.5, -0.1, 0.5, 0.5, 0.1) }\n";
+  auto centre = [](const Image& img) {
+    size_t i = (size_t(img.height / 2) * img.width + img.width / 2) * 4;
+    return std::vector<float>{img.rgba[i], img.rgba[i + 1], img.rgba[i + 2], img.rgba[i + 3]};
+  };
+  Camera cam = axisCamera({0, 0, 3}, {0, 0, 0}, 9, 9);
+  IntegratorSettings st = flat(9, 9, 0.01);
+  st.shading = true;
+  // 1. Constant colour, the scene's opacity: alpha is the slab's closed form and the
+  //    colour is the npr colour times alpha.
+  {
+    field::Scene sc = scene(slab + "npr { red = 0.25  green = 0.5  blue = 0.75 }\n");
+    LiveSource src(sc);
+    st.npr = NprProgram::compile(sc, src.origin());
+    ASSERT_TRUE(st.npr);
+    auto px = centre(renderImage(src, cam, st));
+    double alpha = 1 - std::pow(0.7, 0.2 / 0.01);
+    EXPECT_NEAR(px[3], alpha, 0.02);
+    EXPECT_NEAR(px[0], 0.25 * px[3], 1e-4);
+    EXPECT_NEAR(px[1], 0.5 * px[3], 1e-4);
+    EXPECT_NEAR(px[2], 0.75 * px[3], 1e-4);
+  }
+  // 2. npr opacity replaces the scene's: 0 removes the matter, 1 makes it opaque.
+  {
+    field::Scene sc = scene(slab + "npr { opacity = 0 }\n");
+    LiveSource src(sc);
+    st.npr = NprProgram::compile(sc, src.origin());
+    EXPECT_EQ(centre(renderImage(src, cam, st))[3], 0.f);
+    field::Scene sc1 = scene(slab + "npr { opacity = 1  red = 1 }\n");
+    LiveSource src1(sc1);
+    st.npr = NprProgram::compile(sc1, src1.origin());
+    auto px = centre(renderImage(src1, cam, st));
+    EXPECT_NEAR(px[3], 1.f, 1e-6);
+    EXPECT_NEAR(px[0], 1.f, 1e-6);
+  }
+  // 3. L: with shadows off, N.L = 1 everywhere in the slab (the geometry field's normal
+  //    is +z, the light travels along -z); red = L gives red = alpha. With shadows on,
+  //    deeper samples see less light, so red < alpha.
+  {
+    field::Scene sc = scene(slab + "npr { red = L  green = 0  blue = 0 }\n");
+    LiveSource src(sc);
+    st.npr = NprProgram::compile(sc, src.origin());
+    st.lights = lightsFromScene(sc);
+    ASSERT_EQ(st.lights.size(), 1u);
+    st.shadows = false;
+    auto lit = centre(renderImage(src, cam, st));
+    EXPECT_NEAR(lit[0], lit[3], 1e-3);
+    st.shadows = true;
+    auto shadowed = centre(renderImage(src, cam, st));
+    EXPECT_LT(shadowed[0], 0.9 * shadowed[3]);
+    EXPECT_GT(shadowed[0], 0.2 * shadowed[3]);
+    st.shadows = false;
+  }
+  // 4. p is the world point: red = x > 0 splits the image at the centre column.
+  {
+    field::Scene sc = scene(slab + "npr { red = x > 0 ? 1 : 0 }\n");
+    LiveSource src(sc);
+    st.npr = NprProgram::compile(sc, src.origin());
+    Camera wide({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 10, 9, 9);
+    Image img = renderImage(src, wide, st);
+    size_t row = size_t(4) * 9 * 4;
+    EXPECT_EQ(img.rgba[row + 0 * 4], 0.f);             // x < 0 on the left
+    EXPECT_GT(img.rgba[row + 8 * 4], 0.5f * img.rgba[row + 8 * 4 + 3]);
+  }
+}

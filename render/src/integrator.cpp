@@ -1,5 +1,6 @@
 #include "render/integrator.h"
 
+#include "field/batch_eval.h"
 #include "field/sampling.h"
 #include "render/occupancy.h"
 
@@ -68,6 +69,8 @@ struct Context {
   float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
   float sx[K], sy[K], sz[K], sop[K];
   int idx[K];
+  float lum[K];  // the illumination L at shaded samples (render/npr.h)
+  std::unique_ptr<field::BatchEvaluator> npr[4];  // opacity, red, green, blue
   Counters n;
   ShadingBlock block() { return {r, g, b, ka, kd, ks, shin, gx, gy, gz}; }
 };
@@ -201,7 +204,7 @@ class Marcher {
   // Shade the samples listed in c.idx[0..m) (their attributes already in the block
   // arrays at the same list positions); writes RGB into r/g/b.
   void shade(Context& c, int m, const dvec3& viewDir) const {
-    if (!s_.shading) return;
+    if (!s_.shading && !s_.npr) return;
     for (int q = 0; q < m; ++q) {
       int i = c.idx[q];
       dvec3 p = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);  // world
@@ -213,6 +216,7 @@ class Marcher {
       vec3 V = -vec3(viewDir);
       if (hasN && glm::dot(N, V) < 0) N = -N;  // two-sided
       vec3 diffuse(0), specular(0);
+      float lum = 0.f;
       for (const LightDesc& L : s_.lights) {
         vec3 Ld = L.kind == LightDesc::Kind::Directional
                       ? -glm::normalize(vec3(L.direction))
@@ -224,17 +228,22 @@ class Marcher {
                               : caches_[li]->lookup(p, [&](const dvec3& v) { return shadow(c, v, L); });
         }
         vec3 lc = vec3(L.color) * T;
+        const float lcLum = 0.2126f * lc.r + 0.7152f * lc.g + 0.0722f * lc.b;
         if (!hasN) {
           diffuse += lc;  // no normal (zero gradient): lit as if facing the light
+          lum += lcLum;
           continue;
         }
         float nl = glm::dot(N, Ld);
         if (nl <= 0) continue;
         diffuse += lc * nl;
+        lum += lcLum * nl;
         vec3 R = 2.f * nl * N - Ld;
         float rv = glm::dot(R, V);
         if (rv > 0) specular += lc * std::pow(rv, std::max(c.shin[q], 0.f));
       }
+      c.lum[q] = lum;
+      if (!s_.shading) continue;
       vec3 col = albedo * (c.ka[q] * vec3(s_.ambientLight) + c.kd[q] * diffuse) +
                  c.ks[q] * specular;
       c.r[q] = col.r;
@@ -282,8 +291,60 @@ class Marcher {
     return gather(sp, ray, t, tFar, step_, batch, c.x, c.y, c.z, c.t);
   }
 
+  // dvr with the scene's tuple transfer function: every sample with non-zero opacity
+  // is shaded first (npr needs its light), npr gives its final opacity and colour, then
+  // the samples are composited front to back.
+  void dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+              float& depth) const {
+    double t = tNear + jitter * step_;
+    float A = 0.f, C[3] = {0, 0, 0};
+    int batch = 8;
+    Spans sp;
+    sp.begin(c.walk.get(), ray, tNear, tFar);
+    while (t < tFar && A < s_.terminationAlpha) {
+      int m = gather(c, sp, ray, t, tFar, batch);
+      batch = std::min(K, batch * 2);
+      if (!m) break;
+      c.sampler->opticalDepth(c.x, c.y, c.z, c.op, m);
+      c.n.opacity += m;
+      int cnt = 0;
+      for (int i = 0; i < m; ++i)
+        if (c.op[i] > 0.f) c.idx[cnt++] = i;
+      if (!cnt) continue;
+      float px[K], py[K], pz[K], O[K], res[4][K];
+      for (int q = 0; q < cnt; ++q) {
+        int i = c.idx[q];
+        px[q] = c.x[i];
+        py[q] = c.y[i];
+        pz[q] = c.z[i];
+        O[q] = -std::expm1(-c.op[i]);  // the opacity for Delta
+      }
+      ShadingBlock blk = c.block();
+      c.sampler->shading(px, py, pz, cnt, blk);
+      c.n.shading += cnt;
+      shade(c, cnt, ray.dir);
+      // vars: L, O, R, G, B (field::NprFunction)
+      const float* vars[5] = {c.lum, O, c.r, c.g, c.b};
+      for (int k = 0; k < 4; ++k) c.npr[k]->evalWithVars(px, py, pz, vars, res[k], size_t(cnt));
+      for (int q = 0; q < cnt && A < s_.terminationAlpha; ++q) {
+        float o = std::min(std::max(res[0][q], 0.f), 1.f);
+        float a = o >= 1.f ? 1.f : -std::expm1(std::log1p(-o) * ratio_);
+        if (!(a > 0.f)) continue;
+        float w = (1.f - A) * a;
+        if (depth == INFINITY && A + w > 0.5f) depth = c.t[c.idx[q]];
+        A += w;
+        for (int k = 0; k < 3; ++k) C[k] += w * res[1 + k][q];
+      }
+    }
+    out[0] = C[0];
+    out[1] = C[1];
+    out[2] = C[2];
+    out[3] = A;
+  }
+
   void dvr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
            float& depth) const {
+    if (s_.npr) return dvrNpr(c, ray, tNear, tFar, jitter, out, depth);
     double t = tNear + jitter * step_;
     float A = 0.f, C[3] = {0, 0, 0};
     int batch = 8;  // grows to K: opaque matter ends a ray after a few samples
@@ -470,6 +531,8 @@ Image renderImage(const FieldSource& source, const Camera& camera,
     c.sampler = source.makeSampler();
     c.walk = makeWalker();
     c.shadowWalk = makeWalker();
+    if (settings.npr)
+      for (int k = 0; k < 4; ++k) c.npr[k] = std::make_unique<field::BatchEvaluator>(settings.npr->tape[k]);
     return c;
   });
   const bool composite = settings.background != dvec3(0);

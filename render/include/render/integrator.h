@@ -11,6 +11,7 @@
 #include "render/camera.h"
 #include "render/field_source.h"
 #include "render/image.h"
+#include "render/npr.h"
 
 #include <cstdint>
 #include <functional>
@@ -49,6 +50,9 @@ struct IntegratorSettings {
   // rendered, with the volume's alpha.
   dvec3 background{0, 0, 0};
   bool depth = false;       // fill Image::depth
+  // The scene's tuple transfer function (render/npr.h), applied after lighting in dvr
+  // mode on both paths; nullptr: none.
+  std::shared_ptr<const NprProgram> npr;
   uint32_t seed = 1;
   int threads = 0;          // 0: all cores
   std::function<void(double)> progress;  // fraction done, from any thread
