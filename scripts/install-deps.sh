@@ -22,6 +22,7 @@ packages=(
 )
 if [ "${1:-}" = "--test" ]; then
   packages+=(blender)              # the Blender import/render test
+  packages+=(povray)               # POV-Ray 3.7: the peer renderer of tests/cli/povray.sh (Figure 5(b))
 fi
 export DEBIAN_FRONTEND=noninteractive
 missing=()
