@@ -106,7 +106,7 @@ int main(int argc, char** argv) {
   app.add_option("input", input, "Scene file (.cvg) or grid file (.vdb)")->required();
   app.add_option("--volume", volume, "With a scene: render the grids voxelize wrote (indirect path)");
   app.add_option("--grid", gridName, "Grid to render from a .vdb (default: density, else the first float grid)");
-  app.add_option("--step-voxels", stepVoxels, "Ray-marching step in voxels of the grid");
+  app.add_option("--step-voxels", stepVoxels, "Ray-marching step in voxels of the grid (default for a .vdb input: 2, with shadow rays at the same step)");
   app.add_option("--absorb", absorb, "Third-party fog: absorption per unit density per voxel (vdb_render's -absorb)")
       ->capture_default_str();
   app.add_option("--scatter", scatter, "Third-party fog: scattering per unit density per voxel (vdb_render's -scatter)")
@@ -126,7 +126,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-shadows", noShadows, "Do not attenuate lights by the volume");
   app.add_flag("--exact-shadows", exactShadows,
                "One shadow ray per shaded sample instead of the cached light transmittance");
-  app.add_option("--shadow-step", shadowStep, "Shadow-ray step as a multiple of the step (default 2)");
+  app.add_option("--shadow-step", shadowStep, "Shadow-ray step as a multiple of the step (default 2; 1 for a .vdb input at its default step)");
   app.add_flag("--flat", flat, "No Phong shading: emission-absorption with the albedo");
   app.add_flag("--depth", depth, "Add a depth (Z) channel to EXR output");
   app.add_option("--threads", threads, "Worker threads (default: all cores)");
@@ -216,6 +216,13 @@ int main(int argc, char** argv) {
     if (stepVoxels > 0) {
       if (!grids) throw std::runtime_error("--step-voxels needs a grid input (--volume or a .vdb)");
       st.step = stepVoxels * grids->voxelSize();
+    }
+    // A .vdb on its own: primary and shadow rays both march 2 voxels by default (measured
+    // with bench/render_vs_vdb_render.sh: the same error against the converged reference
+    // as 1-voxel primary and 2-voxel shadow steps, with half the primary samples).
+    if (vdbInput && st.step <= 0 && stepVoxels <= 0) {
+      st.step = 2 * grids->voxelSize();
+      if (shadowStep <= 0) st.shadowStepFactor = 1;
     }
     if (source.bounds().empty() && vdbInput)
       std::fprintf(stderr, "render: warning: '%s' has no active voxels; the image is empty\n",
