@@ -1638,6 +1638,17 @@ class Builder {
               {"height", [&](const BlockEntry& e) { r.height = positiveInt(e); }},
               {"spp", [&](const BlockEntry& e) { r.spp = positiveInt(e); }},
               {"background", [&](const BlockEntry& e) { r.background = vec3(e); }},
+              {"max_depth", [&](const BlockEntry& e) {
+                 double v = num(e);
+                 if (!(v >= 0 && v <= 64 && v == std::floor(v)))
+                   throw SceneError(e.value->loc, "'max_depth' must be an integer in [0, 64]");
+                 r.maxDepth = int(v);
+               }},
+              {"min_contribution", [&](const BlockEntry& e) {
+                 r.minContribution = num(e);
+                 if (!(r.minContribution >= 0 && r.minContribution <= 1))
+                   throw SceneError(e.value->loc, "'min_contribution' must be in [0, 1]");
+               }},
               {"bounds", [&](const BlockEntry& e) {
                  const Expr& t = *e.value;
                  if (t.kind != Expr::Kind::Tuple || t.args.size() != 6)

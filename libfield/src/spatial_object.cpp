@@ -14,6 +14,7 @@ const std::vector<AttributeInfo>& standardAttributes() {
       {"shininess", 20.0, "specular (Phong) exponent"},
       {"reflection", 0.0, "proportion of light reflected, [0, 1]"},
       {"refraction", 0.0, "proportion of light refracted, [0, 1]"},
+      {"ior", 1.0, "relative refractive index (1: no bending)"},
       {"geometry", 0.0, "field whose gradient gives normals (default: opacity)"},
   };
   return kAttrs;

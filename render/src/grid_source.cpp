@@ -21,7 +21,10 @@ namespace render {
 
 namespace {
 
-const char* kAttrNames[4] = {"ambient", "diffuse", "specular", "shininess"};
+// Float attribute grids the shading reads (the block arrays in the same order below).
+constexpr int kNumAttr = 7;
+const char* kAttrNames[kNumAttr] = {"ambient",    "diffuse",    "specular", "shininess",
+                                    "reflection", "refraction", "ior"};
 
 std::string gridList(const openvdb::GridPtrVec& grids) {
   std::ostringstream s;
@@ -90,7 +93,7 @@ struct GridSource::Impl {
   std::string path;
   openvdb::FloatGrid::Ptr density;  // or the level set
   openvdb::Vec3SGrid::Ptr color;
-  openvdb::FloatGrid::Ptr attr[4];
+  openvdb::FloatGrid::Ptr attr[kNumAttr];
   openvdb::FloatGrid::Ptr geometry;
   bool levelSet = false;
   bool ours = false;
@@ -265,7 +268,7 @@ class GridSampler : public FieldSampler {
  public:
   explicit GridSampler(const GridSource::Impl& m) : m_(m), density_(*m.density, m.origin) {
     if (m.color) color_ = std::make_unique<VecSampler>(colorAcc(), m.color->transform());
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < kNumAttr; ++i)
       if (m.attr[i]) attr_[i] = std::make_unique<FloatChannel>(*m.attr[i], m.origin);
     if (m.geometry) geometry_ = std::make_unique<FloatChannel>(*m.geometry, m.origin);
     if (m.fallback) fallback_ = m.fallback->makeSampler();
@@ -296,14 +299,18 @@ class GridSampler : public FieldSampler {
         o.kd[i] = thirdPartyFog ? 1.f : 0.8f;
         o.ks[i] = thirdPartyFog ? 0.f : 0.2f;
         o.shin[i] = 20.f;
+        o.refl[i] = 0.f;
+        o.refr[i] = 0.f;
+        o.ior[i] = 1.f;
       }
     }
     // Attributes are interpolated with weights trilinear x density of each of the 8
     // voxels: the apron voxels voxelize writes around an object (density 0) hold
     // whatever the scene's field is there — another object's colour, a CVG tie — and
     // plain trilinear interpolation would bleed it into the object's surface.
-    float* dst[4] = {o.ka, o.kd, o.ks, o.shin};
-    const bool anyAttr = color_ || attr_[0] || attr_[1] || attr_[2] || attr_[3];
+    float* dst[kNumAttr] = {o.ka, o.kd, o.ks, o.shin, o.refl, o.refr, o.ior};
+    bool anyAttr = bool(color_);
+    for (int a = 0; a < kNumAttr; ++a) anyAttr |= bool(attr_[a]);
     for (size_t i = 0; anyAttr && i < n; ++i) {
       openvdb::Coord c0;
       float w[8];
@@ -314,7 +321,7 @@ class GridSampler : public FieldSampler {
           o.g[i] = c[1];
           o.b[i] = c[2];
         }
-        for (int a = 0; a < 4; ++a)
+        for (int a = 0; a < kNumAttr; ++a)
           if (attr_[a]) dst[a][i] = attr_[a]->at(x[i], y[i], z[i]);
         continue;
       }
@@ -326,7 +333,7 @@ class GridSampler : public FieldSampler {
         o.g[i] = sum[1];
         o.b[i] = sum[2];
       }
-      for (int a = 0; a < 4; ++a) {
+      for (int a = 0; a < kNumAttr; ++a) {
         if (!attr_[a]) continue;
         float sum = 0.f;
         for (int q = 0; q < 8; ++q)
@@ -370,7 +377,7 @@ class GridSampler : public FieldSampler {
   FloatChannel density_;
   std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> colorAcc_;
   std::unique_ptr<VecSampler> color_;
-  std::unique_ptr<FloatChannel> attr_[4];
+  std::unique_ptr<FloatChannel> attr_[kNumAttr];
   std::unique_ptr<FloatChannel> geometry_;
   std::unique_ptr<FieldSampler> fallback_;
 };
@@ -471,7 +478,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
         m.color = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);
       if (g->getName() == "geometry" && g->isType<openvdb::FloatGrid>())
         m.geometry = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
-      for (int a = 0; a < 4; ++a)
+      for (int a = 0; a < kNumAttr; ++a)
         if (g->getName() == kAttrNames[a] && g->isType<openvdb::FloatGrid>())
           m.attr[a] = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
     }
@@ -514,6 +521,9 @@ std::unique_ptr<FieldSampler> GridSource::makeSampler() const {
 }
 Aabb GridSource::bounds() const { return impl_->box; }
 dvec3 GridSource::origin() const { return impl_->origin; }
+RayTreeLimits GridSource::rayTree() const {
+  return impl_->fallback ? impl_->fallback->rayTree() : RayTreeLimits();
+}
 double GridSource::samplingDistance() const { return impl_->delta; }
 double GridSource::defaultStep() const { return impl_->voxel; }
 double GridSource::minCellSize() const { return impl_->voxel * 8; }

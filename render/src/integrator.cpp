@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 
 namespace render {
 
@@ -48,7 +49,8 @@ inline float uniform(uint32_t a, uint32_t b, uint32_t c) {
 }
 
 struct Counters {
-  uint64_t rays = 0, opacity = 0, shading = 0, shadow = 0;
+  uint64_t rays = 0, opacity = 0, shading = 0, shadow = 0, secondary = 0, bends = 0;
+  int maxLevel = 0;
 };
 
 // A ray's position among its non-empty spans.
@@ -65,14 +67,23 @@ struct Spans {
 struct Context {
   std::unique_ptr<FieldSampler> sampler;
   std::unique_ptr<SpanWalker> walk, shadowWalk;  // primary and shadow rays
+  // Secondary rays of the ray tree: one walker per recursion level, made on demand.
+  std::vector<std::unique_ptr<SpanWalker>> nested;
+  std::function<std::unique_ptr<SpanWalker>()> makeWalker;
   float x[K], y[K], z[K], t[K], op[K], w[K];
   float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
+  float refl[K], refr[K], ior[K];
   float sx[K], sy[K], sz[K], sop[K];
   int idx[K];
   float lum[K];  // the illumination L at shaded samples (render/npr.h)
   std::unique_ptr<field::BatchEvaluator> npr[4];  // opacity, red, green, blue
   Counters n;
-  ShadingBlock block() { return {r, g, b, ka, kd, ks, shin, gx, gy, gz}; }
+  ShadingBlock block() { return {r, g, b, ka, kd, ks, shin, gx, gy, gz, refl, refr, ior}; }
+  SpanWalker* walker(int nest) {
+    if (nest == 0) return walk.get();
+    while (int(nested.size()) < nest) nested.push_back(makeWalker());
+    return nested[size_t(nest - 1)].get();
+  }
 };
 
 // Cached transmittance towards one light on a lattice over the bounds, filled lazily:
@@ -156,6 +167,12 @@ class Marcher {
     ratio_ = float(step_ / delta_);
     shadowStep_ = step_ * std::max(1.0, s.shadowStepFactor);
     shadowRatio_ = float(shadowStep_ / delta_);
+    const RayTreeLimits lim = src.rayTree();
+    maxDepth_ = std::min(64, std::max(0, s.maxDepth >= 0 ? s.maxDepth : lim.maxDepth));
+    minContribution_ = float(s.minContribution >= 0 ? s.minContribution : lim.minContribution);
+    // Reflected rays start this far out: two steps, or two of the source's own
+    // resolution (a grid's voxel), whichever is larger.
+    reflectOffset_ = 2 * std::max(step_, src.defaultStep());
     if (s.shadows && s.shadowCache && !occ.bounds().empty()) {
       double spacing = s.shadowCacheSpacing > 0 ? s.shadowCacheSpacing : shadowStep_;
       for (size_t l = 0; l < s.lights.size(); ++l)
@@ -342,31 +359,162 @@ class Marcher {
     out[3] = A;
   }
 
-  void dvr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
-           float& depth) const {
-    if (s_.npr) return dvrNpr(c, ray, tNear, tFar, jitter, out, depth);
+  // dvr as a ray tree (section 4.3). Front-to-back compositing of one ray; at samples
+  // with reflection > 0 and a normal, the proportion `reflection` of the sample's
+  // weight goes to a reflected ray (one per contiguous run of reflecting samples, from
+  // the run's weighted mean position and normal) traced by this same function; where
+  // the refractive index changes between consecutive samples of a refracting object
+  // (refraction > 0, a normal), the ray itself bends by Snell's law (total internal
+  // reflection: mirrors) and goes on, the proportion 1 - refraction going on unbent as
+  // a secondary ray. `level`: events so far on this path (at most maxDepth); `nest`:
+  // the recursion depth; `pathW`: this ray's weight in the pixel; out: colour and
+  // alpha = 1 - the fraction of the (uniform) background the ray tree sees.
+  void trace(Context& c, Ray ray, double tNear, double tFar, float jitter, int level, int nest,
+             float pathW, bool refract, bool startsInside, float* out, float* depth) const {
     double t = tNear + jitter * step_;
-    float A = 0.f, C[3] = {0, 0, 0};
+    float T = 1.f, C[3] = {0, 0, 0}, bgSec = 0.f;
+    const float Tend = float(1.0 - s_.terminationAlpha);
     int batch = 8;  // grows to K: opaque matter ends a ray after a few samples
+    SpanWalker* walker = c.walker(nest);
     Spans sp;
-    sp.begin(c.walk.get(), ray, tNear, tFar);
-    while (t < tFar && A < s_.terminationAlpha) {
-      int m = gather(c, sp, ray, t, tFar, batch);
-      batch = std::min(K, batch * 2);
-      if (!m) break;
-      c.sampler->opticalDepth(c.x, c.y, c.z, c.op, m);
-      c.n.opacity += m;
-      // Weights first (front to back), so only samples before termination are shaded.
-      float Acur = A;
+    sp.begin(walker, ray, tNear, tFar);
+    c.n.maxLevel = std::max(c.n.maxLevel, level);
+    // The medium: index of the last sample's matter, and the last sample itself.
+    float curIor = 1.f;
+    bool inside = false, first = startsInside;
+    double prevT = -INFINITY;
+    dvec3 prevP(0), prevN(0);
+    bool prevHasN = false;
+    float prevRefr = 0.f;
+    // Pending reflection run, and the secondary rays of this segment.
+    struct Spawn {
+      dvec3 o{0}, dir{0};
+      double tStart = 0;
+      float w = 0;
+      vec3 local{0};  // the local colour (times w) used when the ray is not spawned
+      bool refract = true;
+    };
+    Spawn spawns[8];
+    int ns = 0;
+    dvec3 runP(0), runN(0);
+    float runW = 0.f;
+    vec3 runCol(0);
+    auto addSpawn = [&](const Spawn& s) {
+      if (ns < 8) spawns[ns++] = s;
+      else {  // (rare) merge into the last
+        spawns[7].w += s.w;
+        spawns[7].local += s.local;
+      }
+    };
+    auto flushRun = [&](const dvec3& dir) {
+      if (runW > 0.f) {
+        Spawn s;
+        s.o = runP / double(runW);
+        dvec3 N = runN / double(runW);
+        double nl = glm::length(N);
+        s.w = runW;
+        s.local = runCol;
+        if (nl > 1e-6) {
+          s.dir = reflectDirection(dir, N / nl);
+          s.tStart = reflectOffset_;  // clear of the reflecting shell
+          addSpawn(s);
+        } else {
+          for (int k = 0; k < 3; ++k) C[k] += runCol[k];
+        }
+      }
+      runP = runN = dvec3(0);
+      runW = 0.f;
+      runCol = vec3(0);
+    };
+    auto runSpawns = [&] {
+      for (int q = 0; q < ns; ++q) {
+        const Spawn& s = spawns[q];
+        const float sw = pathW * s.w;
+        if (!(sw >= minContribution_) || sw <= 0.f) {
+          for (int k = 0; k < 3; ++k) C[k] += s.local[k];
+          continue;
+        }
+        Ray r{s.o, s.dir};
+        float sub[4] = {0, 0, 0, 0};
+        double t0, t1;
+        ++c.n.secondary;
+        if (intersect(r, occ_.bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1) &&
+            t1 > s.tStart)
+          trace(c, r, std::max(t0, s.tStart), t1, 0.f, level + 1, nest + 1, sw, s.refract, false,
+                sub, nullptr);
+        for (int k = 0; k < 3; ++k) C[k] += s.w * sub[k];
+        bgSec += s.w * (1.f - sub[3]);
+      }
+      ns = 0;
+    };
+    // A bend of the ray: from index n1 into n2 at normal N. Returns the new direction;
+    // `tir` on total internal reflection.
+    auto bend = [&](const dvec3& N, float n1, float n2, bool& tir) {
+      dvec3 d;
+      tir = !refractDirection(ray.dir, N, n1, n2, d);
+      ++c.n.bends;
+      return d;
+    };
+    // The part 1 - refr of the remaining weight goes on unbent, from o (when worth it).
+    auto split = [&](const dvec3& o, float refr) {
+      float ws = T * (1.f - refr);
+      if (!(ws > 0.f) || level >= maxDepth_ || !(pathW * ws >= minContribution_)) return;
+      Spawn s;
+      s.o = o;
+      s.dir = ray.dir;
+      s.tStart = step_;
+      s.w = ws;
+      s.refract = false;
+      addSpawn(s);
+      T -= ws;
+    };
+    bool restart = false;
+    dvec3 nextO(0), nextDir(0);
+    // The ray leaves refracting matter (found at a gap or at the ray's end).
+    auto exitEvent = [&]() -> bool {
+      if (!(inside && refract && level < maxDepth_ && prevHasN && prevRefr > 0.f &&
+            std::abs(curIor - 1.f) > 1e-4f))
+        return false;
+      flushRun(ray.dir);
+      bool tir;
+      nextDir = bend(prevN, curIor, 1.f, tir);
+      if (tir) {
+        nextO = prevP;  // reflected back into the medium
+      } else {
+        nextO = prevP + step_ * ray.dir;  // the first sample outside
+        split(nextO, prevRefr);
+        curIor = 1.f;
+        inside = false;
+      }
+      return true;
+    };
+    for (;;) {
+      int m = 0;
+      if (t < tFar && T > Tend) {
+        m = gather(c, sp, ray, t, tFar, batch);
+        batch = std::min(K, batch * 2);
+      }
+      if (!m) {
+        if (T > Tend && exitEvent()) restart = true;
+        else {
+          flushRun(ray.dir);
+          runSpawns();
+          break;
+        }
+      }
       int cnt = 0;
-      for (int i = 0; i < m && Acur < s_.terminationAlpha; ++i) {
-        float a = alphaOf(c.op[i], ratio_);
-        if (a <= 0.f) continue;
-        float w = (1.f - Acur) * a;
-        if (depth == INFINITY && Acur + w > 0.5f) depth = c.t[i];
-        Acur += w;
-        c.w[cnt] = w;
-        c.idx[cnt++] = i;
+      if (!restart) {
+        c.sampler->opticalDepth(c.x, c.y, c.z, c.op, m);
+        c.n.opacity += m;
+        // Alphas first (front to back), so only samples before termination are shaded.
+        float Tsim = T;
+        for (int i = 0; i < m && Tsim > Tend; ++i) {
+          float a = alphaOf(c.op[i], ratio_);
+          if (a <= 0.f) continue;
+          Tsim *= 1.f - a;
+          c.w[cnt] = a;
+          c.idx[cnt++] = i;
+        }
       }
       if (cnt) {
         float px[K], py[K], pz[K];
@@ -379,18 +527,97 @@ class Marcher {
         c.sampler->shading(px, py, pz, cnt, blk);
         c.n.shading += cnt;
         shade(c, cnt, ray.dir);
-        for (int q = 0; q < cnt; ++q) {
-          C[0] += c.w[q] * c.r[q];
-          C[1] += c.w[q] * c.g[q];
-          C[2] += c.w[q] * c.b[q];
-        }
       }
-      A = Acur;
+      for (int q = 0; q < cnt && T > Tend; ++q) {
+        const int i = c.idx[q];
+        const double ts = c.t[i];
+        if (!(ts - prevT < 1.5 * step_)) {  // a gap: the previous run of matter ended
+          if (exitEvent()) {
+            restart = true;
+            break;
+          }
+          flushRun(ray.dir);
+          inside = false;
+          curIor = 1.f;
+        }
+        const dvec3 p = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);
+        const vec3 col(c.r[q], c.g[q], c.b[q]);
+        const dvec3 grad(c.gx[q], c.gy[q], c.gz[q]);
+        const double gl = glm::length(grad);
+        const bool hasN = gl > 1e-12 && std::isfinite(gl);
+        dvec3 N = hasN ? -grad / gl : dvec3(0);
+        if (hasN && glm::dot(N, ray.dir) > 0) N = -N;  // facing the ray
+        const float refl = std::min(std::max(c.refl[q], 0.f), 1.f);
+        const float refr = std::min(std::max(c.refr[q], 0.f), 1.f);
+        const float n2 = std::isfinite(c.ior[q]) && c.ior[q] > 0.f ? c.ior[q] : 1.f;
+        if (first) {  // a ray starting inside matter starts in its medium
+          curIor = n2;
+          first = false;
+        }
+        const float w = T * c.w[q];
+        if (depth && *depth == INFINITY && 1.f - T + w > 0.5f) *depth = float(ts);
+        if (refl > 0.f && hasN && level < maxDepth_) {
+          const float wr = w * refl;
+          for (int k = 0; k < 3; ++k) C[k] += (w - wr) * col[k];
+          runP += double(wr) * p;
+          runN += double(wr) * N;
+          runW += wr;
+          runCol += wr * col;
+        } else {
+          flushRun(ray.dir);
+          for (int k = 0; k < 3; ++k) C[k] += w * col[k];
+        }
+        T *= 1.f - c.w[q];
+        prevT = ts;
+        prevP = p;
+        prevN = N;
+        prevHasN = hasN;
+        prevRefr = refr;
+        inside = true;
+        if (refract && refr > 0.f && hasN && level < maxDepth_ && std::abs(n2 - curIor) > 1e-4f) {
+          flushRun(ray.dir);
+          bool tir;
+          nextDir = bend(N, curIor, n2, tir);
+          nextO = p;
+          if (!tir) {
+            split(p, refr);
+            curIor = n2;
+          }
+          restart = true;
+          break;
+        }
+        curIor = n2;
+      }
+      if (!restart) continue;
+      // Secondary rays of the segment first (they clobber the batch arrays), then the
+      // ray goes on from nextO in nextDir.
+      runSpawns();
+      restart = false;
+      ray = Ray{nextO, glm::normalize(nextDir)};
+      ++level;
+      c.n.maxLevel = std::max(c.n.maxLevel, level);
+      depth = nullptr;
+      double t0, t1;
+      if (!(T > Tend) ||
+          !intersect(ray, occ_.bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1))
+        break;
+      tNear = std::max(t0, 0.0);
+      tFar = t1;
+      sp.begin(walker, ray, tNear, tFar);
+      t = tNear + step_;
+      prevT = tNear;
+      batch = 8;
     }
     out[0] = C[0];
     out[1] = C[1];
     out[2] = C[2];
-    out[3] = A;
+    out[3] = std::min(std::max(1.f - T - bgSec, 0.f), 1.f);
+  }
+
+  void dvr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+           float& depth, bool startsInside) const {
+    if (s_.npr) return dvrNpr(c, ray, tNear, tFar, jitter, out, depth);
+    trace(c, ray, tNear, tFar, jitter, 0, 0, 1.f, true, startsInside, out, &depth);
   }
 
   void mip(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
@@ -500,6 +727,9 @@ class Marcher {
   double step_, delta_, shadowStep_;
   dvec3 origin_;
   float ratio_, shadowRatio_;
+  int maxDepth_ = 0;
+  float minContribution_ = 0.01f;
+  double reflectOffset_ = 0;
   std::vector<std::unique_ptr<LightCache>> caches_;
 };
 
@@ -531,6 +761,7 @@ Image renderImage(const FieldSource& source, const Camera& camera,
     c.sampler = source.makeSampler();
     c.walk = makeWalker();
     c.shadowWalk = makeWalker();
+    c.makeWalker = makeWalker;
     if (settings.npr)
       for (int k = 0; k < 4; ++k) c.npr[k] = std::make_unique<field::BatchEvaluator>(settings.npr->tape[k]);
     return c;
@@ -564,7 +795,7 @@ Image renderImage(const FieldSource& source, const Camera& camera,
                 ++c.n.rays;
                 if (!occ->bounds().empty() && intersect(ray, occ->bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1)) {
                   switch (settings.mode) {
-                    case RenderMode::Dvr: marcher.dvr(c, ray, t0, t1, jt, out, d); break;
+                    case RenderMode::Dvr: marcher.dvr(c, ray, t0, t1, jt, out, d, t0 <= 0.0); break;
                     case RenderMode::Mip: marcher.mip(c, ray, t0, t1, jt, out, d); break;
                     case RenderMode::Iso: marcher.iso(c, ray, t0, t1, jt, out, d); break;
                   }
@@ -597,12 +828,30 @@ Image renderImage(const FieldSource& source, const Camera& camera,
       stats->opacitySamples += c.n.opacity;
       stats->shadingSamples += c.n.shading;
       stats->shadowSamples += c.n.shadow;
+      stats->secondaryRays += c.n.secondary;
+      stats->bends += c.n.bends;
+      stats->maxLevel = std::max(stats->maxLevel, c.n.maxLevel);
     }
     stats->occupiedFraction = ownWalker ? source.occupiedFraction() : occ->fractionOccupied();
     stats->seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return img;
+}
+
+dvec3 reflectDirection(const dvec3& d, const dvec3& n) { return d - 2.0 * glm::dot(d, n) * n; }
+
+bool refractDirection(const dvec3& d, const dvec3& n, double n1, double n2, dvec3& out) {
+  dvec3 N = glm::dot(n, d) > 0 ? -n : n;  // against the ray
+  double cosi = -glm::dot(N, d);
+  double eta = n1 / n2;
+  double k = 1.0 - eta * eta * (1.0 - cosi * cosi);
+  if (k < 0) {
+    out = reflectDirection(d, N);
+    return false;
+  }
+  out = glm::normalize(eta * d + (eta * cosi - std::sqrt(k)) * N);
+  return true;
 }
 
 double transmittance(const FieldSource& source, const dvec3& from, const dvec3& to,

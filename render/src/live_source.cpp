@@ -39,15 +39,17 @@ struct CompiledField {
   }
 };
 
-const char* kShadingNames[7] = {"red", "green", "blue", "ambient", "diffuse", "specular",
-                                "shininess"};
+constexpr int kNumShading = 10;
+const char* kShadingNames[kNumShading] = {"red",      "green",     "blue",       "ambient",
+                                          "diffuse",  "specular",  "shininess",  "reflection",
+                                          "refraction", "ior"};
 
 }  // namespace
 
 struct LiveSource::Compiled {
   dvec3 origin{0, 0, 0};  // of the local frame the fields are compiled in
   CompiledField opacity;
-  CompiledField shading[7];
+  CompiledField shading[kNumShading];
   CompiledField geometry;  // its gradient gives the normal; its value is the iso scalar
 };
 
@@ -57,7 +59,7 @@ class LiveSampler : public FieldSampler {
  public:
   explicit LiveSampler(std::shared_ptr<const LiveSource::Compiled> c) : c_(std::move(c)) {
     if (!c_->opacity.constant) opacity_.emplace_back(c_->opacity.tape);
-    for (int i = 0; i < 7; ++i)
+    for (int i = 0; i < kNumShading; ++i)
       if (!c_->shading[i].constant) shadingEval_[i] = std::make_unique<field::BatchEvaluator>(c_->shading[i].tape);
     if (!c_->geometry.constant) {
       gradient_ = std::make_unique<field::GradientEvaluator>(c_->geometry.tape);
@@ -83,8 +85,8 @@ class LiveSampler : public FieldSampler {
 
   void shading(const float* x, const float* y, const float* z, size_t n,
                ShadingBlock& o) override {
-    float* dst[7] = {o.r, o.g, o.b, o.ka, o.kd, o.ks, o.shin};
-    for (int i = 0; i < 7; ++i) {
+    float* dst[kNumShading] = {o.r, o.g, o.b, o.ka, o.kd, o.ks, o.shin, o.refl, o.refr, o.ior};
+    for (int i = 0; i < kNumShading; ++i) {
       if (c_->shading[i].constant) std::fill(dst[i], dst[i] + n, c_->shading[i].value);
       else shadingEval_[i]->eval(x, y, z, dst[i], n);
     }
@@ -109,7 +111,7 @@ class LiveSampler : public FieldSampler {
  private:
   std::shared_ptr<const LiveSource::Compiled> c_;
   std::vector<field::BatchEvaluator> opacity_;
-  std::unique_ptr<field::BatchEvaluator> shadingEval_[7];
+  std::unique_ptr<field::BatchEvaluator> shadingEval_[kNumShading];
   std::unique_ptr<field::GradientEvaluator> gradient_;
   std::unique_ptr<field::BatchEvaluator> geometryValue_;
   std::unique_ptr<field::IntervalEvaluator> interval_;
@@ -120,6 +122,8 @@ class LiveSampler : public FieldSampler {
 
 LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
     : delta_(scene.render.samplingDistance) {
+  rayTree_.maxDepth = scene.render.maxDepth;
+  rayTree_.minContribution = scene.render.minContribution;
   if (!bounds.empty()) {
     bounds_ = bounds;
   } else if (scene.render.hasBounds) {
@@ -155,7 +159,7 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
   auto c = std::make_shared<Compiled>();
   const field::SpatialObject& o = scene.root;
   c->opacity = CompiledField::make(dag, local(o.opacity));
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < kNumShading; ++i) {
     auto n = o.get(kShadingNames[i]);
     c->shading[i] = n ? CompiledField::make(dag, local(*n))
                       : CompiledField::fixed(field::attributeDefault(kShadingNames[i]));

@@ -22,6 +22,11 @@ Camera cameraFromScene(const field::Scene& scene, int width, int height) {
   return Camera(toDvec3(c.eye), toDvec3(c.lookAt), toDvec3(c.up), c.fov, width, height);
 }
 
+void applyRayTree(const field::Scene& scene, IntegratorSettings& settings) {
+  settings.maxDepth = scene.render.maxDepth;
+  settings.minContribution = scene.render.minContribution;
+}
+
 GridSourceOptions indirectOptions(const field::Scene& scene, const LiveSource& live) {
   GridSourceOptions go;
   go.fallback = &live;

@@ -38,6 +38,9 @@ struct RenderSettings {
   Vec3 background{0, 0, 0};
   bool hasBounds = false;          // explicit scene bounds (voxelize, framing)
   Vec3 boundsMin, boundsMax;
+  // Ray-tree depth control (reflection and refraction, section 4.3).
+  int maxDepth = 3;               // reflections / refractions along one path
+  double minContribution = 0.01;  // no secondary ray below this colour weight
 };
 
 // A procedural tuple transfer function (o, r, g, b) = npr(p, O, R, G, B, L) applied to

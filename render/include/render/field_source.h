@@ -17,6 +17,14 @@ struct ShadingBlock {
   float *r, *g, *b;            // albedo
   float *ka, *kd, *ks, *shin;  // Phong coefficients and exponent
   float *gx, *gy, *gz;         // gradient of the geometry field (unnormalised)
+  float *refl, *refr, *ior;    // reflection, refraction proportions; refractive index
+};
+
+// Ray-tree depth control a source carries from its scene (the render block's
+// max_depth and min_contribution); IntegratorSettings may override it.
+struct RayTreeLimits {
+  int maxDepth = 3;
+  double minContribution = 0.01;
 };
 
 // Per-thread sampling state (evaluator scratch, grid accessors). Not thread-safe.
@@ -76,6 +84,8 @@ class FieldSource {
   // The finest useful size of an empty-space cell (voxel-node size for grids).
   virtual double minCellSize() const { return 0.0; }
   virtual std::string describe() const = 0;
+  // The scene's ray-tree limits (defaults when the source has no scene).
+  virtual RayTreeLimits rayTree() const { return RayTreeLimits(); }
   // Optional bulk form of maxOpacity for the whole empty-space grid (n[0] x n[1] x n[2]
   // cells of size `cell` from `origin`, x fastest): grids rasterise their active nodes
   // instead of answering per cell. Returns false when not provided.

@@ -52,6 +52,7 @@ class GridSource : public FieldSource {
   double defaultStep() const override;
   double minCellSize() const override;
   std::string describe() const override;
+  RayTreeLimits rayTree() const override;  // the fallback's (the live scene's)
   std::unique_ptr<SpanWalker> makeSpanWalker() const override;
   double occupiedFraction() const override;
   bool fillOccupancy(const dvec3& origin, const dvec3& cell, const int* n,

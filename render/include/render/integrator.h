@@ -6,7 +6,10 @@
 // occupancy grid, Phong shading from the object's fields with normals from the gradient
 // of its geometry field, and shadows attenuated by every semi-transparent object between
 // the sample and each light. Modes: dvr (default), mip, iso (multiple semi-transparent
-// iso-surfaces of the geometry field).
+// iso-surfaces of the geometry field). dvr is a volume ray tracer (section 4.3):
+// reflected rays from the `reflection` field, rays bent by Snell's law where the `ior`
+// field changes in matter with `refraction` > 0 (total internal reflection included),
+// under ray-tree depth control (docs/scene-language.md, "Reflection and refraction").
 #pragma once
 #include "render/camera.h"
 #include "render/field_source.h"
@@ -43,6 +46,12 @@ struct IntegratorSettings {
   bool shadowCache = true;
   double shadowCacheSpacing = 0;
   double terminationAlpha = 0.995;
+  // Ray-tree depth control (reflection and refraction, dvr mode): at most maxDepth
+  // reflection / refraction events along one path, and no secondary ray whose colour
+  // weight in the pixel is below minContribution. Negative: the source's values (the
+  // scene's render block, via FieldSource::rayTree()).
+  int maxDepth = -1;
+  double minContribution = -1;
   std::vector<LightDesc> lights;
   dvec3 ambientLight{1, 1, 1};
   // Composited behind the volume: each pixel gets background * (1 - alpha) added to
@@ -64,11 +73,21 @@ struct RenderStats {
   uint64_t opacitySamples = 0;   // field evaluations of opacity (primary rays)
   uint64_t shadingSamples = 0;   // shading-attribute evaluations
   uint64_t shadowSamples = 0;    // opacity evaluations on shadow rays
+  uint64_t secondaryRays = 0;    // reflected and unbent-transmitted rays spawned
+  uint64_t bends = 0;            // refraction / total-internal-reflection events
+  int maxLevel = 0;              // deepest ray-tree level reached
   double occupiedFraction = 0;   // of the empty-space grid
 };
 
 Image renderImage(const FieldSource& source, const Camera& camera,
                   const IntegratorSettings& settings, RenderStats* stats = nullptr);
+
+// Mirror direction of d about the normal n (either orientation; n unit length).
+dvec3 reflectDirection(const dvec3& d, const dvec3& n);
+// Snell's law: the direction of the unit ray d after crossing, from index n1 into
+// index n2, a boundary with unit normal n (either orientation). Returns false on total
+// internal reflection, with `out` the mirror direction.
+bool refractDirection(const dvec3& d, const dvec3& n, double n1, double n2, dvec3& out);
 
 // Transmittance along a straight segment through the source (for tests): the product
 // of (1 - O') over samples at `step`.

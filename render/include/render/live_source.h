@@ -21,6 +21,7 @@ class LiveSource : public FieldSource {
   double samplingDistance() const override { return delta_; }
   double defaultStep() const override { return delta_; }
   std::string describe() const override { return "live fields"; }
+  RayTreeLimits rayTree() const override { return rayTree_; }
 
   struct Compiled;  // tapes, shared read-only by all samplers
 
@@ -29,6 +30,7 @@ class LiveSource : public FieldSource {
   Aabb bounds_;
   dvec3 origin_{0, 0, 0};
   double delta_;
+  RayTreeLimits rayTree_;
 };
 
 // Bounds of the region where the object's opacity may be non-zero, found by interval

@@ -20,6 +20,11 @@ std::vector<LightDesc> lightsFromScene(const field::Scene& scene);
 // The scene's camera for an image of width x height.
 Camera cameraFromScene(const field::Scene& scene, int width, int height);
 
+// The scene's ray-tree limits (render block: max_depth, min_contribution) into the
+// settings. (Sources carry the same values, which the integrator uses when the
+// settings leave them negative.)
+void applyRayTree(const field::Scene& scene, IntegratorSettings& settings);
+
 // Options of the indirect path: grids first, the live scene for every field the file
 // lacks (its geometry too, when the scene sets one).
 GridSourceOptions indirectOptions(const field::Scene& scene, const LiveSource& live);
