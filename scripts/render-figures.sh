@@ -16,7 +16,7 @@ t() { local s e; s=$(date +%s.%N); "$@" > /dev/null; e=$(date +%s.%N); printf '%
 {
   echo "| figure | scene | direct s | voxelise s ($VOXRES³) | indirect s | RMSE direct vs indirect |"
   echo "|---|---|---|---|---|---|"
-  for fig in ${FIGURES:-1a:fig1a 1b:fig1b 1c:smoke 1d:marble 2a:fig2a 2b:fig2b 2c:fig2c 2d:fig2d 3:fig3}; do
+  for fig in ${FIGURES:-1a:fig1a 1b:fig1b 1c:smoke 1d:marble 2a:fig2a 2b:fig2b 2c:fig2c 2d:fig2d 3:fig3 4:fig4 5a:fig5a}; do
     label=${fig%%:*}
     name=${fig#*:}
     scene="$SRC/data/scenes/$name.cvg"
