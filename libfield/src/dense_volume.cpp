@@ -194,15 +194,9 @@ Interval DenseVolume::range(const Interval& x, const Interval& y, const Interval
                                std::max<double>(max_, outside_));
   }
   // Index-space box of the world box (through its 8 corners).
-  double ilo[3] = {INFINITY, INFINITY, INFINITY}, ihi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (int c = 0; c < 8; ++c) {
-    double idx[3];
-    toIndex(c & 1 ? x.hi : x.lo, c & 2 ? y.hi : y.lo, c & 4 ? z.hi : z.lo, idx);
-    for (int k = 0; k < 3; ++k) {
-      ilo[k] = std::min(ilo[k], idx[k]);
-      ihi[k] = std::max(ihi[k], idx[k]);
-    }
-  }
+  double ilo[3], ihi[3];
+  indexBoxOf(x, y, z, [this](double a, double b, double c, double* i) { toIndex(a, b, c, i); },
+             ilo, ihi);
   const auto& d = data_.geometry.dims;
   long lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   bool touchesOutside = false;

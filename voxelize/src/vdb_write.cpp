@@ -76,6 +76,22 @@ std::string tempTemplate(const std::string& outPath) {
   throw std::runtime_error("cannot write '" + outPath + "': " + why);
 }
 
+// Creates the temporary file beside `outPath` (mkstemp); returns its descriptor and
+// sets `tmp` to its path. Throws (fail) for an empty path, a directory, or when the
+// file cannot be created.
+int createTemp(const std::string& outPath, std::string& tmp) {
+  if (outPath.empty()) throw std::runtime_error("no output path given");
+  std::error_code ec;
+  if (fs::is_directory(outPath, ec)) fail(outPath, "it is a directory");
+  std::string t = tempTemplate(outPath);
+  std::vector<char> buf(t.begin(), t.end());
+  buf.push_back('\0');
+  int fd = ::mkstemp(buf.data());
+  if (fd < 0) fail(outPath, std::strerror(errno));
+  tmp = buf.data();
+  return fd;
+}
+
 // OpenVDB's io::File::write opens its own stream and never checks it after writing
 // (a full disk gives a truncated file). The archive writer on a stream of ours, with
 // grid offsets (seekable) exactly as io::File writes them, lets us check.
@@ -90,29 +106,15 @@ class CheckedArchive : public openvdb::io::Archive {
 }  // namespace
 
 void checkVdbWritable(const std::string& outPath) {
-  if (outPath.empty()) throw std::runtime_error("no output path given");
-  std::error_code ec;
-  if (fs::is_directory(outPath, ec)) fail(outPath, "it is a directory");
-  std::string t = tempTemplate(outPath);
-  std::vector<char> buf(t.begin(), t.end());
-  buf.push_back('\0');
-  int fd = ::mkstemp(buf.data());
-  if (fd < 0) fail(outPath, std::strerror(errno));
-  ::close(fd);
-  ::unlink(buf.data());
+  std::string tmp;
+  ::close(createTemp(outPath, tmp));
+  ::unlink(tmp.c_str());
 }
 
 void writeVdbAtomically(const openvdb::GridPtrVec& grids, const openvdb::MetaMap& meta,
                         const std::string& outPath, std::optional<uint32_t> compression) {
-  if (outPath.empty()) throw std::runtime_error("no output path given");
-  std::error_code ec;
-  if (fs::is_directory(outPath, ec)) fail(outPath, "it is a directory");
-  std::string t = tempTemplate(outPath);
-  std::vector<char> buf(t.begin(), t.end());
-  buf.push_back('\0');
-  int fd = ::mkstemp(buf.data());
-  if (fd < 0) fail(outPath, std::strerror(errno));
-  std::string tmp(buf.data());
+  std::string tmp;
+  int fd = createTemp(outPath, tmp);
   SignalGuard guard(tmp);
   // mkstemp creates the file 0600; give the result the usual 0666 & ~umask, as any
   // file the user writes (Blender on another account must be able to read it).

@@ -43,6 +43,25 @@ inline Interval reconstructionRange(Interpolation interp, double mn, double mx) 
   return {mn - eps, mx + eps};
 }
 
+// The index-space box enclosing a world box under an affine world -> index map
+// (`toIndex(x, y, z, idx)`), through the box's 8 corners.
+template <class ToIndex>
+inline void indexBoxOf(const Interval& x, const Interval& y, const Interval& z,
+                       const ToIndex& toIndex, double lo[3], double hi[3]) {
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = INFINITY;
+    hi[k] = -INFINITY;
+  }
+  for (int c = 0; c < 8; ++c) {
+    double idx[3];
+    toIndex(c & 1 ? x.hi : x.lo, c & 2 ? y.hi : y.lo, c & 4 ? z.hi : z.lo, idx);
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], idx[k]);
+      hi[k] = std::max(hi[k], idx[k]);
+    }
+  }
+}
+
 // Index-space support of the kernel around a continuous index c: samples
 // floor(c) + lo .. floor(c) + hi are read (nearest: round(c)).
 inline int kernelLo(Interpolation i) { return i == Interpolation::Tricubic ? -1 : 0; }

@@ -209,16 +209,9 @@ class VdbDataset final : public Dataset {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     bool finite = std::isfinite(x.lo) && std::isfinite(x.hi) && std::isfinite(y.lo) &&
                   std::isfinite(y.hi) && std::isfinite(z.lo) && std::isfinite(z.hi);
-    if (finite) {
-      for (int c = 0; c < 8; ++c) {
-        double idx[3];
-        rawIndex(c & 1 ? x.hi : x.lo, c & 2 ? y.hi : y.lo, c & 4 ? z.hi : z.lo, idx);
-        for (int k = 0; k < 3; ++k) {
-          lo[k] = std::min(lo[k], idx[k]);
-          hi[k] = std::max(hi[k], idx[k]);
-        }
-      }
-    }
+    if (finite)
+      indexBoxOf(x, y, z, [this](double a, double b, double c, double* i) { rawIndex(a, b, c, i); },
+                 lo, hi);
     float mn, mx;
     bool whole = !finite;
     Coord a, b;
