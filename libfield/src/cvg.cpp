@@ -35,41 +35,41 @@ bool cvgOpFromName(const std::string& name, CvgOp& op) {
   return true;
 }
 
+// The opacity of the combination (the operator's rule on opacity alone).
+NodeId cvgOpacity(Dag& d, CvgOp op, NodeId O1, NodeId O2) {
+  const NodeId zero = d.constant(0), one = d.constant(1);
+  switch (op) {
+    case CvgOp::Union: return d.max(O1, O2);
+    case CvgOp::Intersection: return d.min(O1, O2);
+    case CvgOp::Difference: return d.max(zero, d.sub(O1, O2));
+    case CvgOp::Blend: return d.min(one, d.add(O1, O2));
+    case CvgOp::FogUnion: return d.add(O1, d.mul(d.sub(one, O1), O2));
+    case CvgOp::Trim: return d.select(d.make(Op::Gt, O2, zero), O1, zero);
+    case CvgOp::Cap: return O1;
+  }
+  return O1;
+}
+
 SpatialObject cvgCombine(Dag& d, CvgOp op, const SpatialObject& o1,
                          const SpatialObject& o2) {
   const NodeId O1 = o1.opacity, O2 = o2.opacity;
   const NodeId zero = d.constant(0), one = d.constant(1);
   SpatialObject r;
+  r.opacity = cvgOpacity(d, op, O1, O2);
+  // Each ray class sees the combination of what it sees of the parts.
+  if (o1.hasViews() || o2.hasViews())
+    for (int c = 0; c < kNumRayClasses; ++c)
+      r.views[c] = cvgOpacity(d, op, o1.view(RayClass(c)), o2.view(RayClass(c)));
   NodeId takeFirst = kNoNode;  // condition: attributes of o1 where non-zero
   NodeId fogWeight2 = kNoNode;
   switch (op) {
-    case CvgOp::Union:
-      r.opacity = d.max(O1, O2);
-      takeFirst = d.make(Op::Ge, O1, O2);
-      break;
-    case CvgOp::Intersection:
-      r.opacity = d.min(O1, O2);
-      takeFirst = d.make(Op::Le, O1, O2);
-      break;
+    case CvgOp::Union: takeFirst = d.make(Op::Ge, O1, O2); break;
+    case CvgOp::Intersection: takeFirst = d.make(Op::Le, O1, O2); break;
     case CvgOp::Difference:
-      r.opacity = d.max(zero, d.sub(O1, O2));
-      takeFirst = one;
-      break;
-    case CvgOp::Blend:
-      r.opacity = d.min(one, d.add(O1, O2));
-      break;
-    case CvgOp::FogUnion:
-      fogWeight2 = d.mul(d.sub(one, O1), O2);
-      r.opacity = d.add(O1, fogWeight2);
-      break;
-    case CvgOp::Trim:
-      r.opacity = d.select(d.make(Op::Gt, O2, zero), O1, zero);
-      takeFirst = one;
-      break;
-    case CvgOp::Cap:
-      r.opacity = O1;
-      takeFirst = d.make(Op::Le, O2, zero);
-      break;
+    case CvgOp::Trim: takeFirst = one; break;
+    case CvgOp::Blend: break;
+    case CvgOp::FogUnion: fogWeight2 = d.mul(d.sub(one, O1), O2); break;
+    case CvgOp::Cap: takeFirst = d.make(Op::Le, O2, zero); break;
   }
   for (const std::string& name : attributeUnion(o1, o2)) {
     NodeId a1 = o1.getOrDefault(d, name), a2 = o2.getOrDefault(d, name);

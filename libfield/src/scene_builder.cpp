@@ -104,7 +104,7 @@ const std::set<std::string>& builtinFunctions() {
       "length", "dot", "cross", "normalize", "distance", "union", "intersection",
       "intersect", "difference", "blend", "fog_union", "trim", "cap", "translate",
       "scale", "rotate", "noise", "fbm", "turbulence", "bias", "gain", "stripes", "checker",
-      "wood", "marble", "ramp", "lut", "volume", "image", "images", "warp", "twist", "bend", "taper", "open_up"};
+      "wood", "marble", "ramp", "lut", "volume", "image", "images", "warp", "twist", "bend", "taper", "open_up", "toggle"};
   return s;
 }
 
@@ -389,6 +389,7 @@ class Builder {
   Value objectBlock(const Stmt& st) {
     SpatialObject o;
     std::map<std::string, const BlockEntry*> seen;
+    std::map<std::string, NodeId> flags;
     for (const BlockEntry& e : st.entries) {
       auto it = seen.find(e.key);
       if (it != seen.end())
@@ -400,11 +401,74 @@ class Builder {
         throw SceneError(e.value->loc, "attribute '" + e.key + "' must be a scalar field, found " +
                                            typeName(v.type));
       if (e.key == "opacity") o.opacity = v.s;
+      else if (isEffectFlag(e.key)) flags[e.key] = v.s;
       else o.attributes[e.key] = v.s;
     }
     if (o.opacity == kNoNode)
       throw SceneError(st.nameLoc, "object '" + st.name + "' has no 'opacity' attribute");
-    return Value::object(o);
+    return Value::object(applyFlags(o, flags));
+  }
+
+  // ---------------------------------------------------------------- effect flags
+  // vlib's vlToggle: which rays see an object. `visible` (primary rays), `in_reflections`
+  // (reflected and refracted rays), `casts_shadows` (shadow rays) scale the opacity that
+  // class of rays sees; `refracts` scales the refraction field; `receives_shadows` is an
+  // attribute (1: lit through shadow rays, 0: unoccluded) and is scaled too. Values are
+  // fields, clamped to [0, 1]; usually the constants 0 and 1.
+  static bool isEffectFlag(const std::string& k) {
+    return k == "visible" || k == "in_reflections" || k == "casts_shadows" || k == "refracts";
+  }
+  static const std::vector<std::string>& toggleOptions() {
+    static const std::vector<std::string> k = {"visible", "in_reflections", "casts_shadows",
+                                               "receives_shadows", "refracts"};
+    return k;
+  }
+
+  SpatialObject applyFlags(SpatialObject o, const std::map<std::string, NodeId>& flags) {
+    Dag& d = *dag_;
+    auto unit = [&](NodeId f) { return d.clamp(f, d.constant(0), d.constant(1)); };
+    auto isOne = [&](NodeId f) { return d.isConst(f) && d.constValue(f) >= 1.0; };
+    static const std::pair<const char*, RayClass> kViews[] = {
+        {"visible", RayClass::Primary},
+        {"in_reflections", RayClass::Secondary},
+        {"casts_shadows", RayClass::Shadow}};
+    for (const auto& [name, cls] : kViews) {
+      auto it = flags.find(name);
+      if (it == flags.end() || isOne(it->second)) continue;
+      o.views[int(cls)] = d.mul(o.view(cls), unit(it->second));
+    }
+    for (const char* name : {"refracts", "receives_shadows"}) {
+      auto it = flags.find(name);
+      if (it == flags.end() || isOne(it->second)) continue;
+      const std::string attr = std::string(name) == "refracts" ? "refraction" : name;
+      o.attributes[attr] = d.mul(o.getOrDefault(d, attr), unit(it->second));
+    }
+    return o;
+  }
+
+  // toggle(object, visible = 0, casts_shadows = 1, ...): the object with effect flags.
+  Value toggle(const Expr& e, const Scope* sc) {
+    CallArgs a = splitArgs(e, toggleOptions());
+    if (a.pos.size() != 1)
+      throw SceneError(e.loc, "'toggle' expects one object and flags, e.g. "
+                              "toggle(tank, visible = 0), got " +
+                                  plural(a.pos.size(), "positional argument"));
+    Value v = eval(*a.pos[0], sc);
+    if (v.type != Type::Object)
+      throw SceneError(a.pos[0]->loc,
+                       std::string("argument 1 of 'toggle' must be an object, found ") +
+                           typeName(v.type));
+    if (a.named.empty())
+      throw SceneError(e.loc, "'toggle' without flags does nothing (flags: visible, "
+                              "in_reflections, casts_shadows, receives_shadows, refracts)");
+    std::map<std::string, NodeId> flags;
+    for (const auto& [key, x] : a.named) {
+      Value f = eval(*x, sc);
+      if (f.type != Type::Scalar)
+        throw SceneError(x->loc, "flag '" + key + "' must be a scalar, found " + typeName(f.type));
+      flags[key] = f.s;
+    }
+    return Value::object(applyFlags(v.obj, flags));
   }
 
   Value objectTerm(const Stmt& st) {
@@ -633,7 +697,7 @@ class Builder {
   // Builtins that take `key = value` options.
   static bool takesNamedArgs(const std::string& n) {
     return n == "volume" || n == "image" || n == "images" || n == "twist" || n == "taper" ||
-           n == "open_up";
+           n == "open_up" || n == "toggle";
   }
 
   Value call(const Expr& e, const Scope* sc) {
@@ -814,6 +878,7 @@ class Builder {
     if (Value r; procedural(e, sc, r)) return r;
     if (Value r; discrete(e, sc, r)) return r;
     if (Value r; spatialMap(e, sc, r)) return r;
+    if (n == "toggle") return toggle(e, sc);
     CvgOp cop;
     if (cvgOpFromName(n, cop)) {
       bool variadic = cop == CvgOp::Union || cop == CvgOp::Intersection ||
@@ -1120,12 +1185,7 @@ class Builder {
     switch (v.type) {
       case Type::Scalar: return Value::scalar(f(v.s));
       case Type::Vec3: return Value::vec(f(v.v[0]), f(v.v[1]), f(v.v[2]));
-      case Type::Object: {
-        SpatialObject o;
-        o.opacity = f(v.obj.opacity);
-        for (const auto& kv : v.obj.attributes) o.attributes[kv.first] = f(kv.second);
-        return Value::object(o);
-      }
+      case Type::Object: return Value::object(v.obj.mapNodes(f));
       case Type::List: break;
     }
     return v;

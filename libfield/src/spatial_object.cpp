@@ -16,6 +16,8 @@ const std::vector<AttributeInfo>& standardAttributes() {
       {"refraction", 0.0, "proportion of light refracted, [0, 1]"},
       {"ior", 1.0, "relative refractive index (1: no bending)"},
       {"geometry", 0.0, "field whose gradient gives normals (default: opacity)"},
+      {"receives_shadows", 1.0,
+       "1: lights reach the object through shadow rays; 0: unoccluded (no shadows on it)"},
   };
   return kAttrs;
 }
@@ -37,6 +39,25 @@ std::optional<NodeId> SpatialObject::get(const std::string& name) const {
   auto it = attributes.find(name);
   if (it == attributes.end()) return std::nullopt;
   return it->second;
+}
+
+const char* rayClassName(RayClass c) {
+  switch (c) {
+    case RayClass::Primary: return "primary";
+    case RayClass::Secondary: return "secondary";
+    case RayClass::Shadow: return "shadow";
+  }
+  return "?";
+}
+
+NodeId SpatialObject::anyView(Dag& dag) const {
+  if (!hasViews()) return opacity;
+  NodeId r = view(RayClass::Primary);
+  for (int c = 1; c < kNumRayClasses; ++c) {
+    NodeId v = view(RayClass(c));
+    if (v != r) r = dag.max(r, v);
+  }
+  return r;
 }
 
 NodeId SpatialObject::getOrDefault(Dag& dag, const std::string& name) const {

@@ -101,11 +101,7 @@ NodeId transformField(Dag& dag, NodeId f, const Affine& M) {
 SpatialObject transformObject(Dag& dag, const SpatialObject& o, const Affine& M) {
   PointMap q = inversePoint(dag, M);
   std::unordered_map<NodeId, NodeId> memo;  // shared: common subfields map once
-  SpatialObject r;
-  r.opacity = dag.substitute(o.opacity, q.x, q.y, q.z, memo);
-  for (const auto& kv : o.attributes)
-    r.attributes[kv.first] = dag.substitute(kv.second, q.x, q.y, q.z, memo);
-  return r;
+  return o.mapNodes([&](NodeId n) { return dag.substitute(n, q.x, q.y, q.z, memo); });
 }
 
 }  // namespace field

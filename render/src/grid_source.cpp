@@ -22,9 +22,13 @@ namespace render {
 namespace {
 
 // Float attribute grids the shading reads (the block arrays in the same order below).
-constexpr int kNumAttr = 7;
+constexpr int kNumAttr = 8;
 const char* kAttrNames[kNumAttr] = {"ambient",    "diffuse",    "specular", "shininess",
-                                    "reflection", "refraction", "ior"};
+                                    "reflection", "refraction", "ior",      "receives_shadows"};
+// What each class of rays sees, in our files of scenes with effect flags (voxelize
+// writes them; `density` is then what any class sees).
+const char* kViewNames[field::kNumRayClasses] = {"density_primary", "density_secondary",
+                                                 "density_shadow"};
 
 std::string gridList(const openvdb::GridPtrVec& grids) {
   std::ostringstream s;
@@ -94,6 +98,7 @@ struct GridSource::Impl {
   openvdb::FloatGrid::Ptr density;  // or the level set
   openvdb::Vec3SGrid::Ptr color;
   openvdb::FloatGrid::Ptr attr[kNumAttr];
+  openvdb::FloatGrid::Ptr views[field::kNumRayClasses];  // per ray class, when present
   openvdb::FloatGrid::Ptr geometry;
   bool levelSet = false;
   bool ours = false;
@@ -266,7 +271,8 @@ struct FloatChannel {
 
 class GridSampler : public FieldSampler {
  public:
-  explicit GridSampler(const GridSource::Impl& m) : m_(m), density_(*m.density, m.origin) {
+  GridSampler(const GridSource::Impl& m, RayClass cls) : m_(m), density_(*m.density, m.origin) {
+    if (m.views[int(cls)]) view_ = std::make_unique<FloatChannel>(*m.views[int(cls)], m.origin);
     if (m.color) color_ = std::make_unique<VecSampler>(colorAcc(), m.color->transform());
     for (int i = 0; i < kNumAttr; ++i)
       if (m.attr[i]) attr_[i] = std::make_unique<FloatChannel>(*m.attr[i], m.origin);
@@ -275,11 +281,13 @@ class GridSampler : public FieldSampler {
   }
 
   void opacity(const float* x, const float* y, const float* z, float* out, size_t n) override {
-    for (size_t i = 0; i < n; ++i) out[i] = m_.opacityOf(density_.at(x[i], y[i], z[i]));
+    const FloatChannel& d = view_ ? *view_ : density_;
+    for (size_t i = 0; i < n; ++i) out[i] = m_.opacityOf(d.at(x[i], y[i], z[i]));
   }
   void opticalDepth(const float* x, const float* y, const float* z, float* out,
                     size_t n) override {
-    for (size_t i = 0; i < n; ++i) out[i] = m_.tauOf(density_.at(x[i], y[i], z[i]));
+    const FloatChannel& d = view_ ? *view_ : density_;
+    for (size_t i = 0; i < n; ++i) out[i] = m_.tauOf(d.at(x[i], y[i], z[i]));
   }
 
   void scalar(const float* x, const float* y, const float* z, float* out, size_t n) override {
@@ -308,7 +316,7 @@ class GridSampler : public FieldSampler {
     // voxels: the apron voxels voxelize writes around an object (density 0) hold
     // whatever the scene's field is there — another object's colour, a CVG tie — and
     // plain trilinear interpolation would bleed it into the object's surface.
-    float* dst[kNumAttr] = {o.ka, o.kd, o.ks, o.shin, o.refl, o.refr, o.ior};
+    float* dst[kNumAttr] = {o.ka, o.kd, o.ks, o.shin, o.refl, o.refr, o.ior, o.recv};
     bool anyAttr = bool(color_);
     for (int a = 0; a < kNumAttr; ++a) anyAttr |= bool(attr_[a]);
     for (size_t i = 0; anyAttr && i < n; ++i) {
@@ -374,7 +382,8 @@ class GridSampler : public FieldSampler {
   }
 
   const GridSource::Impl& m_;
-  FloatChannel density_;
+  FloatChannel density_;               // what any class of rays sees; attribute weights
+  std::unique_ptr<FloatChannel> view_;  // this sampler's class, when the file has views
   std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> colorAcc_;
   std::unique_ptr<VecSampler> color_;
   std::unique_ptr<FloatChannel> attr_[kNumAttr];
@@ -481,7 +490,12 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
       for (int a = 0; a < kNumAttr; ++a)
         if (g->getName() == kAttrNames[a] && g->isType<openvdb::FloatGrid>())
           m.attr[a] = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
+      for (int c = 0; c < field::kNumRayClasses; ++c)
+        if (g->getName() == kViewNames[c] && g->isType<openvdb::FloatGrid>())
+          m.views[c] = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
     }
+    for (const auto& v : m.views)
+      if (v) checkFinite(*v, path);
     // Attribute grids feed the image too: the same refusal as for the density.
     if (m.color) checkFinite(*m.color, path);
     if (m.geometry) checkFinite(*m.geometry, path);
@@ -517,7 +531,15 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
 GridSource::~GridSource() = default;
 
 std::unique_ptr<FieldSampler> GridSource::makeSampler() const {
-  return std::make_unique<GridSampler>(*impl_);
+  return std::make_unique<GridSampler>(*impl_, RayClass::Primary);
+}
+std::unique_ptr<FieldSampler> GridSource::makeSampler(RayClass c) const {
+  return std::make_unique<GridSampler>(*impl_, c);
+}
+bool GridSource::hasViews() const {
+  for (const auto& v : impl_->views)
+    if (v) return true;
+  return false;
 }
 Aabb GridSource::bounds() const { return impl_->box; }
 dvec3 GridSource::origin() const { return impl_->origin; }

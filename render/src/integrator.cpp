@@ -65,20 +65,27 @@ struct Spans {
 };
 
 struct Context {
-  std::unique_ptr<FieldSampler> sampler;
+  std::unique_ptr<FieldSampler> sampler;  // what primary rays see
+  // Per class of rays (effect flags): the sampler whose opacity that class sees; all
+  // `sampler` unless the source has views.
+  std::unique_ptr<FieldSampler> ownViews[2];
+  FieldSampler* view[field::kNumRayClasses] = {nullptr, nullptr, nullptr};
   std::unique_ptr<SpanWalker> walk, shadowWalk;  // primary and shadow rays
   // Secondary rays of the ray tree: one walker per recursion level, made on demand.
   std::vector<std::unique_ptr<SpanWalker>> nested;
   std::function<std::unique_ptr<SpanWalker>()> makeWalker;
   float x[K], y[K], z[K], t[K], op[K], w[K];
   float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
-  float refl[K], refr[K], ior[K];
+  float refl[K], refr[K], ior[K], recv[K];
   float sx[K], sy[K], sz[K], sop[K];
   int idx[K];
   float lum[K];  // the illumination L at shaded samples (render/npr.h)
   std::unique_ptr<field::BatchEvaluator> npr[4];  // opacity, red, green, blue
   Counters n;
-  ShadingBlock block() { return {r, g, b, ka, kd, ks, shin, gx, gy, gz, refl, refr, ior}; }
+  ShadingBlock block() {
+    std::fill(recv, recv + K, 1.f);  // sources without receives_shadows leave it
+    return {r, g, b, ka, kd, ks, shin, gx, gy, gz, refl, refr, ior, recv};
+  }
   SpanWalker* walker(int nest) {
     if (nest == 0) return walk.get();
     while (int(nested.size()) < nest) nested.push_back(makeWalker());
@@ -208,7 +215,7 @@ class Marcher {
     while (t < t1 && T > 1e-3f) {
       int m = gather(sp, ray, t, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
       if (!m) break;
-      c.sampler->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
+      c.view[int(RayClass::Shadow)]->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
       c.n.shadow += m;
       float tau = 0.f;
       for (int i = 0; i < m; ++i) tau += c.sop[i];
@@ -243,6 +250,8 @@ class Marcher {
           size_t li = size_t(&L - s_.lights.data());
           T = caches_.empty() ? shadow(c, p, L)
                               : caches_[li]->lookup(p, [&](const dvec3& v) { return shadow(c, v, L); });
+          const float recv = std::min(std::max(c.recv[q], 0.f), 1.f);
+          if (recv < 1.f) T = 1.f - recv * (1.f - T);  // receives_shadows
         }
         vec3 lc = vec3(L.color) * T;
         const float lcLum = 0.2126f * lc.r + 0.7152f * lc.g + 0.0722f * lc.b;
@@ -503,8 +512,10 @@ class Marcher {
         }
       }
       int cnt = 0;
+      // Rays after a reflection or a bend see what secondary rays see.
+      FieldSampler* S = c.view[int(level > 0 ? RayClass::Secondary : RayClass::Primary)];
       if (!restart) {
-        c.sampler->opticalDepth(c.x, c.y, c.z, c.op, m);
+        S->opticalDepth(c.x, c.y, c.z, c.op, m);
         c.n.opacity += m;
         // Alphas first (front to back), so only samples before termination are shaded.
         float Tsim = T;
@@ -524,7 +535,7 @@ class Marcher {
           pz[q] = c.z[c.idx[q]];
         }
         ShadingBlock blk = c.block();
-        c.sampler->shading(px, py, pz, cnt, blk);
+        S->shading(px, py, pz, cnt, blk);
         c.n.shading += cnt;
         shade(c, cnt, ray.dir);
       }
@@ -759,6 +770,13 @@ Image renderImage(const FieldSource& source, const Camera& camera,
   tbb::enumerable_thread_specific<Context> contexts([&] {
     Context c;
     c.sampler = source.makeSampler();
+    for (FieldSampler*& v : c.view) v = c.sampler.get();
+    if (source.hasViews()) {
+      c.ownViews[0] = source.makeSampler(RayClass::Secondary);
+      c.ownViews[1] = source.makeSampler(RayClass::Shadow);
+      c.view[int(RayClass::Secondary)] = c.ownViews[0].get();
+      c.view[int(RayClass::Shadow)] = c.ownViews[1].get();
+    }
     c.walk = makeWalker();
     c.shadowWalk = makeWalker();
     c.makeWalker = makeWalker;

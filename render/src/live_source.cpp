@@ -39,16 +39,20 @@ struct CompiledField {
   }
 };
 
-constexpr int kNumShading = 10;
+constexpr int kNumShading = 11;
 const char* kShadingNames[kNumShading] = {"red",      "green",     "blue",       "ambient",
                                           "diffuse",  "specular",  "shininess",  "reflection",
-                                          "refraction", "ior"};
+                                          "refraction", "ior",     "receives_shadows"};
 
 }  // namespace
 
 struct LiveSource::Compiled {
   dvec3 origin{0, 0, 0};  // of the local frame the fields are compiled in
-  CompiledField opacity;
+  // The opacity each class of rays sees (the same tape for every class unless the
+  // scene has effect flags), and where any class sees matter (for maxOpacity).
+  CompiledField opacity[field::kNumRayClasses];
+  field::Program anyOpacity;
+  bool hasViews = false;
   CompiledField shading[kNumShading];
   CompiledField geometry;  // its gradient gives the normal; its value is the iso scalar
 };
@@ -57,21 +61,22 @@ namespace {
 
 class LiveSampler : public FieldSampler {
  public:
-  explicit LiveSampler(std::shared_ptr<const LiveSource::Compiled> c) : c_(std::move(c)) {
-    if (!c_->opacity.constant) opacity_.emplace_back(c_->opacity.tape);
+  LiveSampler(std::shared_ptr<const LiveSource::Compiled> c, RayClass cls)
+      : c_(std::move(c)), op_(c_->opacity[int(cls)]) {
+    if (!op_.constant) opacity_.emplace_back(op_.tape);
     for (int i = 0; i < kNumShading; ++i)
       if (!c_->shading[i].constant) shadingEval_[i] = std::make_unique<field::BatchEvaluator>(c_->shading[i].tape);
     if (!c_->geometry.constant) {
       gradient_ = std::make_unique<field::GradientEvaluator>(c_->geometry.tape);
       geometryValue_ = std::make_unique<field::BatchEvaluator>(c_->geometry.tape);
     }
-    interval_ = std::make_unique<field::IntervalEvaluator>(c_->opacity.program);
+    interval_ = std::make_unique<field::IntervalEvaluator>(c_->anyOpacity);
     scratch_.resize(field::BatchEvaluator::kLanes);
   }
 
   void opacity(const float* x, const float* y, const float* z, float* out, size_t n) override {
-    if (c_->opacity.constant) {
-      std::fill(out, out + n, std::clamp(c_->opacity.value, 0.f, 1.f));
+    if (op_.constant) {
+      std::fill(out, out + n, std::clamp(op_.value, 0.f, 1.f));
       return;
     }
     opacity_[0].eval(x, y, z, out, n);
@@ -85,7 +90,8 @@ class LiveSampler : public FieldSampler {
 
   void shading(const float* x, const float* y, const float* z, size_t n,
                ShadingBlock& o) override {
-    float* dst[kNumShading] = {o.r, o.g, o.b, o.ka, o.kd, o.ks, o.shin, o.refl, o.refr, o.ior};
+    float* dst[kNumShading] = {o.r,    o.g,    o.b,    o.ka,  o.kd,  o.ks,
+                               o.shin, o.refl, o.refr, o.ior, o.recv};
     for (int i = 0; i < kNumShading; ++i) {
       if (c_->shading[i].constant) std::fill(dst[i], dst[i] + n, c_->shading[i].value);
       else shadingEval_[i]->eval(x, y, z, dst[i], n);
@@ -100,8 +106,9 @@ class LiveSampler : public FieldSampler {
     }
   }
 
+  // Bounds every class's opacity: one occupancy grid serves every class of rays.
   double maxOpacity(const Aabb& b) override {
-    if (c_->opacity.constant) return std::clamp<double>(c_->opacity.value, 0, 1);
+    if (c_->anyOpacity.isConstant()) return std::clamp<double>(c_->anyOpacity.constantValue(), 0, 1);
     const dvec3 o = c_->origin;  // world box -> local frame
     field::Interval r = interval_->eval({b.lo.x - o.x, b.hi.x - o.x}, {b.lo.y - o.y, b.hi.y - o.y},
                                         {b.lo.z - o.z, b.hi.z - o.z});
@@ -110,6 +117,7 @@ class LiveSampler : public FieldSampler {
 
  private:
   std::shared_ptr<const LiveSource::Compiled> c_;
+  const CompiledField& op_;  // this sampler's class of rays
   std::vector<field::BatchEvaluator> opacity_;
   std::unique_ptr<field::BatchEvaluator> shadingEval_[kNumShading];
   std::unique_ptr<field::GradientEvaluator> gradient_;
@@ -158,7 +166,13 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
   };
   auto c = std::make_shared<Compiled>();
   const field::SpatialObject& o = scene.root;
-  c->opacity = CompiledField::make(dag, local(o.opacity));
+  for (int k = 0; k < field::kNumRayClasses; ++k) {
+    const field::NodeId v = o.view(RayClass(k));
+    const field::NodeId first = o.view(RayClass::Primary);
+    c->opacity[k] = k > 0 && v == first ? c->opacity[0] : CompiledField::make(dag, local(v));
+  }
+  c->hasViews = o.hasViews();
+  c->anyOpacity = field::Program::compile(dag, local(o.anyView(dag)));
   for (int i = 0; i < kNumShading; ++i) {
     auto n = o.get(kShadingNames[i]);
     c->shading[i] = n ? CompiledField::make(dag, local(*n))
@@ -173,11 +187,17 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
 LiveSource::~LiveSource() = default;
 
 std::unique_ptr<FieldSampler> LiveSource::makeSampler() const {
-  return std::make_unique<LiveSampler>(compiled_);
+  return std::make_unique<LiveSampler>(compiled_, RayClass::Primary);
 }
 
+std::unique_ptr<FieldSampler> LiveSource::makeSampler(RayClass c) const {
+  return std::make_unique<LiveSampler>(compiled_, c);
+}
+
+bool LiveSource::hasViews() const { return compiled_->hasViews; }
+
 Aabb opacityBounds(const field::Scene& scene, const Aabb& search, int depth) {
-  field::Program prog = field::Program::compile(*scene.dag, scene.root.opacity);
+  field::Program prog = field::Program::compile(*scene.dag, scene.root.anyView(*scene.dag));
   field::IntervalEvaluator ie(prog);
   std::vector<Aabb> level{search}, next;
   Aabb result;

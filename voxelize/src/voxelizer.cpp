@@ -586,8 +586,26 @@ struct Plan {
 
 // ---------------------------------------------------------------------------------------
 
+// Grids of the opacity each class of rays sees, written when the scene has effect flags
+// (docs/scene-language.md, "Effect flags"); `density` then holds what any class sees.
+const char* const kViewGrids[field::kNumRayClasses] = {"density_primary", "density_secondary",
+                                                       "density_shadow"};
+
+namespace {
+int viewGridIndex(const std::string& name) {
+  for (int c = 0; c < field::kNumRayClasses; ++c)
+    if (name == kViewGrids[c]) return c;
+  return -1;
+}
+}  // namespace
+
 std::vector<std::string> availableFields(const field::Scene& scene) {
   std::vector<std::string> out{"density"};
+  if (scene.root.hasViews()) {  // the views that differ from what any class sees
+    const field::NodeId any = scene.root.anyView(*scene.dag);
+    for (int c = 0; c < field::kNumRayClasses; ++c)
+      if (scene.root.view(field::RayClass(c)) != any) out.push_back(kViewGrids[c]);
+  }
   const auto& attrs = scene.root.attributes;
   if (attrs.count("red") || attrs.count("green") || attrs.count("blue")) out.push_back("color");
   for (auto& kv : attrs)
@@ -598,7 +616,7 @@ std::vector<std::string> availableFields(const field::Scene& scene) {
 bool deriveBounds(const field::Scene& scene, double lo[3], double hi[3]) {
   if (!scene.dag || scene.root.opacity == field::kNoNode)
     throw VoxelizeError("the scene has no object to voxelise");
-  field::Program prog = field::Program::compile(*scene.dag, scene.root.opacity);
+  field::Program prog = field::Program::compile(*scene.dag, scene.root.anyView(*scene.dag));
   field::IntervalEvaluator ie(prog);
   const double L = 1e4;
   double a[3] = {-L, -L, -L}, b[3] = {L, L, L};
@@ -680,6 +698,17 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
         p.spec.nodes.push_back(it == attrs.end() ? field::kNoNode : it->second);
         p.spec.constants.push_back(float(field::attributeDefault(c)));
       }
+    } else if (int v = viewGridIndex(f); v >= 0) {
+      // sigma of one class's view, as an expression: -ln(1 - clamp(O, 0, cap)) / Delta
+      // (opacityToDensity), sampled on the density support like an attribute.
+      field::Dag& d = *scene.dag;
+      field::NodeId O = d.clamp(scene.root.view(field::RayClass(v)), d.constant(0),
+                                d.constant(kMaxOpacity));
+      p.kind = Plan::Float;
+      p.spec.fields.push_back(f);
+      p.spec.nodes.push_back(
+          d.div(d.neg(d.make(field::Op::Log, d.sub(d.constant(1), O))), d.constant(delta)));
+      p.spec.constants.push_back(0.f);
     } else {
       p.kind = Plan::Float;
       p.spec.fields.push_back(f);
@@ -774,7 +803,10 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   if (!(h > 0) || !std::isfinite(h)) throw VoxelizeError("bad voxel size " + fmtDouble(h));
   Geometry geo = geometryFor(h);
   std::unordered_map<field::NodeId, field::NodeId> localMemo;
-  ProgPtr opacity = compileIn(geo, localMemo, scene.root.opacity);
+  // The density support: where any class of rays sees matter (the opacity itself for a
+  // scene without effect flags).
+  const field::NodeId supportOpacity = scene.root.anyView(*scene.dag);
+  ProgPtr opacity = compileIn(geo, localMemo, supportOpacity);
   for (auto& p : plans)
     for (field::NodeId n : p.spec.nodes)
       p.spec.progs.push_back(n == field::kNoNode ? nullptr : compileIn(geo, localMemo, n));
@@ -787,7 +819,7 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
       ProgPtr prog = opacity;
       if (g.o[0] != geo.o[0] || g.o[1] != geo.o[1] || g.o[2] != geo.o[2]) {
         std::unordered_map<field::NodeId, field::NodeId> memo;  // another lattice, another frame
-        prog = compileIn(g, memo, scene.root.opacity);
+        prog = compileIn(g, memo, supportOpacity);
       }
       DensityCollect c = db.run(prog);
       aborted = db.aborted.load();

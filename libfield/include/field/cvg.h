@@ -14,6 +14,10 @@
 //
 // An attribute neither operand sets stays unset. `geometry` falls back to each
 // operand's opacity when only one operand sets it.
+//
+// Effect flags (SpatialObject::views): when an operand has per-ray-class opacities,
+// every class's view of the result is the operator's opacity rule applied to the
+// operands' views of that class; attributes are still selected by the matter opacity.
 #pragma once
 #include "field/spatial_object.h"
 
@@ -25,6 +29,8 @@ enum class CvgOp { Union, Intersection, Difference, Blend, FogUnion, Trim, Cap }
 
 SpatialObject cvgCombine(Dag& dag, CvgOp op, const SpatialObject& o1,
                          const SpatialObject& o2);
+// The operator's rule on opacity alone (the table above).
+NodeId cvgOpacity(Dag& dag, CvgOp op, NodeId O1, NodeId O2);
 
 // "union", "intersection" (also "intersect"), "difference", "blend", "fog_union",
 // "trim", "cap". Returns false for other names.

@@ -5,6 +5,7 @@
 // (attributeDefault), never evaluated per point: "model only what a scene needs".
 #pragma once
 #include "field/dag.h"
+#include "field/ray_class.h"
 
 #include <map>
 #include <optional>
@@ -27,8 +28,35 @@ double attributeDefault(const std::string& name);
 bool isStandardAttribute(const std::string& name);
 
 struct SpatialObject {
-  NodeId opacity = kNoNode;
+  NodeId opacity = kNoNode;  // the matter: what CVG selects attributes by
   std::map<std::string, NodeId> attributes;  // set attributes only, never "opacity"
+  // The opacity each class of rays sees (effect flags: an object invisible to primary
+  // rays that still casts a shadow has views[Primary] = 0). kNoNode: `opacity`. CVG
+  // combines each view with the operator's opacity rule, so a view of a composite is
+  // the composite of its parts' views.
+  NodeId views[kNumRayClasses] = {kNoNode, kNoNode, kNoNode};
+  NodeId view(RayClass c) const {
+    NodeId v = views[int(c)];
+    return v == kNoNode ? opacity : v;
+  }
+  bool hasViews() const {
+    for (NodeId v : views)
+      if (v != kNoNode && v != opacity) return true;
+    return false;
+  }
+  // Where any class of rays sees matter: max over the distinct views (`opacity` when
+  // the object has none). Bounds and empty-space skipping use it.
+  NodeId anyView(Dag& dag) const;
+  // The same object with every node (opacity, views, attributes) mapped by f.
+  template <class F>
+  SpatialObject mapNodes(F&& f) const {
+    SpatialObject r;
+    r.opacity = f(opacity);
+    for (int c = 0; c < kNumRayClasses; ++c)
+      if (views[c] != kNoNode) r.views[c] = f(views[c]);
+    for (const auto& kv : attributes) r.attributes[kv.first] = f(kv.second);
+    return r;
+  }
 
   bool has(const std::string& name) const { return attributes.count(name) != 0; }
   // The attribute's node, or nullopt when unset (use attributeDefault).

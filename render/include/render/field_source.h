@@ -4,6 +4,7 @@
 // shadows, early termination, empty-space skipping — lives in the shared integrator,
 // so direct-versus-indirect comparisons isolate the representation.
 #pragma once
+#include "field/ray_class.h"
 #include "render/geometry.h"
 
 #include <cstddef>
@@ -18,7 +19,13 @@ struct ShadingBlock {
   float *ka, *kd, *ks, *shin;  // Phong coefficients and exponent
   float *gx, *gy, *gz;         // gradient of the geometry field (unnormalised)
   float *refl, *refr, *ior;    // reflection, refraction proportions; refractive index
+  // How much the lights' shadow rays count at the sample (the `receives_shadows` effect
+  // flag: 1 shadowed as usual, 0 lit unoccluded). Preset to 1 by the integrator: a
+  // source without the field leaves it alone.
+  float* recv;
 };
+
+using field::RayClass;
 
 // Ray-tree depth control a source carries from its scene (the render block's
 // max_depth and min_contribution); IntegratorSettings may override it.
@@ -72,6 +79,15 @@ class FieldSource {
  public:
   virtual ~FieldSource() = default;
   virtual std::unique_ptr<FieldSampler> makeSampler() const = 0;
+  // A sampler whose opacity is what rays of class `c` see (per-object effect flags:
+  // an object may be invisible to primary rays and still cast shadows). Its maxOpacity
+  // and the source's span walkers bound every class's opacity. The default: every
+  // class sees the same opacity.
+  virtual std::unique_ptr<FieldSampler> makeSampler(RayClass /*c*/) const {
+    return makeSampler();
+  }
+  // Whether some class of rays sees a different opacity (makeSampler(c) differs).
+  virtual bool hasViews() const { return false; }
   // A box outside which opacity is zero (world coordinates).
   virtual Aabb bounds() const = 0;
   // The origin of the samplers' local frame (world coordinates).

@@ -46,6 +46,10 @@ class GridSource : public FieldSource {
   ~GridSource() override;
 
   std::unique_ptr<FieldSampler> makeSampler() const override;
+  // Files of scenes with effect flags hold density_primary / _secondary / _shadow
+  // (what each class of rays sees; `density` is what any class sees).
+  std::unique_ptr<FieldSampler> makeSampler(RayClass c) const override;
+  bool hasViews() const override;
   Aabb bounds() const override;
   dvec3 origin() const override;
   double samplingDistance() const override;

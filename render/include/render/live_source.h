@@ -16,6 +16,8 @@ class LiveSource : public FieldSource {
   explicit LiveSource(const field::Scene& scene, const Aabb& bounds = Aabb());
   ~LiveSource() override;
   std::unique_ptr<FieldSampler> makeSampler() const override;
+  std::unique_ptr<FieldSampler> makeSampler(RayClass c) const override;
+  bool hasViews() const override;
   Aabb bounds() const override { return bounds_; }
   dvec3 origin() const override { return origin_; }
   double samplingDistance() const override { return delta_; }
@@ -33,7 +35,8 @@ class LiveSource : public FieldSource {
   RayTreeLimits rayTree_;
 };
 
-// Bounds of the region where the object's opacity may be non-zero, found by interval
+// Bounds of the region where the object's opacity (as any class of rays sees it) may be
+// non-zero, found by interval
 // analysis inside `search` (subdividing to `depth` levels). Empty when provably empty.
 Aabb opacityBounds(const field::Scene& scene, const Aabb& search, int depth = 6);
 
