@@ -76,25 +76,27 @@ TEST(RayTrace, TotalInternalReflectionBeyondTheCriticalAngle) {
 }
 
 // A glass slab |z| <= 0.25 (ior 1.5, refraction 1, nearly transparent) in front of a
-// marker plane whose red channel encodes x (green = 1). The centre pixel's ray comes in
+// marker plane whose red channel encodes x (green = 1) where the ray met the plane (the
+// sample read lies up to a step deeper: red is corrected along the 30-degree direction,
+// which rays leaving the slab have again). The centre pixel's ray comes in
 // at 30 degrees through the origin; where it hits the marker gives the lateral offset
 // t (tan(thi) - tan(tht)) = t sin(thi - tht) / (cos(tht) cos(thi)), the same for two
 // marker depths (the exit direction is parallel to the entry direction).
-static double markerX(double markerZ, int maxDepth, double ior) {
+static double markerX(double markerZ, int maxDepth, double ior, double step = 0.0025) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "object glass { opacity = abs(z) <= 0.25 && abs(x) < 1.9 ? 0.0002 : 0\n"
                 "  red = 0  green = 0  blue = 0  refraction = 1  ior = %g  geometry = -abs(z) }\n"
                 "object marker { opacity = z <= %g && z >= %g ? 1 : 0\n"
-                "  red = (x + 2) / 4  green = 1  blue = 0 }\n"
+                "  red = (x - (%g - z) * %.12g + 2) / 4  green = 1  blue = 0 }\n"
                 "render { sampling_distance = 0.01  bounds = (-2,-2,%g, 2,2,0.3) }\n",
-                ior, markerZ, markerZ - 0.1, markerZ - 0.12);
+                ior, markerZ, markerZ - 0.1, markerZ, std::tan(30 * kDeg), markerZ - 0.12);
   auto sc = scene(buf);
   LiveSource src(sc);
   const double th = 30 * kDeg;
   dvec3 eye(-3 * std::sin(th), 0, 3 * std::cos(th));
   Camera cam(eye, {0, 0, 0}, {0, 1, 0}, 1.0, 9, 9);
-  Image img = renderImage(src, cam, flatRt(9, 9, 0.0025, maxDepth));
+  Image img = renderImage(src, cam, flatRt(9, 9, step, maxDepth));
   const float* p = img.px(4, 4);
   EXPECT_GT(p[1], 0.9f);  // the marker was hit (green = 1 times the glass' transmittance)
   return 4.0 * p[0] / p[1] - 2.0;
@@ -107,10 +109,23 @@ TEST(RayTrace, SnellOnAHomogeneousSlabShiftsTheViewLaterally) {
     const double straight = -mz * std::tan(th);
     EXPECT_NEAR(markerX(mz, 0, 1.5), straight, 0.004) << "no ray tracing: straight line";
     EXPECT_NEAR(markerX(mz, 3, 1.0), straight, 0.004) << "ior 1: nothing bends";
-    // Tolerance: the bends happen at the first sample inside / outside the slab (up to
-    // a step of 0.0025 late), which moves the hit by at most about 2 * 0.0025 * 0.22.
+    // (The bends happen at the surfaces, RefractionBendsAtTheSurfaceNotAtTheSample
+    // below; the tolerance is the one of the straight rays.)
     EXPECT_NEAR(markerX(mz, 3, 1.5), straight - shift, 0.004) << "marker at z = " << mz;
   }
+}
+
+// The bends happen where the ray crosses the surface, found by bisection between the
+// sample in matter and the empty one before it (entering) or after it (leaving), not at
+// the sample itself, up to a step behind the surface. With the bends at the samples,
+// these coarse steps (0.5 / step = 8 to 21 samples across the slab) put the marker hit
+// 0.0031 to 0.0063 off (measured); at the surface it is within 1e-5.
+TEST(RayTrace, RefractionBendsAtTheSurfaceNotAtTheSample) {
+  const double th = 30 * kDeg, tt = std::asin(std::sin(th) / 1.5), t = 0.5;
+  const double shift = t * std::sin(th - tt) / (std::cos(tt) * std::cos(th));
+  const double straight = std::tan(th);  // marker at z = -1
+  for (double step : {0.0237, 0.04, 0.05, 0.063})
+    EXPECT_NEAR(markerX(-1.0, 3, 1.5, step), straight - shift, 0.0005) << "step " << step;
 }
 
 // A glass prism (a right triangle in xz): a ray coming straight down enters the top

@@ -218,6 +218,38 @@ class Marcher {
     return T;
   }
 
+  // Where a ray crosses the boundary of matter (a sample of alpha > 0) between `in` (in
+  // matter) and `out` (empty): bisection to a 1/1024 of the segment. Returns the last
+  // point found in matter; N (facing against dir) becomes the geometry normal there
+  // when it has one. Refraction bends the ray at this point rather than at the sample
+  // up to a step behind the surface (which offsets the refracted view systematically).
+  dvec3 boundary(Context& c, dvec3 in, dvec3 out, const dvec3& dir, dvec3& N) const {
+    auto local = [&](const dvec3& q, float* x, float* y, float* z) {
+      *x = float(q.x - origin_.x);
+      *y = float(q.y - origin_.y);
+      *z = float(q.z - origin_.z);
+    };
+    float x, y, z, tau;
+    for (int k = 0; k < 10; ++k) {
+      const dvec3 mid = 0.5 * (in + out);
+      local(mid, &x, &y, &z);
+      c.sampler->opticalDepth(&x, &y, &z, &tau, 1);
+      ++c.n.opacity;
+      (alphaOf(tau, ratio_) > 0.f ? in : out) = mid;
+    }
+    local(in, &x, &y, &z);
+    ShadingBlock blk = c.block();  // (clobbers the batch's first entry: callers are done)
+    c.sampler->shading(&x, &y, &z, 1, blk);
+    ++c.n.shading;
+    const dvec3 grad(c.gx[0], c.gy[0], c.gz[0]);
+    const double gl = glm::length(grad);
+    if (gl > 1e-12 && std::isfinite(gl)) {
+      N = -grad / gl;
+      if (glm::dot(N, dir) > 0) N = -N;
+    }
+    return in;
+  }
+
   // Shade the samples listed in c.idx[0..m) (their attributes already in the block
   // arrays at the same list positions); writes RGB into r/g/b.
   void shade(Context& c, int m, const dvec3& viewDir) const {
@@ -234,30 +266,36 @@ class Marcher {
       if (hasN && glm::dot(N, V) < 0) N = -N;  // two-sided
       vec3 diffuse(0), specular(0);
       float lum = 0.f;
-      for (const LightDesc& L : s_.lights) {
-        vec3 Ld = L.kind == LightDesc::Kind::Directional
-                      ? -glm::normalize(vec3(L.direction))
-                      : glm::normalize(vec3(L.position - p));
-        float T = 1.f;
-        if (s_.shadows) {
-          size_t li = size_t(&L - s_.lights.data());
-          T = caches_.empty() ? shadow(c, p, L)
-                              : caches_[li]->lookup(p, [&](const dvec3& v) { return shadow(c, v, L); });
+      // No diffuse and no specular term (and no npr, which wants the light): the lights
+      // cannot change the colour, so no shadow rays (clear glass has thousands of such
+      // samples along a ray).
+      const bool lit = s_.npr || c.kd[q] != 0.f || c.ks[q] != 0.f;
+      if (lit) {
+        for (const LightDesc& L : s_.lights) {
+          vec3 Ld = L.kind == LightDesc::Kind::Directional
+                        ? -glm::normalize(vec3(L.direction))
+                        : glm::normalize(vec3(L.position - p));
+          float T = 1.f;
+          if (s_.shadows) {
+            size_t li = size_t(&L - s_.lights.data());
+            T = caches_.empty() ? shadow(c, p, L)
+                                : caches_[li]->lookup(p, [&](const dvec3& v) { return shadow(c, v, L); });
+          }
+          vec3 lc = vec3(L.color) * T;
+          const float lcLum = 0.2126f * lc.r + 0.7152f * lc.g + 0.0722f * lc.b;
+          if (!hasN) {
+            diffuse += lc;  // no normal (zero gradient): lit as if facing the light
+            lum += lcLum;
+            continue;
+          }
+          float nl = glm::dot(N, Ld);
+          if (nl <= 0) continue;
+          diffuse += lc * nl;
+          lum += lcLum * nl;
+          vec3 R = 2.f * nl * N - Ld;
+          float rv = glm::dot(R, V);
+          if (rv > 0) specular += lc * std::pow(rv, std::max(c.shin[q], 0.f));
         }
-        vec3 lc = vec3(L.color) * T;
-        const float lcLum = 0.2126f * lc.r + 0.7152f * lc.g + 0.0722f * lc.b;
-        if (!hasN) {
-          diffuse += lc;  // no normal (zero gradient): lit as if facing the light
-          lum += lcLum;
-          continue;
-        }
-        float nl = glm::dot(N, Ld);
-        if (nl <= 0) continue;
-        diffuse += lc * nl;
-        lum += lcLum * nl;
-        vec3 R = 2.f * nl * N - Ld;
-        float rv = glm::dot(R, V);
-        if (rv > 0) specular += lc * std::pow(rv, std::max(c.shin[q], 0.f));
       }
       c.lum[q] = lum;
       if (!s_.shading) continue;
@@ -476,12 +514,13 @@ class Marcher {
             std::abs(curIor - 1.f) > 1e-4f))
         return false;
       flushRun(ray.dir);
+      // The surface lies between the last sample and the next (empty) one.
+      dvec3 Nb = prevN;
+      const dvec3 pb = boundary(c, prevP, prevP + step_ * ray.dir, ray.dir, Nb);
       bool tir;
-      nextDir = bend(prevN, curIor, 1.f, tir);
-      if (tir) {
-        nextO = prevP;  // reflected back into the medium
-      } else {
-        nextO = prevP + step_ * ray.dir;  // the first sample outside
+      nextDir = bend(Nb, curIor, 1.f, tir);
+      nextO = pb;  // TIR: reflected back into the medium; else out of it
+      if (!tir) {
         split(nextO, prevRefr);
         curIor = 1.f;
         inside = false;
@@ -573,14 +612,17 @@ class Marcher {
         prevN = N;
         prevHasN = hasN;
         prevRefr = refr;
+        const bool entering = !inside;  // from empty space: the surface lies before p
         inside = true;
         if (refract && refr > 0.f && hasN && level < maxDepth_ && std::abs(n2 - curIor) > 1e-4f) {
           flushRun(ray.dir);
+          dvec3 Nb = N;
+          const dvec3 pb = entering ? boundary(c, p, p - step_ * ray.dir, ray.dir, Nb) : p;
           bool tir;
-          nextDir = bend(N, curIor, n2, tir);
-          nextO = p;
+          nextDir = bend(Nb, curIor, n2, tir);
+          nextO = pb;
           if (!tir) {
-            split(p, refr);
+            split(pb, refr);
             curIor = n2;
           }
           restart = true;
