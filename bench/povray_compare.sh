@@ -2,7 +2,9 @@
 # Renders the Figure 5(b) scene with fieldvol's renderer (data/scenes/fig5b.cvg) and
 # with POV-Ray 3.7 (data/peers/povray/fig5b.pov, the same scene), at the same size,
 # and compares them with `vdbtools compare` (RGB RMSE / PSNR / max error of the linear
-# images) and a difference image. Two views: the scene's camera (fov 40: sphere,
+# images) and a difference image. Two variants of the sphere: `glass` (the paper's
+# figure: refraction, ior 1.5; the scenes' default) and `opaque` (Phong-shaded;
+# fig5b.cvg --set glass=0, POV-Ray Declare=Glass=0). Two views: the scene's camera (fov 40: sphere,
 # shadow and checkerboard, i.e. the camera and texture mapping) and a close-up of the
 # same camera (fov 10: mostly sphere, i.e. the shading). See data/peers/povray/README.md.
 #
@@ -10,9 +12,9 @@
 #   environment: RES=WxH (default 320x240); AA=1 to antialias both (POV-Ray +A0 +AM1
 #   +R3, ours 9 spp; their filters differ, so this agrees less); SHADOW_STEP (default
 #   64); STEP (ray step, default the scene's); DIFF_SCALE (default 10); EXTRA="..."
-#   more `render` options (e.g. "--set delta=0.001").
-# Writes OUT_DIR (default ./povray-compare): for VIEW in full, close:
-#   fig5b_VIEW_ours.exr/.png, fig5b_VIEW_pov.exr/.png, fig5b_VIEW_diff.png
+#   more `render` options (e.g. "--set delta=0.001"); VARIANTS (default "glass opaque").
+# Writes OUT_DIR (default ./povray-compare): for VAR in glass, opaque and VIEW in full,
+#   close: fig5b_VAR_VIEW_ours.exr/.png, fig5b_VAR_VIEW_pov.exr/.png, fig5b_VAR_VIEW_diff.png
 #   (|ours - pov| x DIFF_SCALE), and compare.txt. Both EXRs are linear (fieldvol
 #   writes linear EXR; POV-Ray's +FE output is linear under assumed_gamma 1); the PNGs
 #   (8-bit sRGB in both) are for looking at and compared too.
@@ -56,34 +58,38 @@ ours_opts+=(${EXTRA:-})
 cp "$SRC/data/peers/povray/fig5b.pov" "$OUT/fig5b.pov"
 : > "$OUT/compare.txt"
 : > "$OUT/povray.log"
-for view in full close; do
-  fov=40
-  [ $view = close ] && fov=10
-  t0=$(date +%s.%N)
-  for ext in exr png; do
-    "$BIN/render" "$SRC/data/scenes/fig5b.cvg" "${ours_opts[@]}" --fov $fov \
-      -o "$OUT/fig5b_${view}_ours.$ext"
-  done
-  t1=$(date +%s.%N)
-  (
-    cd "$OUT"
-    # -D no display, -GA no console streams but errors (+GF), +FE OpenEXR (linear),
-    # +FN PNG (8-bit; File_Gamma defaults to sRGB in 3.7). Declare=FovV: the fov.
-    for fmt in E:exr N:png; do
-      povray +Ifig5b.pov +Ofig5b_${view}_pov.${fmt#*:} +F${fmt%:*} +W"$W" +H"$H" "${pov_aa[@]}" \
-        -D -GA +GF Declare=FovV=$fov >> povray.log 2>&1 || { cat povray.log >&2; exit 1; }
+for variant in ${VARIANTS:-glass opaque}; do
+  glass=1
+  [ "$variant" = opaque ] && glass=0
+  for view in full close; do
+    fov=40
+    [ $view = close ] && fov=10
+    t0=$(date +%s.%N)
+    for ext in exr png; do
+      "$BIN/render" "$SRC/data/scenes/fig5b.cvg" "${ours_opts[@]}" --fov $fov --set glass=$glass \
+        -o "$OUT/fig5b_${variant}_${view}_ours.$ext"
     done
-  )
-  t2=$(date +%s.%N)
-  {
-    echo "== $view view (fov $fov), $RES, antialiasing $([ "${AA:-0}" = 1 ] && echo on || echo off)"
-    printf 'render %.2f s, povray %.2f s (each for .exr and .png)\n' \
-      "$(awk "BEGIN{print $t1 - $t0}")" "$(awk "BEGIN{print $t2 - $t1}")"
-    echo -n "linear EXR:      "
-    "$BIN/vdbtools" compare "$OUT/fig5b_${view}_ours.exr" "$OUT/fig5b_${view}_pov.exr" \
-      --diff "$OUT/fig5b_${view}_diff.png" --diff-scale "$DIFF_SCALE"
-    echo -n "8-bit sRGB PNG:  "
-    "$BIN/vdbtools" compare "$OUT/fig5b_${view}_ours.png" "$OUT/fig5b_${view}_pov.png"
-  } | tee -a "$OUT/compare.txt"
+    t1=$(date +%s.%N)
+    (
+      cd "$OUT"
+      # -D no display, -GA no console streams but errors (+GF), +FE OpenEXR (linear),
+      # +FN PNG (8-bit; File_Gamma defaults to sRGB in 3.7). Declare=FovV: the fov.
+      for fmt in E:exr N:png; do
+        povray +Ifig5b.pov +Ofig5b_${variant}_${view}_pov.${fmt#*:} +F${fmt%:*} +W"$W" +H"$H" "${pov_aa[@]}" \
+          -D -GA +GF Declare=FovV=$fov Declare=Glass=$glass >> povray.log 2>&1 || { cat povray.log >&2; exit 1; }
+      done
+    )
+    t2=$(date +%s.%N)
+    {
+      echo "== $variant sphere, $view view (fov $fov), $RES, antialiasing $([ "${AA:-0}" = 1 ] && echo on || echo off)"
+      printf 'render %.2f s, povray %.2f s (each for .exr and .png)\n' \
+        "$(awk "BEGIN{print $t1 - $t0}")" "$(awk "BEGIN{print $t2 - $t1}")"
+      echo -n "linear EXR:      "
+      "$BIN/vdbtools" compare "$OUT/fig5b_${variant}_${view}_ours.exr" "$OUT/fig5b_${variant}_${view}_pov.exr" \
+        --diff "$OUT/fig5b_${variant}_${view}_diff.png" --diff-scale "$DIFF_SCALE"
+      echo -n "8-bit sRGB PNG:  "
+      "$BIN/vdbtools" compare "$OUT/fig5b_${variant}_${view}_ours.png" "$OUT/fig5b_${variant}_${view}_pov.png"
+    } | tee -a "$OUT/compare.txt"
+  done
 done
 echo "images in $OUT"

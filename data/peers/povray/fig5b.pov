@@ -1,7 +1,8 @@
 // POV-Ray 3.7 version of data/scenes/fig5b.cvg (the paper's Figure 5(b) scene: a
-// sphere over a checkerboard), for a pixel-for-pixel comparison with fieldvol's
-// renderer (bench/povray_compare.sh, tests/cli/povray.sh). Render with
-//   povray +Ifig5b.pov +Ofig5b_pov.exr +FE +W320 +H240 -A -D
+// glass sphere over a checkerboard; Declare=Glass=0 for the opaque variant), for a
+// pixel-for-pixel comparison with fieldvol's renderer (bench/povray_compare.sh,
+// tests/cli/povray.sh). Render with
+//   povray +Ifig5b.pov +Ofig5b_pov.exr +FE +W320 +H240 -A -D [Declare=Glass=0]
 // (+FE: OpenEXR, linear, like `render -o x.exr`). Every number must match fig5b.cvg;
 // data/peers/povray/README.md explains the mapping.
 //
@@ -49,18 +50,29 @@ light_source {
   point_at <0, 0, 0>
 }
 
-// Phong as fieldvol's shade(): albedo*(ka*ambient + kd*N.L) + ks*(R.V)^shininess,
-// i.e. finish { ambient ka  diffuse kd  phong ks  phong_size shininess } with
-// brilliance 1, no `specular`, no `diffuse albedo`, no reflection.
+// Glass = 1 (default; fieldvol: param glass = 1): the glass sphere of Figure 5(b).
+// Fully filtering white (no colour of its own: ambient and diffuse are scaled by
+// 1 - filter = 0, and phong is 0 because fieldvol's glass has no highlight), ior `Ior`,
+// no `reflection` (so no Fresnel or any other reflection at the surface; total
+// internal reflection still happens, as in fieldvol), no fade, no photons (no caustics).
+// Shadow rays pass through a filter-1 white object unattenuated (fieldvol: exp(-tau) of
+// its opacity 1e-7 per Delta, 0.9998).
+// Glass = 0 (Declare=Glass=0; fieldvol: --set glass=0): the opaque sphere, Phong as
+// fieldvol's shade(): albedo*(ka*ambient + kd*N.L) + ks*(R.V)^shininess, i.e.
+// finish { ambient ka  diffuse kd  phong ks  phong_size shininess } with brilliance 1,
+// no `specular`, no `diffuse albedo`, no reflection.
+#ifndef (Glass) #declare Glass = 1; #end
+#ifndef (Ior) #declare Ior = 1.5; #end     // fieldvol: param ior
 sphere {
   <0, 0, 0>, Radius
-  pigment { rgb <0.9, 0.35, 0.2> }
-  finish { ambient 0.1  diffuse 0.7  phong 0.5  phong_size 40  specular 0  brilliance 1 }
-  // REFRACTION (switch on together with the refraction variant of fig5b.cvg): the glass
-  // sphere of Figure 5(b). Replace pigment and finish by
-  //   pigment { rgbf <1, 1, 1, 1> }            // fully filtering: light passes through
-  //   finish  { ambient 0  diffuse 0  phong 0.5  phong_size 40 }
-  //   interior { ior 1.5 }
+  #if (Glass)
+    pigment { rgbf <1, 1, 1, 1> }
+    finish { ambient 0  diffuse 0  phong 0  specular 0  reflection 0 }
+    interior { ior Ior }
+  #else
+    pigment { rgb <0.9, 0.35, 0.2> }
+    finish { ambient 0.1  diffuse 0.7  phong 0.5  phong_size 40  specular 0  brilliance 1 }
+  #end
 }
 
 // The checker board: checker colour 1 where floor(x/s)+floor(y/s)+floor(z/s) is even,
