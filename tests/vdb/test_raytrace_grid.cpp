@@ -1,0 +1,107 @@
+// Volume ray tracing on the indirect path: grids written by voxelize (which writes the
+// `reflection`, `refraction` and `ior` grids the scene sets) reflect and refract like
+// the live fields. The grid source has no live fallback here, so every attribute, the
+// normals included, comes from the file.
+#include "field/scene.h"
+#include "render/camera.h"
+#include "render/grid_source.h"
+#include "render/integrator.h"
+#include "render/live_source.h"
+#include "render/scene_setup.h"
+#include "vdbtools/image_compare.h"
+#include "voxel/voxelizer.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+#include <unistd.h>
+
+namespace {
+
+// A mirror floor (reflection 0.8) and a clear glass slab (ior 1.5) in front of a wall
+// with a smooth colour pattern, seen obliquely: the slab shifts the pattern seen through
+// it and its side faces send rays out of the scene; the floor shows the wall and the
+// slab. Axis-aligned faces at multiples of the voxel size (0.02), so the grids' trilinear
+// opacity and geometry (minus the signed distance, shared) have the faces where the
+// live fields have them. Surfaces ramp over 0.01 (a step), thinner than the distance
+// reflected rays start out at, so neither path sees the mirror's own shell in it.
+const char* kScene = R"(
+field dfloor = max(max(abs(x) - 1, abs(z) - 1), abs(y + 0.55) - 0.05)
+field dglass = max(max(abs(x - 0.2) - 0.4, abs(y + 0.05) - 0.35), abs(z) - 0.2)
+field dwall  = max(max(abs(x) - 1, abs(y - 0.05) - 0.55), abs(z + 0.95) - 0.05)
+field geo = -min(dfloor, dglass, dwall)
+object mirror { opacity = clamp(-dfloor / 0.01, 0, 1)  red = 0.1  green = 0.1  blue = 0.1
+  reflection = 0.8  geometry = geo }
+object glass { opacity = 0.0005 * clamp(-dglass / 0.01, 0, 1)  red = 1  green = 1  blue = 1
+  refraction = 1  ior = 1.5  geometry = geo }
+object wall { opacity = clamp(-dwall / 0.01, 0, 1)
+  red = 0.5 + 0.4 * sin(6 * x)  green = 0.5 + 0.4 * sin(7 * y)  blue = 0.3  geometry = geo }
+scene = union(mirror, glass, wall)
+camera { eye = (1.1, 0.5, 2.3)  look_at = (0, -0.25, -0.3)  up = (0, 1, 0)  fov = 45 }
+render { sampling_distance = 0.01  bounds = (-1.02, -0.62, -1.02, 1.02, 0.62, 1.02) }
+)";
+
+constexpr int kRes = 64;
+
+render::IntegratorSettings settings(int maxDepth) {
+  render::IntegratorSettings s;
+  s.width = s.height = kRes;
+  s.step = 0.01;
+  s.shading = false;  // colour = albedo: the images differ only by where rays go
+  s.shadows = false;
+  s.maxDepth = maxDepth;
+  s.minContribution = 0.01;
+  return s;
+}
+
+// The scene voxelised at voxel size 0.02 with the given grids (empty: all it sets),
+// rendered from the file alone.
+render::Image fromGrids(const field::Scene& sc, const std::vector<std::string>& fields,
+                        int maxDepth) {
+  static int count = 0;
+  const std::string path = "/tmp/fieldvol_rtgrid_" + std::to_string(::getpid()) + "_" +
+                           std::to_string(count++) + ".vdb";
+  voxel::Options vo;
+  vo.voxelSize = 0.02;
+  vo.fields = fields;
+  vo.quiet = true;
+  voxel::voxelizeScene(sc, vo, path);
+  render::GridSource grids(path, render::GridSourceOptions());  // no live fallback
+  std::remove(path.c_str());
+  return render::renderImage(grids, render::cameraFromScene(sc, kRes, kRes), settings(maxDepth));
+}
+
+double rmse(const render::Image& a, const render::Image& b) {
+  return vdbtools::compareImages(a, b).rmse;
+}
+
+}  // namespace
+
+TEST(GridRayTrace, ReflectsAndRefractsLikeTheDirectPath) {
+  const field::Scene sc = field::parseScene("rt.cvg", kScene);
+  render::LiveSource live(sc);
+  const render::Camera cam = render::cameraFromScene(sc, kRes, kRes);
+  const render::Image direct = render::renderImage(live, cam, settings(3));
+  const render::Image plain = render::renderImage(live, cam, settings(0));
+  const double secondary = rmse(direct, plain);
+  ASSERT_GT(secondary, 0.1) << "the reflections and refractions matter in the image";
+
+  // Measured: 0.0060 without ray tracing (the representation), 0.0255 with it (96% of
+  // the squared error from ~24 pixels on the slab's edges, where the box's normals and
+  // the rays through its edges differ between the fields and their trilinear grids).
+  const double e0 = rmse(plain, fromGrids(sc, {}, 0));
+  const double e3 = rmse(direct, fromGrids(sc, {}, 3));
+  // Without the reflection grid the file's floor does not reflect; without the
+  // refraction and ior grids the slab does not bend rays.
+  const double noRefl = rmse(direct, fromGrids(sc, {"density", "color", "geometry", "refraction", "ior"}, 3));
+  const double noRefr = rmse(direct, fromGrids(sc, {"density", "color", "geometry", "reflection"}, 3));
+  std::printf("direct vs grids RMSE: depth 0 %.4f, depth 3 %.4f; depth 3 vs 0 %.4f; "
+              "grids without reflection %.4f, without refraction/ior %.4f\n",
+              e0, e3, secondary, noRefl, noRefr);
+  EXPECT_LT(e0, 0.012);
+  EXPECT_LT(e3, 0.04);
+  EXPECT_GT(noRefl, 2 * 0.04) << "the test sees a grid source that ignores reflection";
+  EXPECT_GT(noRefr, 2 * 0.04) << "the test sees a grid source that ignores refraction";
+}
