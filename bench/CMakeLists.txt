@@ -8,3 +8,11 @@ if(TARGET voxel)
   target_link_libraries(bench_voxelize PRIVATE voxel field OpenVDB::openvdb benchmark::benchmark)
   target_compile_definitions(bench_voxelize PRIVATE FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+if(TARGET voxel AND TARGET renderlib)
+  # Ray tracing on Figure 4, direct and indirect (the grids made with libvoxel in the
+  # set-up); the translation unit includes no OpenVDB header.
+  add_executable(bench_raytrace bench_raytrace.cpp)
+  target_link_libraries(bench_raytrace PRIVATE renderlib voxel field benchmark::benchmark)
+  target_compile_definitions(bench_raytrace PRIVATE FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
