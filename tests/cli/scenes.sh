@@ -6,10 +6,14 @@ SRC=$2
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
 fails=0
+# Figure 6 loads data/volumes/tank.vdb, which data/make-tank.sh voxelises from the
+# mathematical tank model (about a second; kept when up to date).
+bash "$SRC/data/make-tank.sh" "$BIN" > /dev/null || { echo "FAIL: data/make-tank.sh"; fails=$((fails + 1)); }
 for scene in "$SRC"/data/scenes/*.cvg; do
   name=$(basename "$scene" .cvg)
   # Scenes on the head CT need data/fetch-ct-head.sh to have run (CI runs it).
-  if grep -q 'include/ct_head.cvg' "$scene" && [ ! -f "$SRC/data/ct/head.nhdr" ]; then
+  # (directly or through include/glass_head.cvg: Figures 5(c), 5(d)).
+  if grep -Eq 'include/(ct_head|glass_head)\.cvg' "$scene" && [ ! -f "$SRC/data/ct/head.nhdr" ]; then
     echo "skip $name: no data/ct/head.nhdr (run data/fetch-ct-head.sh)"
     continue
   fi
