@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   double step = 0, fov = 0;
   bool quiet = false, noShadows = false, depth = false, flat = false, exactShadows = false;
   double shadowStep = 0;
+  double shadowSpread = -1;  // -1: the default for the input
   app.add_option("input", input, "Scene file (.cvg) or grid file (.vdb)")->required();
   app.add_option("--volume", volume, "With a scene: render the grids voxelize wrote (indirect path)");
   app.add_option("--grid", gridName, "Grid to render from a .vdb (default: density, else the first float grid)");
@@ -126,6 +127,10 @@ int main(int argc, char** argv) {
   app.add_flag("--no-shadows", noShadows, "Do not attenuate lights by the volume");
   app.add_flag("--exact-shadows", exactShadows,
                "One shadow ray per shaded sample instead of the cached light transmittance");
+  app.add_option("--shadow-spread", shadowSpread,
+                 "Light cache: where the cached transmittances around a sample differ by more "
+                 "than this, the sample gets its own shadow ray (default 0.3; 1 for a .vdb "
+                 "input: never)");
   app.add_option("--shadow-step", shadowStep, "Shadow-ray step as a multiple of the step (default 2; 1 for a .vdb input at its default step)");
   app.add_flag("--flat", flat, "No Phong shading: emission-absorption with the albedo");
   app.add_flag("--depth", depth, "Add a depth (Z) channel to EXR output");
@@ -176,6 +181,8 @@ int main(int argc, char** argv) {
     st.shadowCache = !exactShadows;
     if (shadowStep < 0) throw std::runtime_error("--shadow-step must be positive");
     if (shadowStep > 0) st.shadowStepFactor = shadowStep;
+    if (app.count("--shadow-spread") && !(shadowSpread >= 0))
+      throw std::runtime_error("--shadow-spread must be >= 0");
     st.background = render::toDvec3(scene.render.background);  // black for .vdb input
     st.shading = !flat;
     st.depth = depth;
@@ -224,6 +231,10 @@ int main(int argc, char** argv) {
       st.step = 2 * grids->voxelSize();
       if (shadowStep <= 0) st.shadowStepFactor = 1;
     }
+    // The light cache's exact-ray fallback: a third-party fog has no hard surfaces (fog
+    // sphere: RMSE 0.0092 -> 0.0085 for +40% time, so off by default; the Blender smoke:
+    // 0.0122 -> 0.0075 with --shadow-spread 0.3).
+    st.shadowCacheSpread = shadowSpread >= 0 ? shadowSpread : vdbInput ? 1.0 : 0.3;
     if (source.bounds().empty() && vdbInput)
       std::fprintf(stderr, "render: warning: '%s' has no active voxels; the image is empty\n",
                    input.c_str());

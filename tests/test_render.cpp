@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 using namespace render;
@@ -363,4 +364,43 @@ TEST(Npr, ColourOpacityAndIlluminationReachTheImage) {
     EXPECT_EQ(img.rgba[row + 0 * 4], 0.f);             // x < 0 on the left
     EXPECT_GT(img.rgba[row + 8 * 4], 0.5f * img.rgba[row + 8 * 4 + 3]);
   }
+}
+
+// The light cache on the surface of an opaque slab lit obliquely: the lattice vertices
+// inside the slab are dark, so interpolating them darkens the lit surface (and blurs
+// hard shadow edges). Where the 8 vertices disagree by more than shadowCacheSpread the
+// sample gets its own shadow ray: the image matches exact shadows; with the fallback
+// off (spread 1) it does not.
+TEST(Render, LightCacheFallsBackToExactRaysOnSharpSurfaces) {
+  auto sc = field::parseScene("slab.cvg", R"(
+field d = max(max(abs(x) - 1, abs(z) - 1), abs(y + 0.03) - 0.03)
+object slab { opacity = clamp(-d / 0.002, 0, 1)  ambient = 0.2  diffuse = 0.8  specular = 0  geometry = -d }
+object post { opacity = length(vec3(x - 0.3, 0, z)) < 0.1 && y < 0.5 && y > 0 ? 1 : 0  geometry = -length(vec3(x - 0.3, 0, z)) }
+camera { eye = (0, 3, 0.5)  look_at = (0, 0, 0)  up = (0, 0, 1)  fov = 30 }
+light directional { direction = (-0.6, -1, -0.7) }
+render { sampling_distance = 0.004  bounds = (-1.01, -0.07, -1.01, 1.01, 0.51, 1.01) }
+)");
+  LiveSource src(sc);
+  auto shot = [&](bool cache, double spread) {
+    IntegratorSettings s;
+    s.width = s.height = 48;
+    s.step = 0.004;
+    s.lights = lightsFromScene(sc);
+    s.shadowCache = cache;
+    s.shadowCacheSpread = spread;
+    s.threads = 2;
+    return renderImage(src, cameraFromScene(sc, 48, 48), s);
+  };
+  auto rmse = [](const Image& a, const Image& b) {
+    double e = 0;
+    for (size_t i = 0; i < a.rgba.size(); ++i)
+      if (i % 4 != 3) e += (a.rgba[i] - b.rgba[i]) * double(a.rgba[i] - b.rgba[i]);
+    return std::sqrt(e / (a.rgba.size() * 3 / 4));
+  };
+  Image exact = shot(false, 0);
+  double withFallback = rmse(shot(true, 0.3), exact), without = rmse(shot(true, 1.0), exact);
+  std::printf("light cache vs exact shadows, RMSE: %.4f with the fallback, %.4f without\n",
+              withFallback, without);
+  EXPECT_LT(withFallback, 0.01);
+  EXPECT_GT(without, 0.05) << "the case must be one the plain cache gets wrong";
 }

@@ -29,6 +29,7 @@ namespace {
 
 constexpr int K = 64;
 
+
 // alpha for a step from the optical depth per Delta: -expm1(-tau * ratio); tau = inf
 // gives 1, tau = 0 gives 0, never NaN.
 inline float alphaOf(float tau, float ratio) {
@@ -121,8 +122,12 @@ class LightCache {
   }
   double spacing() const { return h_; }
 
+  // The transmittance at p: interpolated from the 8 vertices around it, or, where they
+  // differ by more than `maxSpread` (a hard shadow edge, or the surface of an opaque
+  // object, whose inside vertices are dark), computed exactly at p: interpolation
+  // there would blur the edge and darken lit surfaces.
   template <class F>
-  float lookup(const dvec3& p, F&& computeAt) {
+  float lookup(const dvec3& p, float maxSpread, F&& computeAt) {
     double u[3];
     int c[3];
     for (int a = 0; a < 3; ++a) {
@@ -131,7 +136,7 @@ class LightCache {
       c[a] = int(v);
       u[a] = v - c[a];
     }
-    float T = 0.f;
+    float T = 0.f, lo = 1.f, hi = 0.f;
     for (int k = 0; k < 8; ++k) {
       int i = c[0] + (k & 1), j = c[1] + ((k >> 1) & 1), l = c[2] + ((k >> 2) & 1);
       size_t idx = (size_t(l) * n_[1] + j) * n_[0] + i;
@@ -150,8 +155,10 @@ class LightCache {
       double w = ((k & 1) ? u[0] : 1 - u[0]) * (((k >> 1) & 1) ? u[1] : 1 - u[1]) *
                  (((k >> 2) & 1) ? u[2] : 1 - u[2]);
       T += float(w) * v;
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
     }
-    return T;
+    return hi - lo > maxSpread ? computeAt(p) : T;
   }
 
  private:
@@ -180,6 +187,7 @@ class Marcher {
     // Reflected rays start this far out: two steps, or two of the source's own
     // resolution (a grid's voxel), whichever is larger.
     reflectOffset_ = 2 * std::max(step_, src.defaultStep());
+    cacheSpread_ = float(s.shadowCacheSpread);
     if (s.shadows && s.shadowCache && !occ.bounds().empty()) {
       double spacing = s.shadowCacheSpacing > 0 ? s.shadowCacheSpacing : shadowStep_;
       for (size_t l = 0; l < s.lights.size(); ++l)
@@ -287,7 +295,7 @@ class Marcher {
           if (s_.shadows) {
             size_t li = size_t(&L - s_.lights.data());
             T = caches_.empty() ? shadow(c, p, L)
-                                : caches_[li]->lookup(p, [&](const dvec3& v) { return shadow(c, v, L); });
+                                : caches_[li]->lookup(p, cacheSpread_, [&](const dvec3& v) { return shadow(c, v, L); });
             const float recv = std::min(std::max(c.recv[q], 0.f), 1.f);
             if (recv < 1.f) T = 1.f - recv * (1.f - T);  // receives_shadows
           }
@@ -787,6 +795,7 @@ class Marcher {
   int maxDepth_ = 0;
   float minContribution_ = 0.01f;
   double reflectOffset_ = 0;
+  float cacheSpread_ = 0.3f;
   std::vector<std::unique_ptr<LightCache>> caches_;
 };
 

@@ -45,6 +45,12 @@ struct IntegratorSettings {
   // interpolated, instead of one shadow ray per shaded sample.
   bool shadowCache = true;
   double shadowCacheSpacing = 0;
+  // ... except where the 8 cached vertices around a sample differ by more than this
+  // transmittance (hard shadow edges, surfaces of opaque objects): there the sample
+  // gets its own shadow ray. 1: always interpolate. Measured against exact shadows at
+  // 192^2 (fig4 / smoke.cvg): RMSE 0.072 / 0.034 at 1, 0.0027 / 0.0008 at 0.3 (+36% /
+  // +13% shadow samples).
+  double shadowCacheSpread = 0.3;
   double terminationAlpha = 0.995;
   // Ray-tree depth control (reflection and refraction, dvr mode): at most maxDepth
   // reflection / refraction events along one path, and no secondary ray whose colour
