@@ -275,6 +275,29 @@ TEST(RayTrace, RenderBlockKeysAndTheIorAttribute) {
   EXPECT_THROW(scene("object o { opacity = 0 }\nrender { max_depth = 1.5 }\n"), field::SceneError);
   EXPECT_THROW(scene("object o { opacity = 0 }\nrender { max_depth = -1 }\n"), field::SceneError);
   EXPECT_THROW(scene("object o { opacity = 0 }\nrender { min_contribution = 2 }\n"), field::SceneError);
+  EXPECT_THROW(scene("object o { opacity = 0 }\nrender { termination_opacity = 0 }\n"), field::SceneError);
+}
+
+// termination_opacity (the accumulated-opacity condition of the ray-tree control):
+// through a long slab of opacity 0.1 per step a ray stops as soon as its alpha reaches
+// the threshold, so the pixel's alpha is the first value of 1 - 0.9^k at or above it.
+TEST(RayTrace, TerminationOpacityFromTheRenderBlock) {
+  for (double cut : {0.5, 0.9, 0.995}) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "object slab { opacity = abs(z) < 0.5 ? 0.1 : 0 }\n"
+                  "render { sampling_distance = 0.01  termination_opacity = %g  bounds = (-1,-1,-1, 1,1,1) }\n",
+                  cut);
+    auto sc = scene(text);
+    EXPECT_EQ(sc.render.terminationOpacity, cut);
+    LiveSource src(sc);
+    IntegratorSettings s = flatRt(1, 1, 0.01, 0);
+    s.terminationAlpha = -1;  // the scene's
+    Camera cam({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 1, 1, 1);
+    float alpha = renderImage(src, cam, s).px(0, 0)[3];
+    int k = int(std::ceil(std::log(1 - cut) / std::log(0.9) - 1e-9));
+    EXPECT_NEAR(alpha, 1 - std::pow(0.9, k), 1e-4) << cut;
+  }
 }
 
 // max_depth 0 is the plain emission-absorption renderer: reflection and refraction

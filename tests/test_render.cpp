@@ -404,3 +404,36 @@ render { sampling_distance = 0.004  bounds = (-1.01, -0.07, -1.01, 1.01, 0.51, 1
   EXPECT_LT(withFallback, 0.01);
   EXPECT_GT(without, 0.05) << "the case must be one the plain cache gets wrong";
 }
+
+// Bump mapping (the paper's Figure 2(b), data/scenes/fig2b.cvg): noise added to the
+// geometry field by a transfer function changes the normals, so the shading, and
+// nothing else: opacity, colour and hence the unshaded image stay exactly the same.
+TEST(Render, BumpMappingChangesShadingOnly) {
+  auto make = [](const char* bumps) {
+    return field::parseScene("bump.cvg", std::string(R"(
+field dist = length(p) - 0.5
+object ball { opacity = clamp(-dist / 0.02, 0, 1)  red = 0.8  green = 0.6  blue = 0.4
+  geometry = -(dist + )") + bumps + R"() }
+light directional { direction = (-1, -1, -1) }
+camera { eye = (0, 0, 2)  look_at = (0, 0, 0)  fov = 40 }
+render { sampling_distance = 0.005  bounds = (-0.55, -0.55, -0.55, 0.55, 0.55, 0.55) }
+)");
+  };
+  auto shot = [](const field::Scene& sc, bool shading) {
+    LiveSource src(sc);
+    IntegratorSettings s;
+    s.width = s.height = 32;
+    s.lights = lightsFromScene(sc);
+    s.shading = shading;
+    s.threads = 2;
+    return renderImage(src, cameraFromScene(sc, 32, 32), s);
+  };
+  auto smooth = make("0"), bumpy = make("0.03 * fbm(p * 12, 3, 2, 0.5)");
+  Image a = shot(smooth, false), b = shot(bumpy, false);
+  EXPECT_EQ(a.rgba, b.rgba) << "unshaded: bumps must not change opacity or colour";
+  Image sa = shot(smooth, true), sb = shot(bumpy, true);
+  double diff = 0;
+  for (size_t i = 0; i < sa.rgba.size(); ++i) diff = std::max(diff, double(std::abs(sa.rgba[i] - sb.rgba[i])));
+  EXPECT_GT(diff, 0.05) << "shaded: the bumps show";
+  for (size_t i = 3; i < sa.rgba.size(); i += 4) ASSERT_EQ(sa.rgba[i], sb.rgba[i]) << "alpha";
+}

@@ -1709,6 +1709,11 @@ class Builder {
                  if (!(r.minContribution >= 0 && r.minContribution <= 1))
                    throw SceneError(e.value->loc, "'min_contribution' must be in [0, 1]");
                }},
+              {"termination_opacity", [&](const BlockEntry& e) {
+                 r.terminationOpacity = num(e);
+                 if (!(r.terminationOpacity > 0 && r.terminationOpacity <= 1))
+                   throw SceneError(e.value->loc, "'termination_opacity' must be in (0, 1]");
+               }},
               {"bounds", [&](const BlockEntry& e) {
                  const Expr& t = *e.value;
                  if (t.kind != Expr::Kind::Tuple || t.args.size() != 6)

@@ -184,6 +184,7 @@ class Marcher {
     const RayTreeLimits lim = src.rayTree();
     maxDepth_ = std::min(64, std::max(0, s.maxDepth >= 0 ? s.maxDepth : lim.maxDepth));
     minContribution_ = float(s.minContribution >= 0 ? s.minContribution : lim.minContribution);
+    termAlpha_ = float(s.terminationAlpha >= 0 ? s.terminationAlpha : lim.terminationAlpha);
     // Reflected rays start this far out: two steps, or two of the source's own
     // resolution (a grid's voxel), whichever is larger.
     reflectOffset_ = 2 * std::max(step_, src.defaultStep());
@@ -374,7 +375,7 @@ class Marcher {
     int batch = 8;
     Spans sp;
     sp.begin(c.walk.get(), ray, tNear, tFar);
-    while (t < tFar && A < s_.terminationAlpha) {
+    while (t < tFar && A < termAlpha_) {
       int m = gather(c, sp, ray, t, tFar, batch);
       batch = std::min(K, batch * 2);
       if (!m) break;
@@ -399,7 +400,7 @@ class Marcher {
       // vars: L, O, R, G, B (field::NprFunction)
       const float* vars[5] = {c.lum, O, c.r, c.g, c.b};
       for (int k = 0; k < 4; ++k) c.npr[k]->evalWithVars(px, py, pz, vars, res[k], size_t(cnt));
-      for (int q = 0; q < cnt && A < s_.terminationAlpha; ++q) {
+      for (int q = 0; q < cnt && A < termAlpha_; ++q) {
         float o = std::min(std::max(res[0][q], 0.f), 1.f);
         float a = o >= 1.f ? 1.f : -std::expm1(std::log1p(-o) * ratio_);
         if (!(a > 0.f)) continue;
@@ -429,7 +430,7 @@ class Marcher {
              float pathW, bool refract, bool startsInside, float* out, float* depth) const {
     double t = tNear + jitter * step_;
     float T = 1.f, C[3] = {0, 0, 0}, bgSec = 0.f;
-    const float Tend = float(1.0 - s_.terminationAlpha);
+    const float Tend = float(1.0 - termAlpha_);
     int batch = 8;  // grows to K: opaque matter ends a ray after a few samples
     SpanWalker* walker = c.walker(nest);
     Spans sp;
@@ -727,7 +728,7 @@ class Marcher {
     bool havePrev = false;
     float prevS = 0, prevT = 0;
     float sv[K];
-    while (t < tFar && A < s_.terminationAlpha) {
+    while (t < tFar && A < termAlpha_) {
       int m = gather(c, sp, ray, t, tFar);
       if (!m) break;
       c.sampler->scalar(c.x, c.y, c.z, sv, m);
@@ -770,7 +771,7 @@ class Marcher {
       c.sampler->shading(c.x, c.y, c.z, nh, blk);
       c.n.shading += nh;
       shade(c, nh, ray.dir);
-      for (int q = 0; q < nh && A < s_.terminationAlpha; ++q) {
+      for (int q = 0; q < nh && A < termAlpha_; ++q) {
         float w = (1.f - A) * s_.isoAlpha;
         if (depth == INFINITY) depth = ht[q];
         C[0] += w * c.r[q];
@@ -794,6 +795,7 @@ class Marcher {
   float ratio_, shadowRatio_;
   int maxDepth_ = 0;
   float minContribution_ = 0.01f;
+  float termAlpha_ = 0.995f;  // a ray ends at this accumulated opacity
   double reflectOffset_ = 0;
   float cacheSpread_ = 0.3f;
   std::vector<std::unique_ptr<LightCache>> caches_;

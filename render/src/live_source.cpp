@@ -132,6 +132,7 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
     : delta_(scene.render.samplingDistance) {
   rayTree_.maxDepth = scene.render.maxDepth;
   rayTree_.minContribution = scene.render.minContribution;
+  rayTree_.terminationAlpha = scene.render.terminationOpacity;
   if (!bounds.empty()) {
     bounds_ = bounds;
   } else if (scene.render.hasBounds) {

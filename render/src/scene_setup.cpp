@@ -25,6 +25,7 @@ Camera cameraFromScene(const field::Scene& scene, int width, int height) {
 void applyRayTree(const field::Scene& scene, IntegratorSettings& settings) {
   settings.maxDepth = scene.render.maxDepth;
   settings.minContribution = scene.render.minContribution;
+  settings.terminationAlpha = scene.render.terminationOpacity;
 }
 
 GridSourceOptions indirectOptions(const field::Scene& scene, const LiveSource& live) {

@@ -41,6 +41,7 @@ struct RenderSettings {
   // Ray-tree depth control (reflection and refraction, section 4.3).
   int maxDepth = 3;               // reflections / refractions along one path
   double minContribution = 0.01;  // no secondary ray below this colour weight
+  double terminationOpacity = 0.995;  // a ray ends at this accumulated opacity
 };
 
 // A procedural tuple transfer function (o, r, g, b) = npr(p, O, R, G, B, L) applied to

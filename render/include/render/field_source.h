@@ -32,6 +32,7 @@ using field::RayClass;
 struct RayTreeLimits {
   int maxDepth = 3;
   double minContribution = 0.01;
+  double terminationAlpha = 0.995;  // rays end at this accumulated opacity
 };
 
 // Per-thread sampling state (evaluator scratch, grid accessors). Not thread-safe.

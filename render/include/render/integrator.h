@@ -51,7 +51,9 @@ struct IntegratorSettings {
   // 192^2 (fig4 / smoke.cvg): RMSE 0.072 / 0.034 at 1, 0.0027 / 0.0008 at 0.3 (+36% /
   // +13% shadow samples).
   double shadowCacheSpread = 0.3;
-  double terminationAlpha = 0.995;
+  // Rays end once their accumulated opacity reaches this. Negative: the source's (the
+  // scene's render-block `termination_opacity`, 0.995 by default).
+  double terminationAlpha = -1;
   // Ray-tree depth control (reflection and refraction, dvr mode): at most maxDepth
   // reflection / refraction events along one path, and no secondary ray whose colour
   // weight in the pixel is below minContribution. Negative: the source's values (the
