@@ -322,3 +322,24 @@ TEST(RayTrace, DepthZeroIsThePlainRenderer) {
   for (size_t i = 0; i < ia.rgba.size(); ++i) d += std::abs(ia.rgba[i] - ic.rgba[i]);
   EXPECT_GT(d, 0.1);
 }
+
+// A reflected ray starts two steps out from its reflecting run; a mirror whose opacity
+// ramp is thicker than that must not see its own shell. Flat mirror (reflection 0.8)
+// against an empty (black, transparent) background: the pixel keeps 0.2 of the
+// mirror's colour and the reflected ray sees only the background, so alpha = 0.2,
+// whatever the ramp.
+TEST(RayTrace, ReflectedRaysSkipTheirMirrorsShell) {
+  for (double ramp : {0.004, 0.04, 0.07}) {
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "object mirror { opacity = y <= 0 && y > -0.3 ? clamp(-y / %g, 0, 1) : 0\n"
+                  "  reflection = 0.8  geometry = -y }\n"
+                  "render { sampling_distance = 0.01  bounds = (-2,-0.31,-2, 2,0.01,2) }\n",
+                  ramp);
+    auto sc = scene(text);
+    LiveSource src(sc);
+    IntegratorSettings s = flatRt(1, 1, 0.01, 2);
+    Camera cam({0, 1, 2}, {0, 0, 0}, {0, 1, 0}, 1, 1, 1);
+    EXPECT_NEAR(renderImage(src, cam, s).px(0, 0)[3], 0.2, 0.01) << "ramp " << ramp;
+  }
+}

@@ -28,6 +28,7 @@ void FieldSampler::opticalDepth(const float* x, const float* y, const float* z, 
 namespace {
 
 constexpr int K = 64;
+constexpr double kShellSkip = 8;  // steps: the longest mirror shell a reflected ray skips
 
 
 // alpha for a step from the optical depth per Delta: -expm1(-tau * ratio); tau = inf
@@ -427,8 +428,15 @@ class Marcher {
   // the recursion depth; `pathW`: this ray's weight in the pixel; out: colour and
   // alpha = 1 - the fraction of the (uniform) background the ray tree sees.
   void trace(Context& c, Ray ray, double tNear, double tFar, float jitter, int level, int nest,
-             float pathW, bool refract, bool startsInside, float* out, float* depth) const {
+             float pathW, bool refract, bool startsInside, float* out, float* depth,
+             bool leavesShell = false) const {
     double t = tNear + jitter * step_;
+    // A reflected ray starts a little out from where it was reflected; matter right at
+    // its start (contiguous from it, at most kShellSkip steps) is the reflecting
+    // object's own shell, which the incoming ray has already composited: skipped, or a
+    // mirror whose opacity ramp is thicker than the offset would see itself.
+    double skipUntil = leavesShell ? tNear + kShellSkip * step_ : -INFINITY;
+    double lastSkipped = tNear - step_;
     float T = 1.f, C[3] = {0, 0, 0}, bgSec = 0.f;
     const float Tend = float(1.0 - termAlpha_);
     int batch = 8;  // grows to K: opaque matter ends a ray after a few samples
@@ -450,6 +458,7 @@ class Marcher {
       float w = 0;
       vec3 local{0};  // the local colour (times w) used when the ray is not spawned
       bool refract = true;
+      bool reflected = false;  // a reflected ray (skips its mirror's shell)
     };
     Spawn spawns[8];
     int ns = 0;
@@ -474,6 +483,7 @@ class Marcher {
         if (nl > 1e-6) {
           s.dir = reflectDirection(dir, N / nl);
           s.tStart = reflectOffset_;  // clear of the reflecting shell
+          s.reflected = true;
           addSpawn(s);
         } else {
           for (int k = 0; k < 3; ++k) C[k] += runCol[k];
@@ -498,7 +508,7 @@ class Marcher {
         if (intersect(r, occ_.bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1) &&
             t1 > s.tStart)
           trace(c, r, std::max(t0, s.tStart), t1, 0.f, level + 1, nest + 1, sw, s.refract, false,
-                sub, nullptr);
+                sub, nullptr, s.reflected);
         for (int k = 0; k < 3; ++k) C[k] += s.w * sub[k];
         bgSec += s.w * (1.f - sub[3]);
       }
@@ -573,6 +583,13 @@ class Marcher {
         float Tsim = T;
         for (int i = 0; i < m && Tsim > Tend; ++i) {
           float a = alphaOf(c.op[i], ratio_);
+          if (skipUntil > -INFINITY) {
+            if (a > 0.f && c.t[i] < skipUntil && c.t[i] - lastSkipped < 1.5 * step_) {
+              lastSkipped = c.t[i];
+              continue;
+            }
+            skipUntil = -INFINITY;
+          }
           if (a <= 0.f) continue;
           Tsim *= 1.f - a;
           c.w[cnt] = a;
