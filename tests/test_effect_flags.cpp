@@ -123,6 +123,18 @@ TEST(EffectFlags, ObjectBlockFlagsMakePerClassViews) {
   }
   auto plain = scene("object a { opacity = 0.5  visible = 1 }\n");
   EXPECT_FALSE(plain.root.hasViews()) << "a flag of 1 changes nothing";
+  // A difference whose cutter primary rays do not see: the primary view is uncut, above
+  // the matter, and what any class sees must cover it.
+  auto cut = scene("object a { opacity = 0.8 }\n"
+                   "object b { opacity = x > 0 ? 0.6 : 0  visible = 0 }\n"
+                   "scene = difference(a, b)\n");
+  field::Dag& dc = *cut.dag;
+  EXPECT_NEAR(dc.evalReference(cut.root.opacity, 1, 0, 0), 0.2, 1e-12);
+  EXPECT_NEAR(dc.evalReference(cut.root.view(RayClass::Primary), 1, 0, 0), 0.8, 1e-12);
+  EXPECT_FALSE(cut.root.viewsWithinMatter);
+  EXPECT_NEAR(dc.evalReference(cut.root.anyView(dc), 1, 0, 0), 0.8, 1e-12);
+  EXPECT_TRUE(sc.root.viewsWithinMatter);
+  EXPECT_EQ(sc.root.anyView(d), sc.root.opacity) << "a union's views stay within its matter";
 }
 
 TEST(EffectFlags, ToggleOnATermEqualsFlagsOnItsParts) {

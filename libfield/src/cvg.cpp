@@ -57,9 +57,14 @@ SpatialObject cvgCombine(Dag& d, CvgOp op, const SpatialObject& o1,
   SpatialObject r;
   r.opacity = cvgOpacity(d, op, O1, O2);
   // Each ray class sees the combination of what it sees of the parts.
-  if (o1.hasViews() || o2.hasViews())
+  if (o1.hasViews() || o2.hasViews()) {
     for (int c = 0; c < kNumRayClasses; ++c)
       r.views[c] = cvgOpacity(d, op, o1.view(RayClass(c)), o2.view(RayClass(c)));
+    // Difference decreases in O2, so a view of the cutter below its opacity can make
+    // the result's view exceed the result's opacity; every other rule is monotone.
+    r.viewsWithinMatter =
+        o1.viewsWithinMatter && o2.viewsWithinMatter && op != CvgOp::Difference;
+  }
   NodeId takeFirst = kNoNode;  // condition: attributes of o1 where non-zero
   NodeId fogWeight2 = kNoNode;
   switch (op) {

@@ -51,7 +51,7 @@ const char* rayClassName(RayClass c) {
 }
 
 NodeId SpatialObject::anyView(Dag& dag) const {
-  if (!hasViews()) return opacity;
+  if (!hasViews() || viewsWithinMatter) return opacity;
   NodeId r = view(RayClass::Primary);
   for (int c = 1; c < kNumRayClasses; ++c) {
     NodeId v = view(RayClass(c));

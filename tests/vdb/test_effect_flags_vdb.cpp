@@ -93,6 +93,9 @@ TEST(EffectFlagsVdb, GridsCarryTheViewsAndRenderLikeTheLiveScene) {
   }
   for (const char* g : {"density", "density_primary", "receives_shadows"})
     EXPECT_TRUE(names.count(g)) << "grid " << g;
+  // Secondary and shadow rays see all the matter: `density` serves them.
+  EXPECT_FALSE(names.count("density_secondary"));
+  EXPECT_FALSE(names.count("density_shadow"));
   std::printf("direct vs indirect (160^3) RMSE: with flags %.4f, without %.4f\n", rmse, rmsePlain);
   EXPECT_LT(rmse, rmsePlain + 0.01);
   EXPECT_LT(maxRed(indirect), 0.05f) << "the invisible ball shows on the indirect path";

@@ -35,6 +35,9 @@ struct SpatialObject {
   // combines each view with the operator's opacity rule, so a view of a composite is
   // the composite of its parts' views.
   NodeId views[kNumRayClasses] = {kNoNode, kNoNode, kNoNode};
+  // Every view is at most `opacity` everywhere: flags only scale opacity down, and
+  // every CVG operator but difference is monotone in its operands' opacities.
+  bool viewsWithinMatter = true;
   NodeId view(RayClass c) const {
     NodeId v = views[int(c)];
     return v == kNoNode ? opacity : v;
@@ -44,8 +47,9 @@ struct SpatialObject {
       if (v != kNoNode && v != opacity) return true;
     return false;
   }
-  // Where any class of rays sees matter: max over the distinct views (`opacity` when
-  // the object has none). Bounds and empty-space skipping use it.
+  // Where any class of rays may see matter: `opacity` when the views stay within it,
+  // else the max over the distinct views. Bounds, empty-space skipping and voxelize's
+  // `density` grid use it.
   NodeId anyView(Dag& dag) const;
   // The same object with every node (opacity, views, attributes) mapped by f.
   template <class F>
@@ -55,6 +59,7 @@ struct SpatialObject {
     for (int c = 0; c < kNumRayClasses; ++c)
       if (views[c] != kNoNode) r.views[c] = f(views[c]);
     for (const auto& kv : attributes) r.attributes[kv.first] = f(kv.second);
+    r.viewsWithinMatter = viewsWithinMatter;
     return r;
   }
 
