@@ -441,6 +441,7 @@ class Builder {
       auto it = flags.find(name);
       if (it == flags.end() || isOne(it->second)) continue;
       const std::string attr = std::string(name) == "refracts" ? "refraction" : name;
+      if (attr == "refraction" && !o.has(attr)) continue;  // refracts nothing anyway
       o.attributes[attr] = d.mul(o.getOrDefault(d, attr), unit(it->second));
     }
     return o;

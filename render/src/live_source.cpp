@@ -173,7 +173,9 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
     c->opacity[k] = k > 0 && v == first ? c->opacity[0] : CompiledField::make(dag, local(v));
   }
   c->hasViews = o.hasViews();
-  c->anyOpacity = field::Program::compile(dag, local(o.anyView(dag)));
+  const field::NodeId any = o.anyView(dag);
+  c->anyOpacity = any == o.view(RayClass::Primary) ? c->opacity[0].program
+                                                    : field::Program::compile(dag, local(any));
   for (int i = 0; i < kNumShading; ++i) {
     auto n = o.get(kShadingNames[i]);
     c->shading[i] = n ? CompiledField::make(dag, local(*n))
