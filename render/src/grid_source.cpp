@@ -87,6 +87,148 @@ void checkFinite(const GridT& grid, const std::string& path) {
     if (!finiteValue(*it)) fail(it.getCoord(), *it);
 }
 
+// A dense table over a grid's leaf bounding box (dilated by one block) at 8^3-block
+// resolution: block -> its 512 values in leaf order (the leaf's own buffer, or a shared
+// buffer filled with the tile's or the background's value where there is no leaf).
+// Built once per grid and shared by every sampler: a sample's blocks are found with an
+// index computation and one load instead of a tree descent. Blocks outside the table
+// (active tiles beyond the leaves) go through the accessor as before.
+template <class TreeT>
+class BlockTable {
+ public:
+  using ValueT = typename TreeT::ValueType;
+  using LeafT = typename TreeT::LeafNodeType;
+  static constexpr size_t kMaxEntries = size_t(1) << 22;  // 32 MB of pointers at most
+  static constexpr int kMaxConstants = 4096;              // distinct tile values
+
+  explicit BlockTable(const TreeT& tree) {
+    std::vector<const LeafT*> leaves;
+    leaves.reserve(tree.leafCount());
+    tree.getNodes(leaves);
+    if (leaves.empty()) return;
+    openvdb::Coord lo = openvdb::Coord::max(), hi = openvdb::Coord::min();
+    for (const LeafT* l : leaves) {
+      const openvdb::Coord b(l->origin().x() >> 3, l->origin().y() >> 3, l->origin().z() >> 3);
+      lo.minComponent(b);
+      hi.maxComponent(b);
+    }
+    size_t total = 1;
+    for (int a = 0; a < 3; ++a) {
+      lo_[a] = lo[a] - 1;
+      n_[a] = hi[a] - lo[a] + 3;
+      total *= size_t(n_[a]);
+      if (total > kMaxEntries) return;  // too sparse or too large: the accessor serves
+    }
+    const ValueT bg = tree.background();
+    const ValueT* bgBlock = constant(bg);
+    ptr_.assign(total, bgBlock);
+    // Tiles (active or not) with a value other than the background, clipped to the
+    // table: the root's, then the internal nodes' slots inside the table only.
+    const openvdb::CoordBBox box(
+        openvdb::Coord(lo_[0] * 8, lo_[1] * 8, lo_[2] * 8),
+        openvdb::Coord((lo_[0] + n_[0]) * 8 - 1, (lo_[1] + n_[1]) * 8 - 1, (lo_[2] + n_[2]) * 8 - 1));
+    bool ok = true;
+    auto tile = [&](openvdb::CoordBBox bb, const ValueT& v) {
+      if (!ok || openvdb::math::isExactlyEqual(v, bg)) return;
+      bb.intersect(box);
+      if (bb.empty()) return;
+      const ValueT* c = constant(v);
+      if (!c) {  // too many distinct tile values: no table
+        ok = false;
+        return;
+      }
+      for (int x = bb.min().x() >> 3; x <= bb.max().x() >> 3; ++x)
+        for (int y = bb.min().y() >> 3; y <= bb.max().y() >> 3; ++y)
+          for (int z = bb.min().z() >> 3; z <= bb.max().z() >> 3; ++z) ptr_[index(x, y, z)] = c;
+    };
+    using Node2 = typename TreeT::RootNodeType::ChildNodeType;
+    for (auto it = tree.root().cbeginValueAll(); it; ++it)
+      tile(openvdb::CoordBBox::createCube(it.getCoord(), Node2::DIM), *it);
+    using Node1 = typename Node2::ChildNodeType;
+    std::vector<const Node2*> n2;
+    std::vector<const Node1*> n1;
+    tree.getNodes(n2);
+    tree.getNodes(n1);
+    for (const Node2* n : n2) tiles(*n, box, tile);
+    for (const Node1* n : n1) tiles(*n, box, tile);
+    if (!ok) {
+      ptr_.clear();
+      return;
+    }
+    for (const LeafT* l : leaves)
+      ptr_[index(l->origin().x() >> 3, l->origin().y() >> 3, l->origin().z() >> 3)] =
+          l->buffer().data();
+  }
+
+  bool empty() const { return ptr_.empty(); }
+  // The values of block (bx, by, bz) (block coordinates = voxel coordinates >> 3), or
+  // nullptr outside the table.
+  __attribute__((always_inline)) const ValueT* block(int bx, int by, int bz) const {
+    const unsigned x = unsigned(bx - lo_[0]), y = unsigned(by - lo_[1]), z = unsigned(bz - lo_[2]);
+    if (x >= unsigned(n_[0]) || y >= unsigned(n_[1]) || z >= unsigned(n_[2])) return nullptr;
+    return ptr_[(size_t(x) * unsigned(n_[1]) + y) * unsigned(n_[2]) + z];
+  }
+
+  // The blocks of a trilinear stencil: P[(i<<2)|(j<<1)|k] = block (bx + i*sx, by + j*sy,
+  // bz + k*sz) for s* in {0, 1}; false when one is outside the table.
+  __attribute__((always_inline)) bool stencil(int bx, int by, int bz, int sx, int sy, int sz,
+                                              const ValueT* P[8]) const {
+    const unsigned x = unsigned(bx - lo_[0]), y = unsigned(by - lo_[1]), z = unsigned(bz - lo_[2]);
+    if (x + unsigned(sx) >= unsigned(n_[0]) || y + unsigned(sy) >= unsigned(n_[1]) ||
+        z + unsigned(sz) >= unsigned(n_[2]) || x >= unsigned(n_[0]) || y >= unsigned(n_[1]) ||
+        z >= unsigned(n_[2]))
+      return false;
+    const size_t nz = unsigned(n_[2]), dy = nz * unsigned(sy), dx = nz * unsigned(n_[1]) * unsigned(sx);
+    const ValueT* const* p = ptr_.data() + (size_t(x) * unsigned(n_[1]) + y) * nz + z;
+    P[0] = p[0];
+    P[1] = p[sz];
+    P[2] = p[dy];
+    P[3] = p[dy + sz];
+    P[4] = p[dx];
+    P[5] = p[dx + sz];
+    P[6] = p[dx + dy];
+    P[7] = p[dx + dy + sz];
+    return true;
+  }
+
+ private:
+  // The tile slots of an internal node that overlap `box`: f(tile box, value).
+  template <class NodeT, class F>
+  static void tiles(const NodeT& node, const openvdb::CoordBBox& box, F&& f) {
+    constexpr int L = NodeT::LOG2DIM, C = NodeT::ChildNodeType::TOTAL;
+    openvdb::CoordBBox nb = node.getNodeBoundingBox();
+    nb.intersect(box);
+    if (nb.empty()) return;
+    const openvdb::Coord o = node.origin();
+    const openvdb::Coord lo = (nb.min() - o) >> C, hi = (nb.max() - o) >> C;
+    const auto* table = node.getTable();
+    for (int x = lo.x(); x <= hi.x(); ++x)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int z = lo.z(); z <= hi.z(); ++z) {
+          const openvdb::Index n = (openvdb::Index(x) << 2 * L) + (openvdb::Index(y) << L) + openvdb::Index(z);
+          if (node.isChildMaskOn(n)) continue;
+          const openvdb::Coord t0 = o + openvdb::Coord(x << C, y << C, z << C);
+          f(openvdb::CoordBBox(t0, t0 + openvdb::Coord((1 << C) - 1)), table[n].getValue());
+        }
+  }
+  size_t index(int bx, int by, int bz) const {
+    return (size_t(bx - lo_[0]) * n_[1] + size_t(by - lo_[1])) * n_[2] + size_t(bz - lo_[2]);
+  }
+  const ValueT* constant(const ValueT& v) {
+    for (const auto& c : constants_)
+      if (openvdb::math::isExactlyEqual(c[0], v)) return c.get();
+    if (int(constants_.size()) >= kMaxConstants) return nullptr;
+    constants_.emplace_back(new ValueT[LeafT::SIZE]);
+    std::fill(constants_.back().get(), constants_.back().get() + LeafT::SIZE, v);
+    return constants_.back().get();
+  }
+  int lo_[3] = {0, 0, 0}, n_[3] = {0, 0, 0};
+  std::vector<const ValueT*> ptr_;
+  std::vector<std::unique_ptr<ValueT[]>> constants_;
+};
+
+using FloatTable = BlockTable<openvdb::FloatTree>;
+
 }  // namespace
 
 struct GridSource::Impl {
@@ -107,6 +249,9 @@ struct GridSource::Impl {
   std::vector<GridInfo> infos;
   const FieldSource* fallback = nullptr;
   std::unique_ptr<TreeDda> dda;  // empty-space skipping (linear transforms)
+  // Dense block tables (nullptr or empty: the accessors serve).
+  std::unique_ptr<FloatTable> densityTable, geometryTable, attrTable[kNumAttr];
+  std::unique_ptr<BlockTable<openvdb::Vec3STree>> colorTable;
 
   // Optical depth per Delta from a sampled density (or distance, for level sets).
   float tauOf(float v) const {
@@ -136,10 +281,12 @@ struct FloatChannel {
   const openvdb::math::Transform& xf;
   openvdb::Vec3d origin;  // positions are relative to it (local frame)
   bool linear;
+  const FloatTable* table;  // nullptr: the block cache and the accessor only
   double w2i[4][3];  // local -> index for linear transforms (row-vector convention)
-  FloatChannel(const openvdb::FloatGrid& g, const dvec3& o)
+  FloatChannel(const openvdb::FloatGrid& g, const dvec3& o, const FloatTable* t)
       : acc(g.getConstAccessor()), s(acc, g.transform()), xf(g.transform()),
-        origin(o.x, o.y, o.z), linear(g.transform().isLinear()) {
+        origin(o.x, o.y, o.z), linear(g.transform().isLinear()),
+        table(t && !t->empty() ? t : nullptr) {
     if (linear) {
       openvdb::Mat4d inv = xf.baseMap()->getAffineMap()->getMat4().inverse();
       for (int r = 0; r < 4; ++r)
@@ -171,6 +318,9 @@ struct FloatChannel {
     return b;
   }
   float voxel(const openvdb::Coord& c) const {
+    if (table)
+      if (const float* t = table->block(c.x() >> 3, c.y() >> 3, c.z() >> 3))
+        return t[((c.x() & 7) << 6) | ((c.y() & 7) << 3) | (c.z() & 7)];
     const Block& b = block(c);
     return b.buf ? b.buf[((c.x() & 7) << 6) | ((c.y() & 7) << 3) | (c.z() & 7)] : b.value;
   }
@@ -185,9 +335,35 @@ struct FloatChannel {
     double ix = x * w2i[0][0] + y * w2i[1][0] + z * w2i[2][0] + w2i[3][0];
     double iy = x * w2i[0][1] + y * w2i[1][1] + z * w2i[2][1] + w2i[3][1];
     double iz = x * w2i[0][2] + y * w2i[1][2] + z * w2i[2][2] + w2i[3][2];
-    double fx = std::floor(ix), fy = std::floor(iy), fz = std::floor(iz);
-    openvdb::Coord c(static_cast<int>(fx), static_cast<int>(fy), static_cast<int>(fz));
-    float u = float(ix - fx), v = float(iy - fy), t = float(iz - fz);
+    const int cx = floorInt(ix), cy = floorInt(iy), cz = floorInt(iz);
+    const float u = float(ix - cx), v = float(iy - cy), t = float(iz - cz);
+    const int ox = cx & 7, oy = cy & 7, oz = cz & 7;
+    if (table) {  // the dense table: one load per block
+      float d[8];  // d[(i<<2)|(j<<1)|k] = value at c + (i, j, k)
+      const float* P[8];
+      if (table->stencil(cx >> 3, cy >> 3, cz >> 3, ox == 7, oy == 7, oz == 7, P)) {
+        const int x0 = ox << 6, x1 = ((ox + 1) & 7) << 6, y0 = oy << 3, y1 = ((oy + 1) & 7) << 3,
+                  z0 = oz, z1 = (oz + 1) & 7;
+        d[0] = P[0][x0 | y0 | z0];
+        d[1] = P[1][x0 | y0 | z1];
+        d[2] = P[2][x0 | y1 | z0];
+        d[3] = P[3][x0 | y1 | z1];
+        d[4] = P[4][x1 | y0 | z0];
+        d[5] = P[5][x1 | y0 | z1];
+        d[6] = P[6][x1 | y1 | z0];
+        d[7] = P[7][x1 | y1 | z1];
+        return lerp8(d, u, v, t);
+      }
+    }
+    return atCached(openvdb::Coord(cx, cy, cz), u, v, t);
+  }
+  // floor for the index range of a grid (|v| < 2^31): the same value as std::floor.
+  static __attribute__((always_inline)) int floorInt(double v) {
+    const int i = static_cast<int>(v);
+    return i - (v < double(i));
+  }
+  // Outside the table (or without one): the block cache.
+  __attribute__((noinline)) float atCached(const openvdb::Coord& c, float u, float v, float t) const {
     float d[8];  // d[(i<<2)|(j<<1)|k] = value at c + (i, j, k)
     const int ox = c.x() & 7, oy = c.y() & 7, oz = c.z() & 7;
     if (ox < 7 && oy < 7 && oz < 7) {
@@ -216,6 +392,9 @@ struct FloatChannel {
         d[q] = bl.buf ? bl.buf[(vx << 6) | (vy << 3) | vz] : bl.value;
       }
     }
+    return lerp8(d, u, v, t);
+  }
+  static __attribute__((always_inline)) float lerp8(const float* d, float u, float v, float t) {
     float a00 = d[0] + (d[1] - d[0]) * t, a01 = d[2] + (d[3] - d[2]) * t;
     float a10 = d[4] + (d[5] - d[4]) * t, a11 = d[6] + (d[7] - d[6]) * t;
     float b0 = a00 + (a01 - a00) * v, b1 = a10 + (a11 - a10) * v;
@@ -233,7 +412,7 @@ struct FloatChannel {
     for (int q = 0; q < 8; ++q) {
       int i = q >> 2, j = (q >> 1) & 1, k = q & 1;
       double tri = (i ? u : 1 - u) * (j ? v : 1 - v) * (k ? t : 1 - t);
-      float d = acc.getValue(c.offsetBy(i, j, k));
+      float d = voxel(c.offsetBy(i, j, k));
       w[q] = d > 0.f ? float(tri) * d : 0.f;
       total += w[q];
     }
@@ -251,7 +430,7 @@ struct FloatChannel {
     double f[2][2][2];
     for (int k = 0; k < 2; ++k)
       for (int j = 0; j < 2; ++j)
-        for (int i = 0; i < 2; ++i) f[i][j][k] = acc.getValue(c.offsetBy(i, j, k));
+        for (int i = 0; i < 2; ++i) f[i][j][k] = voxel(c.offsetBy(i, j, k));
     auto lerp = [](double a, double b, double s) { return a + (b - a) * s; };
     double gx = lerp(lerp(f[1][0][0] - f[0][0][0], f[1][1][0] - f[0][1][0], v),
                      lerp(f[1][0][1] - f[0][0][1], f[1][1][1] - f[0][1][1], v), t);
@@ -266,11 +445,15 @@ struct FloatChannel {
 
 class GridSampler : public FieldSampler {
  public:
-  explicit GridSampler(const GridSource::Impl& m) : m_(m), density_(*m.density, m.origin) {
+  explicit GridSampler(const GridSource::Impl& m)
+      : m_(m), density_(*m.density, m.origin, m.densityTable.get()) {
     if (m.color) color_ = std::make_unique<VecSampler>(colorAcc(), m.color->transform());
+    if (m.colorTable && !m.colorTable->empty()) colorTable_ = m.colorTable.get();
     for (int i = 0; i < kNumAttr; ++i)
-      if (m.attr[i]) attr_[i] = std::make_unique<FloatChannel>(*m.attr[i], m.origin);
-    if (m.geometry) geometry_ = std::make_unique<FloatChannel>(*m.geometry, m.origin);
+      if (m.attr[i])
+        attr_[i] = std::make_unique<FloatChannel>(*m.attr[i], m.origin, m.attrTable[i].get());
+    if (m.geometry)
+      geometry_ = std::make_unique<FloatChannel>(*m.geometry, m.origin, m.geometryTable.get());
     if (m.fallback) fallback_ = m.fallback->makeSampler();
   }
 
@@ -328,7 +511,7 @@ class GridSampler : public FieldSampler {
       if (color_) {
         openvdb::Vec3s sum(0.f);
         for (int q = 0; q < 8; ++q)
-          if (w[q] > 0.f) sum += colorAcc_->getValue(c0.offsetBy(q >> 2, (q >> 1) & 1, q & 1)) * w[q];
+          if (w[q] > 0.f) sum += colorVoxel(c0.offsetBy(q >> 2, (q >> 1) & 1, q & 1)) * w[q];
         o.r[i] = sum[0];
         o.g[i] = sum[1];
         o.b[i] = sum[2];
@@ -337,7 +520,7 @@ class GridSampler : public FieldSampler {
         if (!attr_[a]) continue;
         float sum = 0.f;
         for (int q = 0; q < 8; ++q)
-          if (w[q] > 0.f) sum += attr_[a]->acc.getValue(c0.offsetBy(q >> 2, (q >> 1) & 1, q & 1)) * w[q];
+          if (w[q] > 0.f) sum += attr_[a]->voxel(c0.offsetBy(q >> 2, (q >> 1) & 1, q & 1)) * w[q];
         dst[a][i] = sum;
       }
     }
@@ -363,6 +546,12 @@ class GridSampler : public FieldSampler {
   double maxOpacity(const Aabb&) override { return 1.0; }  // fillOccupancy serves
 
  private:
+  openvdb::Vec3s colorVoxel(const openvdb::Coord& c) const {
+    if (colorTable_)
+      if (const openvdb::Vec3s* t = colorTable_->block(c.x() >> 3, c.y() >> 3, c.z() >> 3))
+        return t[((c.x() & 7) << 6) | ((c.y() & 7) << 3) | (c.z() & 7)];
+    return colorAcc_->getValue(c);
+  }
   openvdb::Vec3SGrid::ConstAccessor& colorAcc() {
     colorAcc_ = std::make_unique<openvdb::Vec3SGrid::ConstAccessor>(m_.color->getConstAccessor());
     return *colorAcc_;
@@ -377,6 +566,7 @@ class GridSampler : public FieldSampler {
   FloatChannel density_;
   std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> colorAcc_;
   std::unique_ptr<VecSampler> color_;
+  const BlockTable<openvdb::Vec3STree>* colorTable_ = nullptr;
   std::unique_ptr<FloatChannel> attr_[kNumAttr];
   std::unique_ptr<FloatChannel> geometry_;
   std::unique_ptr<FieldSampler> fallback_;
@@ -504,6 +694,12 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
       m.box.extend({w.x(), w.y(), w.z()});
     }
   }
+  // Dense block tables for the samplers (after checkFinite: the leaves are loaded).
+  m.densityTable = std::make_unique<FloatTable>(m.density->tree());
+  if (m.geometry) m.geometryTable = std::make_unique<FloatTable>(m.geometry->tree());
+  for (int a = 0; a < kNumAttr; ++a)
+    if (m.attr[a]) m.attrTable[a] = std::make_unique<FloatTable>(m.attr[a]->tree());
+  if (m.color) m.colorTable = std::make_unique<BlockTable<openvdb::Vec3STree>>(m.color->tree());
   // Empty-space skipping over the tree: blocks with a visible voxel (any non-zero
   // opacity; for level sets the whole band) or a visible tile.
   if (m.density->transform().isLinear())

@@ -5,13 +5,16 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfThreading.h>
 #include <png.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 #include <unistd.h>
 
 namespace render {
@@ -52,6 +55,13 @@ void writeExr(const Image& img, const std::string& path) {
   if (!img.depth.empty())
     fb.insert("Z", Imf::Slice(Imf::FLOAT, (char*)img.depth.data(), sizeof(float),
                               sizeof(float) * img.width));
+  // Compress the line blocks on all cores (OpenEXR's default is the calling thread only;
+  // vdb_render sets 8 threads too).
+  static const bool pool = [] {
+    Imf::setGlobalThreadCount(int(std::min(8u, std::max(1u, std::thread::hardware_concurrency()))));
+    return true;
+  }();
+  (void)pool;
   Imf::OutputFile file(path.c_str(), header);
   file.setFrameBuffer(fb);
   file.writePixels(img.height);

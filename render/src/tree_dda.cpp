@@ -89,6 +89,103 @@ class TreeWalker : public SpanWalker {
   const openvdb::MaskTree::LeafNodeType* leaf_ = nullptr;
 };
 
+// The same walk over the dense form: a block's mark and its group's are one load each,
+// and each call reports a whole run of marked blocks (up to a run length that doubles
+// from 2 to 64 blocks along a ray, so a ray that terminates early walks little ahead of
+// its samples), so the integrator asks for a span per run instead of per block.
+class DenseWalker : public SpanWalker {
+ public:
+  explicit DenseWalker(const TreeDda& dda) : dda_(dda), d_(dda.dense()) {}
+
+  void begin(const Ray& ray, double t0, double t1) override {
+    const openvdb::math::Transform& xf = dda_.transform();
+    openvdb::Vec3d o(ray.origin.x, ray.origin.y, ray.origin.z);
+    openvdb::Vec3d d(ray.dir.x, ray.dir.y, ray.dir.z);
+    // Exactly as TreeWalker (the same span boundaries, so the same samples).
+    openvdb::Vec3d io = xf.worldToIndex(o), id = xf.worldToIndex(o + d) - io;
+    double maxd = 0;
+    for (int a = 0; a < 3; ++a) {
+      bo_[a] = io[a] / 8.0;
+      bd_[a] = id[a] / 8.0;
+      inv_[a] = bd_[a] != 0 ? 1.0 / bd_[a] : std::numeric_limits<double>::infinity();
+      maxd = std::max(maxd, std::fabs(bd_[a]));
+    }
+    eps_ = maxd > 0 ? 1e-6 / maxd : 1e-9;
+    for (int a = 0; a < 3; ++a) pos_[a] = !(bd_[a] < 0);
+    t_ = t0;
+    t1_ = std::isfinite(t1) ? t1 : t0;
+    maxRun_ = 2;
+    // Clip to the dense box (nothing is marked outside it).
+    for (int a = 0; a < 3 && t_ < t1_; ++a) {
+      const double lo = d_.lo[a], hi = double(d_.lo[a]) + d_.n[a];
+      if (bd_[a] == 0) {
+        if (!(bo_[a] >= lo && bo_[a] <= hi)) t1_ = t_;
+        continue;
+      }
+      double ta = (lo - bo_[a]) * inv_[a], tb = (hi - bo_[a]) * inv_[a];
+      if (ta > tb) std::swap(ta, tb);
+      // Entering: start a millionth of a block before the face (the node lookups
+      // probe just past t, and the empty nodes before the box would have ended there).
+      if (ta - eps_ > t_) t_ = ta - eps_;
+      if (tb + eps_ < t1_) t1_ = tb + eps_;
+    }
+  }
+
+  bool next(double& a, double& b) override {
+    bool run = false;
+    int blocks = 0;
+    while (t_ < t1_) {
+      const double te = t_ + eps_;
+      int q[3];
+      for (int k = 0; k < 3; ++k) q[k] = floorInt(bo_[k] + te * bd_[k]);
+      int s = 1;
+      bool on = false;
+      const unsigned x = unsigned(q[0] - d_.lo[0]), y = unsigned(q[1] - d_.lo[1]),
+                     z = unsigned(q[2] - d_.lo[2]);
+      if (x < unsigned(d_.n[0]) && y < unsigned(d_.n[1]) && z < unsigned(d_.n[2])) {
+        const size_t g = (size_t(unsigned((q[0] >> 2) - d_.glo[0])) * unsigned(d_.gn[1]) +
+                          unsigned((q[1] >> 2) - d_.glo[1])) * unsigned(d_.gn[2]) +
+                         unsigned((q[2] >> 2) - d_.glo[2]);
+        const unsigned char gs = d_.group[g];
+        if (gs == TreeDda::Dense::kPartial) {
+          on = d_.block[(size_t(x) * unsigned(d_.n[1]) + y) * unsigned(d_.n[2]) + z] != 0;
+        } else {  // an empty or a fully marked group: one step over it
+          s = 4;
+          on = gs == TreeDda::Dense::kFull;
+        }
+      }
+      if (!on && run) break;  // the run ends where this node begins
+      double exit = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3; ++k) {  // inv_ = +inf on an axis the ray does not move along
+        const int lo = q[k] & ~(s - 1);
+        exit = std::min(exit, (double(pos_[k] ? lo + s : lo) - bo_[k]) * inv_[k]);
+      }
+      if (on && !run) {
+        run = true;
+        a = t_;
+      }
+      t_ = std::max(exit, t_ + eps_);
+      if (run && (blocks += s) >= maxRun_) break;
+    }
+    if (!run) return false;
+    b = std::min(t_, t1_);
+    maxRun_ = std::min(64, maxRun_ * 2);
+    return true;
+  }
+
+ private:
+  const TreeDda& dda_;
+  const TreeDda::Dense& d_;
+  static int floorInt(double v) {  // |v| < 2^31 (block coordinates)
+    const int i = static_cast<int>(v);
+    return i - (v < double(i));
+  }
+  double bo_[3], bd_[3], inv_[3];
+  bool pos_[3];  // the ray moves towards +axis (or not at all)
+  double eps_ = 1e-9, t_ = 0, t1_ = 0;
+  int maxRun_ = 2;
+};
+
 }  // namespace
 
 void TreeDda::finish(const openvdb::CoordBBox& voxelBox) {
@@ -97,9 +194,41 @@ void TreeDda::finish(const openvdb::CoordBBox& voxelBox) {
   for (int a = 0; a < 3; ++a)
     blocks *= double((voxelBox.max()[a] >> 3) - ((voxelBox.min()[a] - 1) >> 3) + 1);
   fraction_ = std::min(1.0, double(blocks_->activeVoxelCount()) / blocks);
+  // The dense form, when the marked blocks' bounding box is small enough.
+  openvdb::CoordBBox bb;
+  if (!blocks_->evalActiveVoxelBoundingBox(bb)) return;
+  size_t total = 1, groups = 1;
+  for (int a = 0; a < 3; ++a) {
+    dense_.lo[a] = bb.min()[a];
+    dense_.n[a] = bb.max()[a] - bb.min()[a] + 1;
+    dense_.glo[a] = bb.min()[a] >> 2;
+    dense_.gn[a] = (bb.max()[a] >> 2) - dense_.glo[a] + 1;
+    total *= size_t(dense_.n[a]);
+    groups *= size_t(dense_.gn[a]);
+    if (total > kMaxDense) return;
+  }
+  dense_.block.assign(total, 0);
+  dense_.group.assign(groups, Dense::kEmpty);
+  std::vector<unsigned char> count(groups, 0);  // marked blocks per group (at most 64)
+  for (auto it = blocks_->cbeginValueOn(); it; ++it) {
+    openvdb::CoordBBox vb;
+    it.getBoundingBox(vb);
+    for (int x = vb.min().x(); x <= vb.max().x(); ++x)
+      for (int y = vb.min().y(); y <= vb.max().y(); ++y)
+        for (int z = vb.min().z(); z <= vb.max().z(); ++z) {
+          dense_.block[(size_t(x - dense_.lo[0]) * dense_.n[1] + size_t(y - dense_.lo[1])) * dense_.n[2] +
+                       size_t(z - dense_.lo[2])] = 1;
+          ++count[(size_t((x >> 2) - dense_.glo[0]) * dense_.gn[1] + size_t((y >> 2) - dense_.glo[1])) *
+                      dense_.gn[2] +
+                  size_t((z >> 2) - dense_.glo[2])];
+        }
+  }
+  for (size_t g = 0; g < groups; ++g)
+    dense_.group[g] = count[g] == 0 ? Dense::kEmpty : count[g] == 64 ? Dense::kFull : Dense::kPartial;
 }
 
 std::unique_ptr<SpanWalker> TreeDda::makeWalker() const {
+  if (!dense_.empty()) return std::make_unique<DenseWalker>(*this);
   return std::make_unique<TreeWalker>(*this);
 }
 

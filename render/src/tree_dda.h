@@ -15,6 +15,7 @@
 #include <openvdb/openvdb.h>
 
 #include <memory>
+#include <vector>
 
 namespace render {
 
@@ -30,11 +31,27 @@ class TreeDda {
   const openvdb::math::Transform& transform() const { return *xf_; }
   const openvdb::MaskTree& blocks() const { return *blocks_; }
 
+  // The marked blocks as a dense array over their bounding box (when it has at most
+  // kMaxDense blocks): one byte per block, and one per group of 4^3 blocks (none, some
+  // or all of its blocks marked; a group that reaches outside the box counts as partial),
+  // so the walker finds a block with an index computation instead of a tree descent and
+  // steps over an empty or a full group at once.
+  struct Dense {
+    enum : unsigned char { kEmpty = 0, kPartial = 1, kFull = 2 };
+    int lo[3] = {0, 0, 0}, n[3] = {0, 0, 0};  // blocks [lo, lo + n)
+    int glo[3] = {0, 0, 0}, gn[3] = {0, 0, 0};  // groups (block >> 2)
+    std::vector<unsigned char> block, group;
+    bool empty() const { return block.empty(); }
+  };
+  static constexpr size_t kMaxDense = size_t(1) << 24;
+  const Dense& dense() const { return dense_; }
+
  private:
   void finish(const openvdb::CoordBBox& voxelBox);
   openvdb::MaskTree::Ptr blocks_;
   openvdb::math::Transform::ConstPtr xf_;
   double fraction_ = 0;
+  Dense dense_;
 };
 
 template <class Visible>
@@ -59,7 +76,15 @@ TreeDda::TreeDda(const openvdb::FloatGrid& density, Visible&& visible)
     // blocks of voxels min - 1 .. max (arithmetic shift: floor division by 8)
     openvdb::Coord lo((bb.min().x() - 1) >> 3, (bb.min().y() - 1) >> 3, (bb.min().z() - 1) >> 3);
     openvdb::Coord hi(bb.max().x() >> 3, bb.max().y() >> 3, bb.max().z() >> 3);
-    blocks_->fill(openvdb::CoordBBox(lo, hi), true, true);
+    // Small tiles (8^3 voxels: 2^3 blocks) block by block: fill() clears every accessor
+    // registered with the tree on each call.
+    if (int64_t(hi.x() - lo.x() + 1) * (hi.y() - lo.y() + 1) * (hi.z() - lo.z() + 1) <= 64) {
+      for (int x = lo.x(); x <= hi.x(); ++x)
+        for (int y = lo.y(); y <= hi.y(); ++y)
+          for (int z = lo.z(); z <= hi.z(); ++z) acc.setValueOn(openvdb::Coord(x, y, z));
+    } else {
+      blocks_->fill(openvdb::CoordBBox(lo, hi), true, true);
+    }
   }
   finish(density.evalActiveVoxelBoundingBox());
 }
