@@ -9,6 +9,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <atomic>
@@ -330,8 +331,8 @@ struct FloatChannel {
   // Trilinear sample at a world position: the same values as OpenVDB's BoxSampler
   // (which interpolates the raw values of the 8 voxels), read straight from the leaf
   // buffers through the block cache.
-  float at(float x, float y, float z) const {
-    if (!linear) return s.wsSample(world(x, y, z));
+  __attribute__((always_inline)) float at(float x, float y, float z) const {
+    if (!linear) return atNonLinear(x, y, z);
     double ix = x * w2i[0][0] + y * w2i[1][0] + z * w2i[2][0] + w2i[3][0];
     double iy = x * w2i[0][1] + y * w2i[1][1] + z * w2i[2][1] + w2i[3][1];
     double iz = x * w2i[0][2] + y * w2i[1][2] + z * w2i[2][2] + w2i[3][2];
@@ -356,6 +357,9 @@ struct FloatChannel {
       }
     }
     return atCached(openvdb::Coord(cx, cy, cz), u, v, t);
+  }
+  __attribute__((noinline)) float atNonLinear(float x, float y, float z) const {
+    return s.wsSample(world(x, y, z));
   }
   // floor for the index range of a grid (|v| < 2^31): the same value as std::floor.
   static __attribute__((always_inline)) int floorInt(double v) {
@@ -581,7 +585,7 @@ VdbContents readVdbFile(const std::string& path) {
   VdbContents c;
   try {
     openvdb::io::File file(path);
-    file.open();
+    file.open();  // delay-loaded: checkFinite loads the leaves in parallel
     c.grids = file.getGrids();
     c.metadata = file.getMetadata();
     file.close();
@@ -609,7 +613,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
     gi.name = g->getName();
     gi.type = g->valueType();
     gi.gridClass = openvdb::GridBase::gridClassToString(g->getGridClass());
-    gi.activeVoxels = g->activeVoxelCount();
+    // activeVoxels: counted below, concurrently with the tables
     openvdb::Vec3d vs = g->transform().voxelSize();
     for (int k = 0; k < 3; ++k) gi.voxelSize[k] = vs[k];
     gi.cubic = g->transform().hasUniformScale();
@@ -694,18 +698,26 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
       m.box.extend({w.x(), w.y(), w.z()});
     }
   }
-  // Dense block tables for the samplers (after checkFinite: the leaves are loaded).
-  m.densityTable = std::make_unique<FloatTable>(m.density->tree());
-  if (m.geometry) m.geometryTable = std::make_unique<FloatTable>(m.geometry->tree());
+  // Dense block tables for the samplers (after checkFinite: the leaves are loaded) and
+  // the empty-space skipping over the tree (blocks with a visible voxel: any non-zero
+  // opacity; for level sets the whole band; or a visible tile), built concurrently.
+  tbb::task_group build;
+  build.run([&m] { m.densityTable = std::make_unique<FloatTable>(m.density->tree()); });
+  if (m.geometry) build.run([&m] { m.geometryTable = std::make_unique<FloatTable>(m.geometry->tree()); });
   for (int a = 0; a < kNumAttr; ++a)
-    if (m.attr[a]) m.attrTable[a] = std::make_unique<FloatTable>(m.attr[a]->tree());
-  if (m.color) m.colorTable = std::make_unique<BlockTable<openvdb::Vec3STree>>(m.color->tree());
-  // Empty-space skipping over the tree: blocks with a visible voxel (any non-zero
-  // opacity; for level sets the whole band) or a visible tile.
+    if (m.attr[a]) build.run([&m, a] { m.attrTable[a] = std::make_unique<FloatTable>(m.attr[a]->tree()); });
+  if (m.color)
+    build.run([&m] { m.colorTable = std::make_unique<BlockTable<openvdb::Vec3STree>>(m.color->tree()); });
   if (m.density->transform().isLinear())
-    m.dda = std::make_unique<TreeDda>(*m.density, [&m](float v) {
-      return m.levelSet || m.opacityOf(v) > 0.f;
+    build.run([&m] {
+      m.dda = std::make_unique<TreeDda>(*m.density, [&m](float v) {
+        return m.levelSet || m.opacityOf(v) > 0.f;
+      });
     });
+  build.run([&m, grids] {
+    for (size_t i = 0; i < grids->size(); ++i) m.infos[i].activeVoxels = (*grids)[i]->activeVoxelCount();
+  });
+  build.wait();
   // One local frame with the fallback (their samples are taken at the same points).
   m.origin = m.fallback ? m.fallback->origin() : localFrameOrigin(m.box);
 }
