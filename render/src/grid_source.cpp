@@ -466,7 +466,16 @@ class GridSampler : public FieldSampler {
   }
   void opticalDepth(const float* x, const float* y, const float* z, float* out,
                     size_t n) override {
-    for (size_t i = 0; i < n; ++i) out[i] = m_.tauOf(density_.at(x[i], y[i], z[i]));
+    if (m_.levelSet) {
+      for (size_t i = 0; i < n; ++i) out[i] = m_.tauOf(density_.at(x[i], y[i], z[i]));
+      return;
+    }
+    // Fog: tauOf without its per-sample branches (the same values).
+    const float k = float(m_.ours ? m_.delta : m_.extinction);
+    for (size_t i = 0; i < n; ++i) {
+      const float v = density_.at(x[i], y[i], z[i]);
+      out[i] = v > 0.f ? v * k : 0.f;
+    }
   }
 
   void scalar(const float* x, const float* y, const float* z, float* out, size_t n) override {
