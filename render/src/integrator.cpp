@@ -115,6 +115,7 @@ class LightCache {
       h *= 1.25;
     }
     h_ = h;
+    invH_ = 1.0 / h;
     // calloc: the zero pages are mapped only where vertices are actually computed.
     // A stored 0 means "not computed"; computed values are stored as T + 1.
     size_t total = size_t(n_[0]) * n_[1] * n_[2];
@@ -129,42 +130,49 @@ class LightCache {
   // there would blur the edge and darken lit surfaces.
   template <class F>
   float lookup(const dvec3& p, float maxSpread, F&& computeAt) {
-    double u[3];
+    float u[3];
     int c[3];
     for (int a = 0; a < 3; ++a) {
-      double v = (p[a] - origin_[a]) / h_;
+      double v = (p[a] - origin_[a]) * invH_;
       v = std::min(std::max(v, 0.0), double(n_[a] - 1) - 1e-9);
       c[a] = int(v);
-      u[a] = v - c[a];
+      u[a] = float(v - c[a]);
     }
-    float T = 0.f, lo = 1.f, hi = 0.f;
+    const size_t sy = size_t(n_[0]), sz = size_t(n_[0]) * size_t(n_[1]);
+    const size_t base = size_t(c[2]) * sz + size_t(c[1]) * sy + size_t(c[0]);
+    float v[8];  // v[k]: vertex c + (k & 1, (k >> 1) & 1, k >> 2)
     for (int k = 0; k < 8; ++k) {
-      int i = c[0] + (k & 1), j = c[1] + ((k >> 1) & 1), l = c[2] + ((k >> 2) & 1);
-      size_t idx = (size_t(l) * n_[1] + j) * n_[0] + i;
-      uint32_t bits = __atomic_load_n(&values_[idx], __ATOMIC_RELAXED);
-      float v;
+      const int i = k & 1, j = (k >> 1) & 1, l = k >> 2;
+      uint32_t* slot = &values_[base + size_t(l) * sz + size_t(j) * sy + size_t(i)];
+      uint32_t bits = __atomic_load_n(slot, __ATOMIC_RELAXED);
       if (bits == 0) {
-        v = computeAt(origin_ + dvec3(i, j, l) * h_);
-        float stored = v + 1.f;
+        v[k] = computeAt(origin_ + dvec3(c[0] + i, c[1] + j, c[2] + l) * h_);
+        float stored = v[k] + 1.f;
         std::memcpy(&bits, &stored, sizeof bits);
-        __atomic_store_n(&values_[idx], bits, __ATOMIC_RELAXED);  // races store equal values
+        __atomic_store_n(slot, bits, __ATOMIC_RELAXED);  // races store equal values
       } else {
         float stored;
         std::memcpy(&stored, &bits, sizeof bits);
-        v = stored - 1.f;
+        v[k] = stored - 1.f;
       }
-      double w = ((k & 1) ? u[0] : 1 - u[0]) * (((k >> 1) & 1) ? u[1] : 1 - u[1]) *
-                 (((k >> 2) & 1) ? u[2] : 1 - u[2]);
-      T += float(w) * v;
-      lo = std::min(lo, v);
-      hi = std::max(hi, v);
     }
-    return hi - lo > maxSpread ? computeAt(p) : T;
+    if (maxSpread < 1.f) {
+      float lo = v[0], hi = v[0];
+      for (int k = 1; k < 8; ++k) {
+        lo = std::min(lo, v[k]);
+        hi = std::max(hi, v[k]);
+      }
+      if (hi - lo > maxSpread) return computeAt(p);
+    }
+    const float x0 = v[0] + (v[1] - v[0]) * u[0], x1 = v[2] + (v[3] - v[2]) * u[0];
+    const float x2 = v[4] + (v[5] - v[4]) * u[0], x3 = v[6] + (v[7] - v[6]) * u[0];
+    const float y0 = x0 + (x1 - x0) * u[1], y1 = x2 + (x3 - x2) * u[1];
+    return y0 + (y1 - y0) * u[2];
   }
 
  private:
   dvec3 origin_;
-  double h_;
+  double h_, invH_;
   int n_[3];
   struct Free {
     void operator()(uint32_t* p) const { std::free(p); }
@@ -190,6 +198,7 @@ class Marcher {
     // resolution (a grid's voxel), whichever is larger.
     reflectOffset_ = 2 * std::max(step_, src.defaultStep());
     cacheSpread_ = float(s.shadowCacheSpread);
+    for (const LightDesc& L : s.lights) toLight_.push_back(-glm::normalize(vec3(L.direction)));
     if (s.shadows && s.shadowCache && !occ.bounds().empty()) {
       double spacing = s.shadowCacheSpacing > 0 ? s.shadowCacheSpacing : shadowStep_;
       for (size_t l = 0; l < s.lights.size(); ++l)
@@ -290,12 +299,11 @@ class Marcher {
       const bool lit = s_.npr || c.kd[q] != 0.f || c.ks[q] != 0.f;
       if (lit) {
         for (const LightDesc& L : s_.lights) {
-          vec3 Ld = L.kind == LightDesc::Kind::Directional
-                        ? -glm::normalize(vec3(L.direction))
-                        : glm::normalize(vec3(L.position - p));
+          const size_t li = size_t(&L - s_.lights.data());
+          vec3 Ld = L.kind == LightDesc::Kind::Directional ? toLight_[li]
+                                                           : glm::normalize(vec3(L.position - p));
           float T = 1.f;
           if (s_.shadows) {
-            size_t li = size_t(&L - s_.lights.data());
             T = caches_.empty() ? shadow(c, p, L)
                                 : caches_[li]->lookup(p, cacheSpread_, [&](const dvec3& v) { return shadow(c, v, L); });
             const float recv = std::min(std::max(c.recv[q], 0.f), 1.f);
@@ -815,6 +823,7 @@ class Marcher {
   float termAlpha_ = 0.995f;  // a ray ends at this accumulated opacity
   double reflectOffset_ = 0;
   float cacheSpread_ = 0.3f;
+  std::vector<vec3> toLight_;  // per light: the unit direction towards a directional one
   std::vector<std::unique_ptr<LightCache>> caches_;
 };
 
