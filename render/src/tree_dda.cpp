@@ -8,25 +8,30 @@ namespace render {
 
 namespace {
 
+// The ray in block coordinates (index / 8; the map is affine, checked by the owner):
+// block(t) = bo + t bd, inv = 1 / bd per axis (+inf where the ray does not move), and
+// eps a millionth of a block along the fastest axis (steps past a node's face).
+void blockRay(const openvdb::math::Transform& xf, const Ray& ray, double bo[3], double bd[3],
+              double inv[3], double& eps) {
+  const openvdb::Vec3d o(ray.origin.x, ray.origin.y, ray.origin.z);
+  const openvdb::Vec3d d(ray.dir.x, ray.dir.y, ray.dir.z);
+  const openvdb::Vec3d io = xf.worldToIndex(o), id = xf.worldToIndex(o + d) - io;
+  double maxd = 0;
+  for (int a = 0; a < 3; ++a) {
+    bo[a] = io[a] / 8.0;
+    bd[a] = id[a] / 8.0;
+    inv[a] = bd[a] != 0 ? 1.0 / bd[a] : std::numeric_limits<double>::infinity();
+    maxd = std::max(maxd, std::fabs(bd[a]));
+  }
+  eps = maxd > 0 ? 1e-6 / maxd : 1e-9;
+}
+
 class TreeWalker : public SpanWalker {
  public:
   explicit TreeWalker(const TreeDda& dda) : dda_(dda), acc_(dda.blocks()) {}
 
   void begin(const Ray& ray, double t0, double t1) override {
-    const openvdb::math::Transform& xf = dda_.transform();
-    openvdb::Vec3d o(ray.origin.x, ray.origin.y, ray.origin.z);
-    openvdb::Vec3d d(ray.dir.x, ray.dir.y, ray.dir.z);
-    // The map is affine (checked by the owner): index(o + t d) = io + t id.
-    openvdb::Vec3d io = xf.worldToIndex(o), id = xf.worldToIndex(o + d) - io;
-    double maxd = 0;
-    for (int a = 0; a < 3; ++a) {
-      bo_[a] = io[a] / 8.0;
-      bd_[a] = id[a] / 8.0;
-      inv_[a] = bd_[a] != 0 ? 1.0 / bd_[a] : std::numeric_limits<double>::infinity();
-      maxd = std::max(maxd, std::fabs(bd_[a]));
-    }
-    // A millionth of a block along the fastest axis: steps past a node's face.
-    eps_ = maxd > 0 ? 1e-6 / maxd : 1e-9;
+    blockRay(dda_.transform(), ray, bo_, bd_, inv_, eps_);
     t_ = t0;
     t1_ = t1;
     // Nothing marked, or an unbounded interval: never walk background to infinity.
@@ -98,19 +103,8 @@ class DenseWalker : public SpanWalker {
   explicit DenseWalker(const TreeDda& dda) : dda_(dda), d_(dda.dense()) {}
 
   void begin(const Ray& ray, double t0, double t1) override {
-    const openvdb::math::Transform& xf = dda_.transform();
-    openvdb::Vec3d o(ray.origin.x, ray.origin.y, ray.origin.z);
-    openvdb::Vec3d d(ray.dir.x, ray.dir.y, ray.dir.z);
     // Exactly as TreeWalker (the same span boundaries, so the same samples).
-    openvdb::Vec3d io = xf.worldToIndex(o), id = xf.worldToIndex(o + d) - io;
-    double maxd = 0;
-    for (int a = 0; a < 3; ++a) {
-      bo_[a] = io[a] / 8.0;
-      bd_[a] = id[a] / 8.0;
-      inv_[a] = bd_[a] != 0 ? 1.0 / bd_[a] : std::numeric_limits<double>::infinity();
-      maxd = std::max(maxd, std::fabs(bd_[a]));
-    }
-    eps_ = maxd > 0 ? 1e-6 / maxd : 1e-9;
+    blockRay(dda_.transform(), ray, bo_, bd_, inv_, eps_);
     for (int a = 0; a < 3; ++a) pos_[a] = !(bd_[a] < 0);
     t_ = t0;
     t1_ = std::isfinite(t1) ? t1 : t0;
