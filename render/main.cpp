@@ -14,6 +14,7 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstdio>
@@ -193,6 +194,7 @@ int main(int argc, char** argv) {
       st.lights = render::lightsFromScene(scene);
     }
     // The field source: live fields, grids with the live scene as fallback, or a file.
+    const auto tLoad = std::chrono::steady_clock::now();
     std::unique_ptr<render::LiveSource> live;
     std::unique_ptr<render::GridSource> grids;
     if (!vdbInput) live = std::make_unique<render::LiveSource>(scene);
@@ -268,20 +270,26 @@ int main(int argc, char** argv) {
         int bar = pct / 2;
         std::fprintf(stderr, "\rrender [%-50s] %3d%%", std::string(bar, '#').c_str(), pct);
       };
+    const auto tRender = std::chrono::steady_clock::now();
     render::RenderStats stats;
     render::Image img = render::renderImage(source, cam, st, &stats);
     if (tty) std::fprintf(stderr, "\n");
+    const auto tWrite = std::chrono::steady_clock::now();
     render::writeImage(img, output);
+    const auto tEnd = std::chrono::steady_clock::now();
+    auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     if (!quiet) {
       std::fprintf(stderr,
                    "render: wrote %s (%dx%d, %d spp, step %g, %s) in %.2f s: %llu rays, "
-                   "%llu opacity + %llu shading + %llu shadow samples, %.1f%% of space occupied\n",
+                   "%llu opacity + %llu shading + %llu shadow samples, %.1f%% of space occupied; "
+                   "loading %.3f s, rendering %.3f s, writing %.3f s\n",
                    output.c_str(), st.width, st.height, st.spp,
                    st.step > 0 ? st.step : source.defaultStep(),
                    grids ? (vdbInput ? "grid file" : "indirect") : "direct", stats.seconds,
                    (unsigned long long)stats.rays, (unsigned long long)stats.opacitySamples,
                    (unsigned long long)stats.shadingSamples,
-                   (unsigned long long)stats.shadowSamples, 100 * stats.occupiedFraction);
+                   (unsigned long long)stats.shadowSamples, 100 * stats.occupiedFraction,
+                   secs(tLoad, tRender), secs(tRender, tWrite), secs(tWrite, tEnd));
     }
   } catch (const field::SceneError& e) {
     std::cerr << e.what() << "\n";
