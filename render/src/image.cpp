@@ -62,6 +62,11 @@ void writeExr(const Image& img, const std::string& path) {
     return true;
   }();
   (void)pool;
+  // zlib level 3 instead of OpenEXR's default 6: lossless either way, the same pixels.
+  // Measured on a 1024^2 fog-sphere image (16 MB of floats): 38 ms instead of 53 ms on
+  // 2 cores, for a file 4% larger (1.43 MB instead of 1.37 MB). Levels 1-3 take the same
+  // time (zlib's fast deflate); level 3 compresses best of them.
+  header.zipCompressionLevel() = 3;
   Imf::OutputFile file(path.c_str(), header);
   file.setFrameBuffer(fb);
   file.writePixels(img.height);
