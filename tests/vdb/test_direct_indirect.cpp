@@ -108,7 +108,10 @@ TEST(GridSpans, HierarchicalDdaNeverSkipsAVisibleSample) {
   auto acc = grid->getAccessor();
   for (const openvdb::Coord& c : {openvdb::Coord(0, 0, 0), openvdb::Coord(7, 7, 7),
                                   openvdb::Coord(8, -1, 3), openvdb::Coord(-9, 15, -8),
-                                  openvdb::Coord(23, 4, -17), openvdb::Coord(-1, -1, -1)})
+                                  openvdb::Coord(23, 4, -17), openvdb::Coord(-1, -1, -1),
+                                  // on the faces of the walker's 4^3-voxel cells
+                                  openvdb::Coord(4, 4, 4), openvdb::Coord(3, -4, 12),
+                                  openvdb::Coord(-5, 8, 4), openvdb::Coord(12, 3, -4)})
     acc.setValue(c, 0.7f);
   acc.setValueOn(openvdb::Coord(16, 16, 16), 0.f);  // active but invisible
   grid->tree().addTile(1, openvdb::Coord(-32, -32, 8), 0.4f, true);  // an 8^3 tile
@@ -153,4 +156,51 @@ TEST(GridSpans, HierarchicalDdaNeverSkipsAVisibleSample) {
     }
   }
   EXPECT_GT(visible, 200);
+}
+
+// The walker's cells are finer than the 8^3 leaves: a ray through a leaf that passes
+// more than a voxel from its only visible voxels gets no span, and a ray through those
+// voxels gets one that covers them (with the 8^3 blocks of before, the whole leaf was
+// one span).
+TEST(GridSpans, CellsFinerThanLeavesSkipAnEmptyCorner) {
+  openvdb::initialize();
+  auto grid = openvdb::FloatGrid::create(0.f);
+  const double h = 0.05;
+  grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
+  grid->setName("density");
+  auto acc = grid->getAccessor();
+  acc.setValue(openvdb::Coord(0, 0, 0), 0.7f);  // one leaf: voxels 0..7
+  acc.setValue(openvdb::Coord(7, 7, 7), 0.7f);
+  std::string path = "/tmp/fieldvol_cells_" + std::to_string(::getpid()) + ".vdb";
+  openvdb::io::File(path).write({grid});
+  render::GridSource src(path, render::GridSourceOptions());
+  std::remove(path.c_str());
+  auto walker = src.makeSpanWalker();
+  ASSERT_TRUE(walker);
+  auto spans = [&](double iy, double iz) {
+    render::Ray ray{render::dvec3(-20 * h, iy * h, iz * h), render::dvec3(1, 0, 0)};
+    std::vector<std::pair<double, double>> out;
+    walker->begin(ray, 0.0, 40 * h);
+    double a, b;
+    while (walker->next(a, b)) out.push_back({a, b});
+    return out;
+  };
+  // Through the leaf at index y >= 4 (the upper cells), away from voxel (7, 7, 7): no
+  // visible voxel within reach.
+  EXPECT_TRUE(spans(4.5, 0.5).empty());
+  EXPECT_TRUE(spans(5.5, 2.5).empty());
+  EXPECT_TRUE(spans(0.5, 6.5).empty());
+  // Through voxel (0, 0, 0): a span over index x in [-1, 1] at least, and no further
+  // than the cells around it (x < 4).
+  auto s0 = spans(0.25, 0.25);
+  ASSERT_FALSE(s0.empty());
+  const double x0 = s0.front().first / h - 20, x1 = s0.back().second / h - 20;
+  EXPECT_LE(x0, -1.0);
+  EXPECT_GE(x1, 1.0);
+  EXPECT_LE(x1, 4.0 + 1e-6);
+  // Through voxel (7, 7, 7): index x in [6, 8] covered.
+  auto s7 = spans(7.0, 7.0);
+  ASSERT_FALSE(s7.empty());
+  EXPECT_LE(s7.front().first / h - 20, 6.0);
+  EXPECT_GE(s7.back().second / h - 20, 8.0 - 1e-6);
 }
