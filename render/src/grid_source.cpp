@@ -266,6 +266,9 @@ struct GridSource::Impl {
     if (!(v > 0.f)) return 0.f;
     return v * float(ours ? delta : extinction);
   }
+  // Whether a voxel can make a sample visible: any non-zero opacity (the same as
+  // opacityOf(v) > 0, without its exp), and for level sets the whole band.
+  bool visible(float v) const { return levelSet || tauOf(v) > 0.f; }
   // Opacity from a sampled density (or distance, for level sets).
   float opacityOf(float v) const {
     if (levelSet) return v < 0.f ? 1.f : 0.f;
@@ -725,8 +728,9 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
     }
   }
   // Dense block tables for the samplers (after checkFinite: the leaves are loaded) and
-  // the empty-space skipping over the tree (blocks with a visible voxel: any non-zero
-  // opacity; for level sets the whole band; or a visible tile), built concurrently.
+  // the empty-space skipping (the space where a sample may read a visible voxel: any
+  // non-zero opacity; for level sets the whole band; or a visible tile), built
+  // concurrently.
   tbb::task_group build;
   build.run([&m] { m.densityTable = std::make_unique<FloatTable>(m.density->tree()); });
   if (m.geometry) build.run([&m] { m.geometryTable = std::make_unique<FloatTable>(m.geometry->tree()); });
@@ -738,9 +742,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
     build.run([&m] { m.colorTable = std::make_unique<BlockTable<openvdb::Vec3STree>>(m.color->tree()); });
   if (m.density->transform().isLinear())
     build.run([&m] {
-      m.dda = std::make_unique<TreeDda>(*m.density, [&m](float v) {
-        return m.levelSet || m.opacityOf(v) > 0.f;
-      });
+      m.dda = std::make_unique<TreeDda>(*m.density, [&m](float v) { return m.visible(v); });
     });
   build.run([&m, grids] {
     for (size_t i = 0; i < grids->size(); ++i) m.infos[i].activeVoxels = (*grids)[i]->activeVoxelCount();
@@ -808,14 +810,14 @@ bool GridSource::fillOccupancy(const dvec3& origin, const dvec3& cell, const int
   // Leaves with a visible voxel (any non-zero opacity; for level sets the band).
   for (auto it = m.density->tree().cbeginLeaf(); it; ++it) {
     bool any = false;
-    for (auto v = it->cbeginValueOn(); v && !any; ++v) any = m.levelSet || m.opacityOf(*v) > 0.f;
+    for (auto v = it->cbeginValueOn(); v && !any; ++v) any = m.visible(*v);
     if (any) mark(it->getNodeBoundingBox());
   }
   // Active tiles above the leaf level (the iterator stops above the leaves).
   auto it = m.density->tree().cbeginValueOn();
   it.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
   for (; it; ++it) {
-    if (!m.levelSet && !(m.opacityOf(*it) > 0.f)) continue;
+    if (!m.visible(*it)) continue;
     openvdb::CoordBBox bb;
     it.getBoundingBox(bb);
     mark(bb);
