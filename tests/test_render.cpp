@@ -437,3 +437,43 @@ render { sampling_distance = 0.005  bounds = (-0.55, -0.55, -0.55, 0.55, 0.55, 0
   EXPECT_GT(diff, 0.05) << "shaded: the bumps show";
   for (size_t i = 3; i < sa.rgba.size(); i += 4) ASSERT_EQ(sa.rgba[i], sb.rgba[i]) << "alpha";
 }
+
+// The renderer casts no ray outside the camera's footprint of the bounds: every pixel
+// whose ray (any sub-pixel position) meets the box must lie inside it, from outside the
+// box at several angles, and the footprint is the whole image when the eye is inside.
+TEST(Camera, FootprintHoldsEveryPixelWhoseRayMeetsTheBox) {
+  render::Aabb box;
+  box.extend({-0.3, -0.2, -0.5});
+  box.extend({0.4, 0.25, 0.1});
+  const int W = 64, H = 48;
+  int tested = 0;
+  for (const render::dvec3& eye : {render::dvec3(0, 0, 3), render::dvec3(2, 1.5, 2),
+                                   render::dvec3(-1.2, 0.1, 0.6), render::dvec3(0.1, -2, 0.2)}) {
+    render::Camera cam(eye, render::dvec3(0.3, 0, 0), {0, 1, 0}, 50.0, W, H);
+    int x0, y0, x1, y1;
+    cam.footprint(box, x0, y0, x1, y1);
+    EXPECT_LT(x1 - x0, W) << "the footprint should not be the whole image here";
+    int hits = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x)
+        for (double j : {0.01, 0.5, 0.99}) {
+          const render::Ray r = cam.ray(x + j, y + (1 - j));
+          double t0, t1;
+          if (!render::intersect(r, box, 0.0, 1e30, t0, t1)) continue;
+          ++hits;
+          EXPECT_TRUE(x >= x0 && x < x1 && y >= y0 && y < y1)
+              << "pixel " << x << "," << y << " meets the box outside the footprint";
+        }
+    EXPECT_GT(hits, 20);
+    ++tested;
+  }
+  EXPECT_EQ(tested, 4);
+  // Eye inside the box: every pixel.
+  render::Camera inside({0, 0, -0.2}, {0, 0, -1}, {0, 1, 0}, 50.0, W, H);
+  int x0, y0, x1, y1;
+  inside.footprint(box, x0, y0, x1, y1);
+  EXPECT_EQ(x0, 0);
+  EXPECT_EQ(y0, 0);
+  EXPECT_EQ(x1, W);
+  EXPECT_EQ(y1, H);
+}

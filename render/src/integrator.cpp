@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <new>
+#include <type_traits>
 
 namespace render {
 
@@ -116,6 +118,9 @@ class LightCache {
     }
     h_ = h;
     invH_ = 1.0 / h;
+    sy_ = size_t(n_[0]);
+    sz_ = size_t(n_[0]) * size_t(n_[1]);
+    for (int k = 0; k < 8; ++k) off_[k] = (k & 1) + ((k >> 1) & 1) * sy_ + (k >> 2) * sz_;
     // calloc: the zero pages are mapped only where vertices are actually computed.
     // A stored 0 means "not computed"; computed values are stored as T + 1.
     size_t total = size_t(n_[0]) * n_[1] * n_[2];
@@ -138,15 +143,13 @@ class LightCache {
       c[a] = int(v);
       u[a] = float(v - c[a]);
     }
-    const size_t sy = size_t(n_[0]), sz = size_t(n_[0]) * size_t(n_[1]);
-    const size_t base = size_t(c[2]) * sz + size_t(c[1]) * sy + size_t(c[0]);
-    float v[8];  // v[k]: vertex c + (k & 1, (k >> 1) & 1, k >> 2)
+    uint32_t* const base = &values_[size_t(c[2]) * sz_ + size_t(c[1]) * sy_ + size_t(c[0])];
+    float v[8];  // v[k]: vertex c + (k & 1, (k >> 1) & 1, k >> 2), at base + off_[k]
     for (int k = 0; k < 8; ++k) {
-      const int i = k & 1, j = (k >> 1) & 1, l = k >> 2;
-      uint32_t* slot = &values_[base + size_t(l) * sz + size_t(j) * sy + size_t(i)];
+      uint32_t* slot = base + off_[k];
       uint32_t bits = __atomic_load_n(slot, __ATOMIC_RELAXED);
       if (bits == 0) {
-        v[k] = computeAt(origin_ + dvec3(c[0] + i, c[1] + j, c[2] + l) * h_);
+        v[k] = computeAt(origin_ + dvec3(c[0] + (k & 1), c[1] + ((k >> 1) & 1), c[2] + (k >> 2)) * h_);
         float stored = v[k] + 1.f;
         std::memcpy(&bits, &stored, sizeof bits);
         __atomic_store_n(slot, bits, __ATOMIC_RELAXED);  // races store equal values
@@ -174,6 +177,7 @@ class LightCache {
   dvec3 origin_;
   double h_, invH_;
   int n_[3];
+  size_t sy_, sz_, off_[8];  // strides, and the 8 vertices of a cell from its first
   struct Free {
     void operator()(uint32_t* p) const { std::free(p); }
   };
@@ -468,13 +472,16 @@ class Marcher {
       bool refract = true;
       bool reflected = false;  // a reflected ray (skips its mirror's shell)
     };
-    Spawn spawns[8];
+    // (uninitialised storage: a Spawn is trivially copyable, and only the first ns exist)
+    static_assert(std::is_trivially_copyable<Spawn>::value && std::is_trivially_destructible<Spawn>::value);
+    alignas(Spawn) unsigned char spawnStore[8 * sizeof(Spawn)];
+    Spawn* const spawns = reinterpret_cast<Spawn*>(spawnStore);
     int ns = 0;
     dvec3 runP(0), runN(0);
     float runW = 0.f;
     vec3 runCol(0);
     auto addSpawn = [&](const Spawn& s) {
-      if (ns < 8) spawns[ns++] = s;
+      if (ns < 8) new (&spawns[ns++]) Spawn(s);
       else {  // (rare) merge into the last
         spawns[7].w += s.w;
         spawns[7].local += s.local;
@@ -873,6 +880,8 @@ Image renderImage(const FieldSource& source, const Camera& camera,
   std::atomic<int> rowsDone{0};
   const int spp = std::max(1, settings.spp);
   const int sq = int(std::ceil(std::sqrt(double(spp))));
+  int fx0, fy0, fx1, fy1;
+  camera.footprint(occ->bounds(), fx0, fy0, fx1, fy1);
   arena.execute([&] {
     tbb::parallel_for(
         tbb::blocked_range2d<int>(0, settings.height, 8, 0, settings.width, 8),
@@ -883,11 +892,16 @@ Image renderImage(const FieldSource& source, const Camera& camera,
               float acc[4] = {0, 0, 0, 0};
               float depth = INFINITY;
               uint32_t pix = uint32_t(y) * uint32_t(settings.width) + uint32_t(x);
-              for (int s = 0; s < spp; ++s) {
+              // Outside the bounds' footprint no ray meets them.
+              const bool inFootprint = x >= fx0 && x < fx1 && y >= fy0 && y < fy1;
+              if (!inFootprint) c.n.rays += uint64_t(spp);
+              for (int s = 0; inFootprint && s < spp; ++s) {
                 // Stratified sub-pixel position, jittered first sample along the ray.
-                float jx = (float(s % sq) + uniform(pix, s, settings.seed)) / sq;
-                float jy = (float((s / sq) % sq) + uniform(pix, s, settings.seed + 7)) / sq;
-                if (spp == 1) jx = jy = 0.5f;
+                float jx = 0.5f, jy = 0.5f;
+                if (spp > 1) {
+                  jx = (float(s % sq) + uniform(pix, s, settings.seed)) / sq;
+                  jy = (float((s / sq) % sq) + uniform(pix, s, settings.seed + 7)) / sq;
+                }
                 float jt = uniform(pix, s, settings.seed + 13);
                 Ray ray = camera.ray(x + jx, y + jy);
                 float out[4] = {0, 0, 0, 0};

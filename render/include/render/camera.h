@@ -10,6 +10,10 @@ class Camera {
          int width, int height);
   // Ray through image position (px, py) in pixels, (0, 0) the top-left corner.
   Ray ray(double px, double py) const;
+  // The rectangle of pixels [x0, x1) x [y0, y1) outside which no ray meets the box (the
+  // bounding rectangle of its projected corners, a pixel wider on each side); the whole
+  // image when a corner is not in front of the camera.
+  void footprint(const Aabb& box, int& x0, int& y0, int& x1, int& y1) const;
   const dvec3& eye() const { return eye_; }
   const dvec3& forward() const { return w_; }
 
