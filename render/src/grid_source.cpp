@@ -179,9 +179,9 @@ class BlockTable {
   __attribute__((always_inline)) bool stencil(int bx, int by, int bz, int sx, int sy, int sz,
                                               const ValueT* P[8]) const {
     const unsigned x = unsigned(bx - lo_[0]), y = unsigned(by - lo_[1]), z = unsigned(bz - lo_[2]);
-    if (x + unsigned(sx) >= unsigned(n_[0]) || y + unsigned(sy) >= unsigned(n_[1]) ||
-        z + unsigned(sz) >= unsigned(n_[2]) || x >= unsigned(n_[0]) || y >= unsigned(n_[1]) ||
-        z >= unsigned(n_[2]))
+    // x and x + sx in [0, n) (s* is 0 or 1): x < n - sx, in unsigned arithmetic.
+    if (x >= unsigned(n_[0]) - unsigned(sx) || y >= unsigned(n_[1]) - unsigned(sy) ||
+        z >= unsigned(n_[2]) - unsigned(sz))
       return false;
     const size_t nz = unsigned(n_[2]), dy = nz * unsigned(sy), dx = nz * unsigned(n_[1]) * unsigned(sx);
     const ValueT* const* p = ptr_.data() + (size_t(x) * unsigned(n_[1]) + y) * nz + z;
@@ -293,6 +293,7 @@ struct FloatChannel {
   bool linear;
   const FloatTable* table;  // nullptr: the block cache and the accessor only
   double w2i[4][3];  // local -> index for linear transforms (row-vector convention)
+  bool diagonal = false;  // w2i scales each axis on its own (the usual voxel transforms)
   FloatChannel(const openvdb::FloatGrid& g, const dvec3& o, const FloatTable* t)
       : acc(g.getConstAccessor()), s(acc, g.transform()), xf(g.transform()),
         origin(o.x, o.y, o.z), linear(g.transform().isLinear()),
@@ -304,6 +305,8 @@ struct FloatChannel {
       // fold the origin into the translation, in double
       for (int c = 0; c < 3; ++c)
         w2i[3][c] += origin.x() * w2i[0][c] + origin.y() * w2i[1][c] + origin.z() * w2i[2][c];
+      diagonal = w2i[1][0] == 0 && w2i[2][0] == 0 && w2i[0][1] == 0 && w2i[2][1] == 0 &&
+                 w2i[0][2] == 0 && w2i[1][2] == 0;
     }
   }
   // The leaves (or, where there is none, the constant tile or background value of the
@@ -342,9 +345,16 @@ struct FloatChannel {
   // buffers through the block cache.
   __attribute__((always_inline)) float at(float x, float y, float z) const {
     if (!linear) return atNonLinear(x, y, z);
-    double ix = x * w2i[0][0] + y * w2i[1][0] + z * w2i[2][0] + w2i[3][0];
-    double iy = x * w2i[0][1] + y * w2i[1][1] + z * w2i[2][1] + w2i[3][1];
-    double iz = x * w2i[0][2] + y * w2i[1][2] + z * w2i[2][2] + w2i[3][2];
+    double ix, iy, iz;
+    if (diagonal) {  // (the same values: the other terms are exact zeros)
+      ix = x * w2i[0][0] + w2i[3][0];
+      iy = y * w2i[1][1] + w2i[3][1];
+      iz = z * w2i[2][2] + w2i[3][2];
+    } else {
+      ix = x * w2i[0][0] + y * w2i[1][0] + z * w2i[2][0] + w2i[3][0];
+      iy = x * w2i[0][1] + y * w2i[1][1] + z * w2i[2][1] + w2i[3][1];
+      iz = x * w2i[0][2] + y * w2i[1][2] + z * w2i[2][2] + w2i[3][2];
+    }
     const int cx = floorInt(ix), cy = floorInt(iy), cz = floorInt(iz);
     const float u = float(ix - cx), v = float(iy - cy), t = float(iz - cz);
     const int ox = cx & 7, oy = cy & 7, oz = cz & 7;
