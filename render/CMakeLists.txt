@@ -6,6 +6,7 @@ find_package(PNG REQUIRED)
 add_library(renderlib STATIC
   src/camera.cpp
   src/image.cpp
+  src/page_buffer.cpp
   src/live_source.cpp
   src/occupancy.cpp
   src/integrator.cpp

@@ -7,11 +7,13 @@
 #include "render/integrator.h"
 #include "render/live_source.h"
 #include "render/occupancy.h"
+#include "render/page_buffer.h"
 #include "render/scene_setup.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <vector>
 
@@ -476,4 +478,27 @@ TEST(Camera, FootprintHoldsEveryPixelWhoseRayMeetsTheBox) {
   EXPECT_EQ(y0, 0);
   EXPECT_EQ(x1, W);
   EXPECT_EQ(y1, H);
+}
+
+// Large images and light caches come zero-filled from page-aligned kernel memory (huge
+// pages where offered); small ones from the usual allocator. Both behave as vectors.
+TEST(PageBuffer, LargeBuffersAreZeroAlignedAndBehaveAsVectors) {
+  render::Image big(1024, 1024);  // 16 MiB
+  ASSERT_EQ(big.rgba.size(), size_t(1024) * 1024 * 4);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(big.rgba.data()) % (size_t(2) << 20), 0u);
+  bool zero = true;
+  for (float v : big.rgba) zero &= v == 0.f;
+  EXPECT_TRUE(zero);
+  big.px(1023, 1023)[3] = 0.5f;
+  render::Image copy = big, moved = std::move(copy);
+  EXPECT_EQ(moved.px(1023, 1023)[3], 0.5f);
+  EXPECT_EQ(moved.rgba, big.rgba);
+  render::Image small(8, 8);
+  small.rgba.resize(size_t(1) << 20, 1.f);  // grows across the threshold: reallocated
+  EXPECT_EQ(small.rgba[0], 0.f);
+  EXPECT_EQ(small.rgba.back(), 1.f);
+  void* p = render::allocatePages(3);
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(static_cast<unsigned char*>(p)[2], 0);
+  render::freePages(p, 3);
 }

@@ -3,6 +3,7 @@
 #include "field/batch_eval.h"
 #include "field/sampling.h"
 #include "render/occupancy.h"
+#include "render/page_buffer.h"
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -121,11 +122,12 @@ class LightCache {
     sy_ = size_t(n_[0]);
     sz_ = size_t(n_[0]) * size_t(n_[1]);
     for (int k = 0; k < 8; ++k) off_[k] = (k & 1) + ((k >> 1) & 1) * sy_ + (k >> 2) * sz_;
-    // calloc: the zero pages are mapped only where vertices are actually computed.
+    // Zero-filled pages from the kernel (huge pages where offered: a fog's light cache
+    // is touched nearly everywhere, and 4 KiB page faults cost more than the zeroing).
     // A stored 0 means "not computed"; computed values are stored as T + 1.
     size_t total = size_t(n_[0]) * n_[1] * n_[2];
-    values_.reset(static_cast<uint32_t*>(std::calloc(total, sizeof(uint32_t))));
-    if (!values_) throw std::bad_alloc();
+    values_ = std::unique_ptr<uint32_t[], Free>(static_cast<uint32_t*>(allocatePages(total * sizeof(uint32_t))),
+                                                Free(total * sizeof(uint32_t)));
   }
   double spacing() const { return h_; }
 
@@ -179,7 +181,10 @@ class LightCache {
   int n_[3];
   size_t sy_, sz_, off_[8];  // strides, and the 8 vertices of a cell from its first
   struct Free {
-    void operator()(uint32_t* p) const { std::free(p); }
+    size_t bytes;
+    Free() : bytes(0) {}
+    explicit Free(size_t b) : bytes(b) {}
+    void operator()(uint32_t* p) const { freePages(p, bytes); }
   };
   std::unique_ptr<uint32_t[], Free> values_;
 };

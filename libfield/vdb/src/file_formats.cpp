@@ -17,7 +17,7 @@ void registerFileFormats() {
       RgbaImage out;
       out.width = im.width;
       out.height = im.height;
-      out.rgba = std::move(im.rgba);
+      out.rgba.assign(im.rgba.begin(), im.rgba.end());
       for (size_t i = 0; i + 3 < out.rgba.size(); i += 4) {
         float a = out.rgba[i + 3];
         for (int c = 0; c < 3; ++c) out.rgba[i + c] = a > 0 ? out.rgba[i + c] / a : 0.f;

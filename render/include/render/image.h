@@ -2,6 +2,8 @@
 // writers: EXR (float RGBA [+ Z]) and PNG (8-bit sRGB, straight alpha). Both write to a
 // temporary file and rename it, so a failure never leaves a partial image.
 #pragma once
+#include "render/page_buffer.h"
+
 #include <string>
 #include <vector>
 
@@ -9,7 +11,9 @@ namespace render {
 
 struct Image {
   int width = 0, height = 0;
-  std::vector<float> rgba;   // premultiplied, row-major from the top
+  // premultiplied, row-major from the top (huge pages: page faults are the cost of a
+  // large image before rendering starts)
+  std::vector<float, PageAllocator<float>> rgba;
   std::vector<float> depth;  // distance along the ray to the first sample with alpha
                              // > 0.5 (inf where none); empty when not requested
   Image() = default;
