@@ -32,6 +32,7 @@ namespace {
 
 constexpr int K = 64;
 constexpr double kShellSkip = 8;  // steps: the longest mirror shell a reflected ray skips
+constexpr int kSurfaceExit = 8;   // steps: the deepest an opaque sample's own surface is left
 
 
 // alpha for a step from the optical depth per Delta: -expm1(-tau * ratio); tau = inf
@@ -84,6 +85,9 @@ struct Context {
   float refl[K], refr[K], ior[K], recv[K];
   float sx[K], sy[K], sz[K], sop[K];
   int idx[K];
+  // Listed samples that are opaque (alpha 1: a hard surface, such as a level set's
+  // inside): lit from where their shadow ray leaves the matter they lie in.
+  bool opaque[K];
   float lum[K];  // the illumination L at shaded samples (render/npr.h)
   std::unique_ptr<field::BatchEvaluator> npr[4];  // opacity, red, green, blue
   Counters n;
@@ -217,8 +221,12 @@ class Marcher {
 
   double step() const { return step_; }
 
-  // Transmittance from p towards the light through the whole source.
-  float shadow(Context& c, const dvec3& p, const LightDesc& L) const {
+  // Transmittance from p towards the light through the whole source. `fromSurface`: p
+  // lies just inside an opaque surface (a sample is up to a step inside it); the ray
+  // starts where it leaves that matter, found at the primary step (at most kSurfaceExit
+  // steps: further on, the object shadows itself). Counting the surface's own matter
+  // would shade the lit side with its own shadow, as speckle where the jitter decides.
+  float shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromSurface = false) const {
     dvec3 dir;
     double tmax;
     if (L.kind == LightDesc::Kind::Directional) {
@@ -234,11 +242,24 @@ class Marcher {
     double t0, t1;
     if (!intersect(ray, occ_.bounds(), 0.0, tmax, t0, t1)) return 1.f;
     float T = 1.f;
+    double tStart = std::max(t0, 0.0);
+    if (fromSurface) {
+      int k = 0;
+      for (; k < kSurfaceExit; ++k) {
+        const dvec3 q = p + (k + 0.5) * step_ * dir - origin_;
+        float x = float(q.x), y = float(q.y), z = float(q.z), tau;
+        c.view[int(RayClass::Shadow)]->opticalDepth(&x, &y, &z, &tau, 1);
+        ++c.n.shadow;
+        if (!std::isinf(tau)) break;
+      }
+      if (k == kSurfaceExit) return 0.f;
+      tStart = std::max(tStart, k * step_);
+    }
     Spans sp;
-    sp.begin(c.shadowWalk.get(), ray, std::max(t0, 0.0), t1);
+    sp.begin(c.shadowWalk.get(), ray, tStart, t1);
     // Midpoint rule: sample k stands for [t0 + k h, t0 + (k + 1) h] (starting a whole
     // step out would drop the first half step of optical depth next to the point).
-    double t = std::max(t0, 0.0) + 0.5 * shadowStep_;
+    double t = tStart + 0.5 * shadowStep_;
     int batch = 8;  // grows: dense media end a shadow ray after a few samples
     while (t < t1 && T > 1e-3f) {
       int m = gather(sp, ray, t, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
@@ -312,9 +333,15 @@ class Marcher {
           vec3 Ld = L.kind == LightDesc::Kind::Directional ? toLight_[li]
                                                            : glm::normalize(vec3(L.position - p));
           float T = 1.f;
+          const bool surface = c.opaque[q] && hasN;
+          if (surface && glm::dot(N, Ld) <= 0.f) continue;  // facing away: unlit
           if (s_.shadows) {
-            T = caches_.empty() ? shadow(c, p, L)
-                                : caches_[li]->lookup(p, cacheSpread_, [&](const dvec3& v) { return shadow(c, v, L); });
+            // An opaque surface's own shadow ray (cached transmittance there would mix
+            // in the dark vertices inside it).
+            T = surface ? shadow(c, p, L, true)
+                : caches_.empty()
+                    ? shadow(c, p, L)
+                    : caches_[li]->lookup(p, cacheSpread_, [&](const dvec3& v) { return shadow(c, v, L); });
             const float recv = std::min(std::max(c.recv[q], 0.f), 1.f);
             if (recv < 1.f) T = 1.f - recv * (1.f - T);  // receives_shadows
           }
@@ -410,6 +437,7 @@ class Marcher {
         py[q] = c.y[i];
         pz[q] = c.z[i];
         O[q] = -std::expm1(-c.op[i]);  // the opacity for Delta
+        c.opaque[q] = std::isinf(c.op[i]);
       }
       ShadingBlock blk = c.block();
       c.sampler->shading(px, py, pz, cnt, blk);
@@ -613,6 +641,7 @@ class Marcher {
           if (a <= 0.f) continue;
           Tsim *= 1.f - a;
           c.w[cnt] = a;
+          c.opaque[cnt] = !(a < 1.f);
           c.idx[cnt++] = i;
         }
       }
@@ -803,6 +832,7 @@ class Marcher {
         c.y[q] = hy[q];
         c.z[q] = hz[q];
         c.idx[q] = q;
+        c.opaque[q] = false;  // points on the iso-surface, not inside matter
       }
       ShadingBlock blk = c.block();
       c.sampler->shading(c.x, c.y, c.z, nh, blk);

@@ -12,7 +12,11 @@
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -104,4 +108,49 @@ TEST(GridRayTrace, ReflectsAndRefractsLikeTheDirectPath) {
   EXPECT_LT(e3, 0.04);
   EXPECT_GT(noRefl, 2 * 0.04) << "the test sees a grid source that ignores reflection";
   EXPECT_GT(noRefr, 2 * 0.04) << "the test sees a grid source that ignores refraction";
+}
+
+// A level set is an opaque surface: its shaded samples lie up to a step inside it, and
+// their light must come from where a ray towards the light leaves the surface. Counting
+// the surface's own inside shaded the lit side with speckle (exact shadow rays) or with
+// rings (the light cache's vertices inside the surface). The lit sphere must be smooth:
+// no pixel on it differs from the mean of its 4 neighbours by more than a few percent,
+// with the light cache and with exact shadow rays alike.
+TEST(GridRayTrace, LevelSetSurfaceIsNotShadowedByItself) {
+  openvdb::initialize();
+  auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0), 0.02f);
+  ls->setName("surface");
+  const std::string path = "/tmp/fieldvol_lsself_" + std::to_string(::getpid()) + ".vdb";
+  openvdb::io::File(path).write({ls});
+  render::GridSource src(path, render::GridSourceOptions());
+  std::remove(path.c_str());
+  const int R = 96;
+  render::Camera cam({0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 35.0, R, R);
+  for (bool exact : {false, true}) {
+    render::IntegratorSettings s;  // as `render ANY.vdb` does: steps of 2 voxels
+    s.width = s.height = R;
+    s.step = 2 * 0.02;
+    s.shadowStepFactor = 1;
+    s.shadowCacheSpread = 1;
+    s.shadowCache = !exact;
+    s.lights = {render::LightDesc{}};
+    s.lights[0].direction = {0.4, -0.3, -1};  // from the camera's side
+    render::Image img = render::renderImage(src, cam, s);
+    double worst = 0;
+    int tested = 0;
+    for (int y = 1; y < R - 1; ++y)
+      for (int x = 1; x < R - 1; ++x) {
+        // well inside the disc (radius ~ R * 0.45 at this fov and distance)
+        const double dx = x + 0.5 - R / 2.0, dy = y + 0.5 - R / 2.0;
+        if (dx * dx + dy * dy > (0.3 * R) * (0.3 * R)) continue;
+        const float c = img.px(x, y)[0];
+        const float mean = 0.25f * (img.px(x - 1, y)[0] + img.px(x + 1, y)[0] +
+                                    img.px(x, y - 1)[0] + img.px(x, y + 1)[0]);
+        worst = std::max(worst, double(std::fabs(c - mean)));
+        ++tested;
+      }
+    EXPECT_GT(tested, 500);
+    EXPECT_LT(worst, 0.03) << (exact ? "exact shadow rays" : "light cache")
+                           << ": the lit surface is not smooth";
+  }
 }
