@@ -14,7 +14,9 @@
 #include <openvdb/openvdb.h>
 
 #include <cstdio>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 #include <unistd.h>
 
@@ -42,6 +44,26 @@ double directVsIndirect(const field::Scene& sc, int res, const render::Image& di
   render::Camera cam = render::cameraFromScene(sc, 64, 64);
   render::Image img = render::renderImage(grids, cam, settings(sc));
   return vdbtools::compareImages(direct, img).rmse;
+}
+
+// A GridSource over `grid` alone, written to a temporary file (removed again).
+std::unique_ptr<render::GridSource> gridSource(const openvdb::FloatGrid& grid, const char* tag) {
+  const std::string path =
+      "/tmp/fieldvol_" + std::string(tag) + "_" + std::to_string(::getpid()) + ".vdb";
+  openvdb::io::File(path).write({grid.copyGrid()});
+  auto src = std::make_unique<render::GridSource>(path, render::GridSourceOptions());
+  std::remove(path.c_str());
+  return src;
+}
+
+// Every span the walker reports along the ray over [t0, t1).
+std::vector<std::pair<double, double>> spansAlong(render::SpanWalker& walker, const render::Ray& ray,
+                                                  double t0, double t1) {
+  std::vector<std::pair<double, double>> spans;
+  walker.begin(ray, t0, t1);
+  double a, b;
+  while (walker.next(a, b)) spans.push_back({a, b});
+  return spans;
 }
 
 }  // namespace
@@ -115,10 +137,8 @@ TEST(GridSpans, HierarchicalDdaNeverSkipsAVisibleSample) {
     acc.setValue(c, 0.7f);
   acc.setValueOn(openvdb::Coord(16, 16, 16), 0.f);  // active but invisible
   grid->tree().addTile(1, openvdb::Coord(-32, -32, 8), 0.4f, true);  // an 8^3 tile
-  std::string path = "/tmp/fieldvol_spans_" + std::to_string(::getpid()) + ".vdb";
-  openvdb::io::File(path).write({grid});
-  render::GridSource src(path, render::GridSourceOptions());
-  std::remove(path.c_str());
+  auto srcPtr = gridSource(*grid, "spans");
+  const render::GridSource& src = *srcPtr;
   auto walker = src.makeSpanWalker();
   ASSERT_TRUE(walker);
   EXPECT_LT(src.occupiedFraction(), 0.5);
@@ -140,10 +160,7 @@ TEST(GridSpans, HierarchicalDdaNeverSkipsAVisibleSample) {
     render::Ray ray{o, glm::normalize(d)};
     double t0, t1;
     if (!render::intersect(ray, box, 0.0, 1e30, t0, t1)) continue;
-    std::vector<std::pair<double, double>> spans;
-    walker->begin(ray, t0, t1);
-    double a, b;
-    while (walker->next(a, b)) spans.push_back({a, b});
+    const auto spans = spansAlong(*walker, ray, t0, t1);
     for (double t = t0; t < t1; t += h) {
       render::dvec3 p = ray.origin + t * ray.dir - src.origin();
       float x = float(p.x), y = float(p.y), z = float(p.z), op = 0.f;
@@ -171,19 +188,12 @@ TEST(GridSpans, CellsFinerThanLeavesSkipAnEmptyCorner) {
   auto acc = grid->getAccessor();
   acc.setValue(openvdb::Coord(0, 0, 0), 0.7f);  // one leaf: voxels 0..7
   acc.setValue(openvdb::Coord(7, 7, 7), 0.7f);
-  std::string path = "/tmp/fieldvol_cells_" + std::to_string(::getpid()) + ".vdb";
-  openvdb::io::File(path).write({grid});
-  render::GridSource src(path, render::GridSourceOptions());
-  std::remove(path.c_str());
-  auto walker = src.makeSpanWalker();
+  auto src = gridSource(*grid, "cells");  // (outlives its walker)
+  auto walker = src->makeSpanWalker();
   ASSERT_TRUE(walker);
   auto spans = [&](double iy, double iz) {
-    render::Ray ray{render::dvec3(-20 * h, iy * h, iz * h), render::dvec3(1, 0, 0)};
-    std::vector<std::pair<double, double>> out;
-    walker->begin(ray, 0.0, 40 * h);
-    double a, b;
-    while (walker->next(a, b)) out.push_back({a, b});
-    return out;
+    return spansAlong(*walker, {render::dvec3(-20 * h, iy * h, iz * h), render::dvec3(1, 0, 0)},
+                      0.0, 40 * h);
   };
   // Through the leaf at index y >= 4 (the upper cells), away from voxel (7, 7, 7): no
   // visible voxel within reach.
