@@ -157,6 +157,9 @@ class LightCache {
       if (bits == 0) {
         v[k] = computeAt(origin_ + dvec3(c[0] + (k & 1), c[1] + ((k >> 1) & 1), c[2] + (k >> 2)) * h_);
         float stored = v[k] + 1.f;
+        // Use the stored value, as every later reader will: v and (v + 1) - 1 can round
+        // apart, and which sample computes a vertex first depends on thread timing.
+        v[k] = stored - 1.f;
         std::memcpy(&bits, &stored, sizeof bits);
         __atomic_store_n(slot, bits, __ATOMIC_RELAXED);  // races store equal values
       } else {
