@@ -31,10 +31,12 @@ add_compile_definitions(FIELDVOL_VERSION="${PROJECT_VERSION}")
 find_package(CLI11 CONFIG REQUIRED)
 include(cmake/openvdb.cmake)  # the OpenVDB::openvdb target
 
+# Bottom up: each library links only those above it in this list.
+add_subdirectory(fileio)
 add_subdirectory(libfield)
+add_subdirectory(libfield/vdb)
 add_subdirectory(voxelize)
 add_subdirectory(render)
-add_subdirectory(libfield/vdb)
 add_subdirectory(vdbtools)
 
 if(FIELDVOL_BUILD_TESTS)

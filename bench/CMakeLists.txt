@@ -5,7 +5,7 @@ target_compile_definitions(bench_eval PRIVATE FIELDVOL_SOURCE_DIR="${PROJECT_SOU
 
 if(TARGET voxel)
   add_executable(bench_voxelize bench_voxelize.cpp)
-  target_link_libraries(bench_voxelize PRIVATE voxel field OpenVDB::openvdb benchmark::benchmark)
+  target_link_libraries(bench_voxelize PRIVATE voxel fileio field OpenVDB::openvdb benchmark::benchmark)
   target_compile_definitions(bench_voxelize PRIVATE FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 

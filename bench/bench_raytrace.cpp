@@ -77,7 +77,7 @@ void run(benchmark::State& state, const render::FieldSource& src) {
   const render::Camera cam = render::cameraFromScene(fig4(), kRes, kRes);
   render::RenderStats st;
   for (auto _ : state) {
-    render::Image img = render::renderImage(src, cam, s, &st);
+    fileio::Image img = render::renderImage(src, cam, s, &st);
     benchmark::DoNotOptimize(img.rgba.data());
   }
   using C = benchmark::Counter;

@@ -1,7 +1,7 @@
 // Voxelisation throughput: the interval-pruned top-down voxeliser against OpenVDB's own
 // builders (dense sampling + tools::copyFromDense; createLevelSetSphere + sdfToFogVolume).
 // Counters: active voxels per second, evaluations per active voxel.
-#include "voxel/density_mapping.h"
+#include "fileio/grid_contract.h"
 #include "voxel/voxelizer.h"
 
 #include "field/batch_eval.h"
@@ -115,7 +115,7 @@ void runDense(benchmark::State& state, const field::Scene& scene, int res) {
       for (int k = 0; k < nz; ++k) zs[k] = float((bbox.min()[2] + k) * h);
       be->eval(xs.data(), ys.data(), zs.data(), o.data(), nz);
       float* out = dense.data() + size_t(row) * nz;
-      for (int k = 0; k < nz; ++k) out[k] = float(voxel::opacityToDensity(o[k], delta));
+      for (int k = 0; k < nz; ++k) out[k] = float(fileio::opacityToDensity(o[k], delta));
     });
     auto grid = openvdb::FloatGrid::create(0.f);
     openvdb::tools::copyFromDense(dense, *grid, 0.f);
@@ -148,7 +148,7 @@ static void BM_Dense_FogSphere(benchmark::State& s) { runDense(s, fogSphere(), i
 static void BM_LevelSet_FogSphere(benchmark::State& s) { runLevelSetSphere(s, int(s.range(0))); }
 static void BM_Voxelize_Blobs64(benchmark::State& s) { runVoxelizer(s, blobs64(), int(s.range(0))); }
 static void BM_Voxelize_Blobs64_DensityOnly(benchmark::State& s) {
-  runVoxelizer(s, blobs64(), int(s.range(0)), {"density"});
+  runVoxelizer(s, blobs64(), int(s.range(0)), {fileio::kDensityGrid});
 }
 static void BM_Dense_Blobs64(benchmark::State& s) { runDense(s, blobs64(), int(s.range(0))); }
 static void BM_Voxelize_Fig1a(benchmark::State& s) {
@@ -157,7 +157,7 @@ static void BM_Voxelize_Fig1a(benchmark::State& s) {
 }
 static void BM_Voxelize_Fig1a_DensityOnly(benchmark::State& s) {
   if (!std::filesystem::exists(kFig1a)) return s.SkipWithError("no data/scenes/fig1a.cvg");
-  runVoxelizer(s, field::loadScene(kFig1a), int(s.range(0)), {"density"});
+  runVoxelizer(s, field::loadScene(kFig1a), int(s.range(0)), {fileio::kDensityGrid});
 }
 static void BM_Dense_Fig1a(benchmark::State& s) {
   if (!std::filesystem::exists(kFig1a)) return s.SkipWithError("no data/scenes/fig1a.cvg");

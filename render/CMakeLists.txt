@@ -1,23 +1,22 @@
-# librender: camera, integrator, field sources, image output. OpenVDB only in
-# grid_source.cpp and tree_dda.cpp (the hierarchical DDA over a grid's topology).
+# librender: camera, integrator, field sources. Images and .vdb files through fileio.
+# OpenVDB only in the grid_*.cpp files and tree_dda.cpp (the hierarchical DDA over a
+# grid's topology).
 find_package(TBB REQUIRED)
-find_package(OpenEXR REQUIRED)
-find_package(PNG REQUIRED)
 add_library(renderlib STATIC
   src/camera.cpp
-  src/image.cpp
-  src/page_buffer.cpp
   src/live_source.cpp
   src/occupancy.cpp
   src/integrator.cpp
   src/grid_source.cpp
+  src/grid_metadata.cpp
+  src/grid_sampler.cpp
   src/tree_dda.cpp
   src/npr.cpp
-  src/vdb_file_check.cpp
   src/scene_setup.cpp
 )
 target_include_directories(renderlib PUBLIC include)
-target_link_libraries(renderlib PUBLIC field TBB::tbb PRIVATE OpenEXR::OpenEXR PNG::PNG OpenVDB::openvdb)
+# fileio is PUBLIC: the integrator's output is a fileio::Image.
+target_link_libraries(renderlib PUBLIC field fileio TBB::tbb PRIVATE OpenVDB::openvdb)
 
 add_executable(render main.cpp)
 target_link_libraries(render PRIVATE renderlib field field_vdb CLI11::CLI11)

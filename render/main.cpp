@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    render::checkImageOutputPath(output);  // refuse a bad output path before any work
+    fileio::checkImageOutputPath(output);  // refuse a bad output path before any work
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
     auto endsWith = [](const std::string& a, const std::string& b) {
@@ -272,10 +272,10 @@ int main(int argc, char** argv) {
       };
     const auto tRender = std::chrono::steady_clock::now();
     render::RenderStats stats;
-    render::Image img = render::renderImage(source, cam, st, &stats);
+    fileio::Image img = render::renderImage(source, cam, st, &stats);
     if (tty) std::fprintf(stderr, "\n");
     const auto tWrite = std::chrono::steady_clock::now();
-    render::writeImage(img, output);
+    fileio::writeImage(img, output);
     const auto tEnd = std::chrono::steady_clock::now();
     auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     if (!quiet) {

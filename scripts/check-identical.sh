@@ -7,7 +7,9 @@
 # RES (default 96x96) and VOXRES (default 64) keep it to a few minutes on 2 cores.
 # Exit status 1 when any file differs from the reference or is missing from either.
 # The .vdb files are compared by their grids (vdbtools diff --tolerance 0) and by
-# `vdb_print -l` (metadata), not by bytes: the writer's UUIDs differ between runs.
+# `vdb_print -l` (metadata), not by bytes: the writer's UUIDs differ between runs. Text
+# files (metadata listings, logs) are compared with directory names removed, since they
+# name the checkout and the output directory.
 set -uo pipefail
 BIN=$(cd "${1:?usage: check-identical.sh BIN OUT [REF]}" && pwd)
 OUT=${2:?usage: check-identical.sh BIN OUT [REF]}
@@ -52,6 +54,8 @@ for f in "$REF"/*; do
   [ -e "$OUT/$b" ] || { echo "missing in $OUT: $b"; status=1; continue; }
   case "$b" in
     *.vdb) "$BIN/vdbtools" diff "$f" "$OUT/$b" --tolerance 0 > /dev/null 2>&1 ||
+             { echo "DIFFERS: $b"; status=1; } ;;
+    *.txt|*.log) cmp -s <(sed -E 's#[^ ]*/##g' "$f") <(sed -E 's#[^ ]*/##g' "$OUT/$b") ||
              { echo "DIFFERS: $b"; status=1; } ;;
     *) cmp -s "$f" "$OUT/$b" || { echo "DIFFERS: $b"; status=1; } ;;
   esac

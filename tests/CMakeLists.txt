@@ -15,7 +15,7 @@ endif()
 file(GLOB FIELDVOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 list(APPEND FIELDVOL_TEST_SOURCES ${FIELDVOL_STABILITY_SOURCES})
 add_executable(fieldvol_tests ${FIELDVOL_TEST_SOURCES})
-target_link_libraries(fieldvol_tests PRIVATE field renderlib GTest::gtest GTest::gtest_main)
+target_link_libraries(fieldvol_tests PRIVATE field fileio renderlib GTest::gtest GTest::gtest_main)
 target_compile_definitions(fieldvol_tests PRIVATE
   FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -28,7 +28,7 @@ file(GLOB FIELDVOL_VDB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR
 list(APPEND FIELDVOL_VDB_TEST_SOURCES ${FIELDVOL_STABILITY_VDB_SOURCES})
 if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
   add_executable(fieldvol_vdb_tests ${FIELDVOL_VDB_TEST_SOURCES})
-  target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib field field_vdb OpenVDB::openvdb GTest::gtest GTest::gtest_main)
+  target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib fileio field field_vdb OpenVDB::openvdb GTest::gtest GTest::gtest_main)
   target_compile_definitions(fieldvol_vdb_tests PRIVATE
     FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")

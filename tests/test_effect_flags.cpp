@@ -42,7 +42,7 @@ std::string ballScene(const std::string& ballExtra, const std::string& floorExtr
   return s;
 }
 
-Image shoot(const field::Scene& sc, bool shadows = true, int maxDepth = 0) {
+fileio::Image shoot(const field::Scene& sc, bool shadows = true, int maxDepth = 0) {
   LiveSource src(sc);
   IntegratorSettings s;
   s.width = s.height = 40;
@@ -58,7 +58,7 @@ Image shoot(const field::Scene& sc, bool shadows = true, int maxDepth = 0) {
   return renderImage(src, cam, s);
 }
 
-float maxDiff(const Image& a, const Image& b, int x, int y) {
+float maxDiff(const fileio::Image& a, const fileio::Image& b, int x, int y) {
   float d = 0;
   for (int k = 0; k < 4; ++k) d = std::max(d, std::abs(a.px(x, y)[k] - b.px(x, y)[k]));
   return d;
@@ -67,7 +67,7 @@ float maxDiff(const Image& a, const Image& b, int x, int y) {
 // Pixels where the ball is seen directly: where the image with the ball differs from the
 // one without it, shadows and ray tracing off.
 std::vector<bool> ballCover() {
-  Image with = shoot(scene(ballScene("")), false), without = shoot(scene(ballScene("", "", false)), false);
+  fileio::Image with = shoot(scene(ballScene("")), false), without = shoot(scene(ballScene("", "", false)), false);
   std::vector<bool> m(size_t(with.width) * with.height);
   for (int y = 0; y < with.height; ++y)
     for (int x = 0; x < with.width; ++x) m[size_t(y) * with.width + x] = maxDiff(with, without, x, y) > 1e-6f;
@@ -76,8 +76,8 @@ std::vector<bool> ballCover() {
 
 // Counts: pixels of the ball (cover) where `img` equals `inCover` and pixels outside it
 // where `img` equals `outside`, against all pixels of each kind.
-void expectComposed(const Image& img, const std::vector<bool>& cover, const Image& inCover,
-                    const Image& outside, const char* what) {
+void expectComposed(const fileio::Image& img, const std::vector<bool>& cover, const fileio::Image& inCover,
+                    const fileio::Image& outside, const char* what) {
   int badIn = 0, badOut = 0, nIn = 0;
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
@@ -93,7 +93,7 @@ void expectComposed(const Image& img, const std::vector<bool>& cover, const Imag
 
 // Pixels off the ball where the floor is darker (green channel) in `a` than in `b` by
 // more than 0.1.
-int darker(const Image& a, const Image& b, const std::vector<bool>& cover) {
+int darker(const fileio::Image& a, const fileio::Image& b, const std::vector<bool>& cover) {
   int n = 0;
   for (int y = 0; y < a.height; ++y)
     for (int x = 0; x < a.width; ++x)
@@ -188,8 +188,8 @@ TEST(EffectFlags, ToggleErrorsNameTheCall) {
 }
 
 TEST(EffectFlags, AllFlagsOffIsTheSceneWithoutTheObject) {
-  Image off = shoot(scene(ballScene("visible = 0  casts_shadows = 0  in_reflections = 0")));
-  Image none = shoot(scene(ballScene("", "", false)));
+  fileio::Image off = shoot(scene(ballScene("visible = 0  casts_shadows = 0  in_reflections = 0")));
+  fileio::Image none = shoot(scene(ballScene("", "", false)));
   float worst = 0;
   for (int y = 0; y < off.height; ++y)
     for (int x = 0; x < off.width; ++x) worst = std::max(worst, maxDiff(off, none, x, y));
@@ -198,34 +198,34 @@ TEST(EffectFlags, AllFlagsOffIsTheSceneWithoutTheObject) {
 
 TEST(EffectFlags, InvisibleObjectStillCastsItsShadow) {
   auto cover = ballCover();
-  Image inv = shoot(scene(ballScene("visible = 0")));
-  Image vis = shoot(scene(ballScene("")));
-  Image none = shoot(scene(ballScene("", "", false)));
+  fileio::Image inv = shoot(scene(ballScene("visible = 0")));
+  fileio::Image vis = shoot(scene(ballScene("")));
+  fileio::Image none = shoot(scene(ballScene("", "", false)));
   EXPECT_GT(darker(inv, none, cover), 30) << "the floor is shadowed by the invisible ball";
   // Off the ball the image is the visible ball's (same shadow); on it, the floor
   // behind (which is lit there) shows, as without the ball.
   expectComposed(inv, cover, none, vis, "visible = 0");
   // Without shadows the invisible ball leaves no trace at all.
-  Image invNoShadow = shoot(scene(ballScene("visible = 0")), false);
-  Image noneNoShadow = shoot(scene(ballScene("", "", false)), false);
+  fileio::Image invNoShadow = shoot(scene(ballScene("visible = 0")), false);
+  fileio::Image noneNoShadow = shoot(scene(ballScene("", "", false)), false);
   expectComposed(invNoShadow, cover, noneNoShadow, noneNoShadow, "visible = 0, no shadows");
 }
 
 TEST(EffectFlags, CastsAndReceivesShadowsOff) {
   auto cover = ballCover();
-  Image vis = shoot(scene(ballScene("")));
-  Image none = shoot(scene(ballScene("", "", false)));
+  fileio::Image vis = shoot(scene(ballScene("")));
+  fileio::Image none = shoot(scene(ballScene("", "", false)));
   ASSERT_GT(darker(vis, none, cover), 30) << "the visible ball shadows the floor";
-  Image noCast = shoot(scene(ballScene("casts_shadows = 0")));
+  fileio::Image noCast = shoot(scene(ballScene("casts_shadows = 0")));
   EXPECT_EQ(darker(noCast, none, cover), 0);
   // On the ball: no self-shadowing either, as with shadows off.
-  Image visNoShadow = shoot(scene(ballScene("")), false);
+  fileio::Image visNoShadow = shoot(scene(ballScene("")), false);
   expectComposed(noCast, cover, visNoShadow, none, "casts_shadows = 0");
   // The floor receiving no shadows: off the ball it is the floor without the ball
   // (which, receiving none, does not shadow itself either); the ball is unchanged
   // where it is opaque.
-  Image noReceive = shoot(scene(ballScene("", "receives_shadows = 0")));
-  Image noneNoReceive = shoot(scene(ballScene("", "receives_shadows = 0", false)));
+  fileio::Image noReceive = shoot(scene(ballScene("", "receives_shadows = 0")));
+  fileio::Image noneNoReceive = shoot(scene(ballScene("", "receives_shadows = 0", false)));
   int badOff = 0, opaqueBall = 0, badBall = 0;
   for (int y = 0; y < vis.height; ++y)
     for (int x = 0; x < vis.width; ++x) {
@@ -241,7 +241,7 @@ TEST(EffectFlags, CastsAndReceivesShadowsOff) {
   EXPECT_EQ(badBall, 0) << "receives_shadows = 0: the ball's own pixels";
   // Light is linear in the transmittance, T' = 1 - f (1 - T): with f = 0.5 every pixel
   // is the mean of the f = 1 and f = 0 images.
-  Image half = shoot(scene(ballScene("", "receives_shadows = 0.5")));
+  fileio::Image half = shoot(scene(ballScene("", "receives_shadows = 0.5")));
   int differ = 0, off = 0;
   for (int y = 0; y < half.height; ++y)
     for (int x = 0; x < half.width; ++x)
@@ -258,14 +258,14 @@ TEST(EffectFlags, NotInReflectionsHidesTheObjectFromSecondaryRaysOnly) {
   // A half mirror floor: the ball appears in it unless in_reflections = 0.
   const std::string mirror = "reflection = 0.5";
   auto cover = ballCover();
-  Image vis = shoot(scene(ballScene("", mirror)), false, 2);
-  Image none = shoot(scene(ballScene("", mirror, false)), false, 2);
+  fileio::Image vis = shoot(scene(ballScene("", mirror)), false, 2);
+  fileio::Image none = shoot(scene(ballScene("", mirror, false)), false, 2);
   int reflected = 0;
   for (int y = 0; y < vis.height; ++y)
     for (int x = 0; x < vis.width; ++x)
       reflected += !cover[size_t(y) * vis.width + x] && vis.px(x, y)[0] > none.px(x, y)[0] + 0.05f;
   ASSERT_GT(reflected, 20) << "the ball is seen in the mirror";
-  Image hidden = shoot(scene(ballScene("in_reflections = 0", mirror)), false, 2);
+  fileio::Image hidden = shoot(scene(ballScene("in_reflections = 0", mirror)), false, 2);
   expectComposed(hidden, cover, vis, none, "in_reflections = 0");
 }
 
@@ -291,7 +291,7 @@ TEST(EffectFlags, RefractsOffIsRefractionZero) {
     Camera cam({0, 0.3, 2}, {0, 0.3, 0}, {0, 1, 0}, 30, st.width, st.height);
     return renderImage(src, cam, st);
   };
-  Image bent = render(glass), off = render(glass + "  refracts = 0"),
+  fileio::Image bent = render(glass), off = render(glass + "  refracts = 0"),
         straight = render("refraction = 0  ior = 1.5");
   float worst = 0, bentVsStraight = 0;
   for (int y = 0; y < off.height; ++y)

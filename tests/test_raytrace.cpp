@@ -96,7 +96,7 @@ static double markerX(double markerZ, int maxDepth, double ior, double step = 0.
   const double th = 30 * kDeg;
   dvec3 eye(-3 * std::sin(th), 0, 3 * std::cos(th));
   Camera cam(eye, {0, 0, 0}, {0, 1, 0}, 1.0, 9, 9);
-  Image img = renderImage(src, cam, flatRt(9, 9, step, maxDepth));
+  fileio::Image img = renderImage(src, cam, flatRt(9, 9, step, maxDepth));
   const float* p = img.px(4, 4);
   EXPECT_GT(p[1], 0.9f);  // the marker was hit (green = 1 times the glass' transmittance)
   return 4.0 * p[0] / p[1] - 2.0;
@@ -143,12 +143,12 @@ TEST(RayTrace, TotalInternalReflectionInAPrismImage) {
   LiveSource src(sc);
   Camera cam({0, 0, 3}, {0, 0, 0}, {1, 0, 0}, 1.0, 9, 9);
   RenderStats st;
-  Image img = renderImage(src, cam, flatRt(9, 9, 0.0025, 4), &st);
+  fileio::Image img = renderImage(src, cam, flatRt(9, 9, 0.0025, 4), &st);
   const float* p = img.px(4, 4);
   EXPECT_GT(p[1], 0.9f) << "the totally reflected ray sees the green wall";
   EXPECT_LT(p[0], 0.05f);
   EXPECT_GE(st.bends, 3u * 81u);  // enter, total reflection, leave: per pixel
-  Image plain = renderImage(src, cam, flatRt(9, 9, 0.0025, 0));
+  fileio::Image plain = renderImage(src, cam, flatRt(9, 9, 0.0025, 0));
   EXPECT_GT(plain.px(4, 4)[0], 0.9f) << "without ray tracing: straight down to the floor";
 }
 
@@ -166,8 +166,8 @@ TEST(RayTrace, ReflectedPlusTransmittedNeverExceedsTheIncoming) {
       "render { sampling_distance = 0.01  bounds = (-1,-0.45,-1, 1,1,1) }\n");
   LiveSource src(sc);
   Camera cam({0, 0.6, 2.5}, {0, -0.1, 0}, {0, 1, 0}, 40, 32, 32);
-  Image traced = renderImage(src, cam, flatRt(32, 32, 0.005, 4));
-  Image plain = renderImage(src, cam, flatRt(32, 32, 0.005, 0));
+  fileio::Image traced = renderImage(src, cam, flatRt(32, 32, 0.005, 4));
+  fileio::Image plain = renderImage(src, cam, flatRt(32, 32, 0.005, 0));
   double diff = 0;
   for (int y = 0; y < 32; ++y)
     for (int x = 0; x < 32; ++x) {
@@ -196,7 +196,7 @@ TEST(RayTrace, TwoFacingMirrorsTerminateAtTheDepthLimit) {
     IntegratorSettings s = flatRt(4, 4, 0.01, D);
     RenderStats st;
     auto t0 = std::chrono::steady_clock::now();
-    Image img = renderImage(src, cam, s, &st);
+    fileio::Image img = renderImage(src, cam, s, &st);
     double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     EXPECT_LT(sec, 20.0);
     EXPECT_EQ(st.maxLevel, D);
@@ -314,10 +314,10 @@ TEST(RayTrace, DepthZeroIsThePlainRenderer) {
   Camera cam({0.3, 0.2, 3}, {0, 0, 0}, {0, 1, 0}, 30, 16, 16);
   IntegratorSettings s = flatRt(16, 16, 0.01, 0);
   s.shading = true;
-  Image ia = renderImage(la, cam, s), ib = renderImage(lb, cam, s);
+  fileio::Image ia = renderImage(la, cam, s), ib = renderImage(lb, cam, s);
   for (size_t i = 0; i < ia.rgba.size(); ++i) ASSERT_EQ(ia.rgba[i], ib.rgba[i]);
   s.maxDepth = 3;
-  Image ic = renderImage(lb, cam, s);
+  fileio::Image ic = renderImage(lb, cam, s);
   double d = 0;
   for (size_t i = 0; i < ia.rgba.size(); ++i) d += std::abs(ia.rgba[i] - ic.rgba[i]);
   EXPECT_GT(d, 0.1);

@@ -7,7 +7,7 @@
 #include "render/integrator.h"
 #include "render/live_source.h"
 #include "render/occupancy.h"
-#include "render/page_buffer.h"
+#include "fileio/page_buffer.h"
 #include "render/scene_setup.h"
 
 #include <gtest/gtest.h>
@@ -40,7 +40,7 @@ Camera axisCamera(const dvec3& eye, const dvec3& at, int w, int h, double fov = 
   return Camera(eye, at, {0, 1, 0}, fov, w, h);
 }
 
-bool allFinite(const Image& img) {
+bool allFinite(const fileio::Image& img) {
   for (float v : img.rgba)
     if (!std::isfinite(v)) return false;
   return true;
@@ -81,7 +81,7 @@ TEST(Render, HomogeneousSlabMatchesClosedForm) {
   double T = std::pow(1 - 0.05, L / 0.01);
   for (double step : {0.01, 0.0025, 0.025, 0.05}) {  // steps dividing L: exact count
     Camera cam = axisCamera({0, 0, 3}, {0, 0, 0}, 9, 9);
-    Image img = renderImage(src, cam, flat(9, 9, step));
+    fileio::Image img = renderImage(src, cam, flat(9, 9, step));
     const float* p = img.px(4, 4);
     EXPECT_NEAR(p[3], 1 - T, 2e-4) << "step " << step;
     EXPECT_NEAR(p[0], 0.8 * (1 - T), 2e-4);  // emission-absorption colour
@@ -98,7 +98,7 @@ TEST(Render, HomogeneousSphereMatchesChordLength) {
   LiveSource src(sc);
   const int W = 48;
   Camera cam({0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 20, W, W);
-  Image img = renderImage(src, cam, flat(W, W, 0.0025, 16));
+  fileio::Image img = renderImage(src, cam, flat(W, W, 0.0025, 16));
   double se = 0;
   int n = 0;
   for (int y = 0; y < W; ++y)
@@ -133,7 +133,7 @@ TEST(Render, StepInvarianceOnASmoothField) {
   a.shading = b.shading = true;
   a.shadows = b.shadows = true;
   a.lights = b.lights = {LightDesc()};
-  Image ia = renderImage(src, cam, a), ib = renderImage(src, cam, b);
+  fileio::Image ia = renderImage(src, cam, a), ib = renderImage(src, cam, b);
   double se = 0, peak = 0;
   for (size_t i = 0; i < ia.rgba.size(); ++i) {
     se += (ia.rgba[i] - ib.rgba[i]) * (ia.rgba[i] - ib.rgba[i]);
@@ -151,7 +151,7 @@ TEST(Render, CameraInsideTheVolume) {
   LiveSource src(sc);
   // Eye at z = 0.1 inside the slab, looking down -z: 0.35 of medium ahead.
   Camera cam = axisCamera({0, 0, 0.1}, {0, 0, -1}, 9, 9);
-  Image img = renderImage(src, cam, flat(9, 9, 0.0025));
+  fileio::Image img = renderImage(src, cam, flat(9, 9, 0.0025));
   EXPECT_NEAR(img.px(4, 4)[3], 1 - std::pow(0.95, 0.35 / 0.01), 3e-3);
 }
 
@@ -164,7 +164,7 @@ TEST(Render, AxisParallelAndGrazingRays) {
   IntegratorSettings s = flat(1, 1, 0.01);
   for (dvec3 o : {dvec3(0, 0.5, 3), dvec3(0, 0, 3), dvec3(1, 1, 3), dvec3(0.5, 0.5, 3)}) {
     Camera cam(o, o - dvec3(0, 0, 1), {0, 1, 0}, 1e-3, 1, 1);
-    Image img = renderImage(src, cam, s);
+    fileio::Image img = renderImage(src, cam, s);
     ASSERT_TRUE(allFinite(img));
     EXPECT_NEAR(img.px(0, 0)[3], 1 - std::pow(0.9, 100), 1e-3) << o.x << "," << o.y;
   }
@@ -184,7 +184,7 @@ TEST(Render, OpacityOneAndZeroGradient) {
   s.shading = true;  // constant geometry: zero gradient, no normal
   s.shadows = true;
   s.lights = {LightDesc()};
-  Image img = renderImage(src, cam, s);
+  fileio::Image img = renderImage(src, cam, s);
   ASSERT_TRUE(allFinite(img));
   const float* p = img.px(8, 8);
   EXPECT_EQ(p[3], 1.f);
@@ -201,7 +201,7 @@ TEST(Render, EmptySceneIsTransparent) {
   LiveSource src(sc);
   Camera cam({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 40, 8, 8);
   RenderStats st;
-  Image img = renderImage(src, cam, flat(8, 8, 0.01), &st);
+  fileio::Image img = renderImage(src, cam, flat(8, 8, 0.01), &st);
   for (float v : img.rgba) EXPECT_EQ(v, 0.f);
   EXPECT_EQ(st.opacitySamples, 0u);  // interval analysis skipped everything
   EXPECT_EQ(st.occupiedFraction, 0.0);
@@ -226,9 +226,9 @@ TEST(Render, BackgroundCompositedUnderTheRemainingTransmittance) {
   LiveSource src(sc);
   Camera cam({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 40, 16, 16);
   IntegratorSettings s = flat(16, 16, 0.01);
-  Image plain = renderImage(src, cam, s);
+  fileio::Image plain = renderImage(src, cam, s);
   s.background = toDvec3(sc.render.background);
-  Image comp = renderImage(src, cam, s);
+  fileio::Image comp = renderImage(src, cam, s);
   int covered = 0, empty = 0;
   for (int y = 0; y < 16; ++y)
     for (int x = 0; x < 16; ++x) {
@@ -303,7 +303,7 @@ TEST(Npr, ColourOpacityAndIlluminationReachTheImage) {
       "object s { opacity = 0.3 * (abs(z) < 0.1) * (abs(x) < 0.5) * (abs(y) < 0.5)  geometry = -z }\n"
       "light directional { direction = (0, 0, -1) }\n"
       "render { sampling_distance = 0.01  bounds = (-0.5, -0.5, -0.1, 0.5, 0.5, 0.1) }\n";
-  auto centre = [](const Image& img) {
+  auto centre = [](const fileio::Image& img) {
     size_t i = (size_t(img.height / 2) * img.width + img.width / 2) * 4;
     return std::vector<float>{img.rgba[i], img.rgba[i + 1], img.rgba[i + 2], img.rgba[i + 3]};
   };
@@ -361,7 +361,7 @@ TEST(Npr, ColourOpacityAndIlluminationReachTheImage) {
     LiveSource src(sc);
     st.npr = NprProgram::compile(sc, src.origin());
     Camera wide({0, 0, 3}, {0, 0, 0}, {0, 1, 0}, 10, 9, 9);
-    Image img = renderImage(src, wide, st);
+    fileio::Image img = renderImage(src, wide, st);
     size_t row = size_t(4) * 9 * 4;
     EXPECT_EQ(img.rgba[row + 0 * 4], 0.f);             // x < 0 on the left
     EXPECT_GT(img.rgba[row + 8 * 4], 0.5f * img.rgba[row + 8 * 4 + 3]);
@@ -393,13 +393,13 @@ render { sampling_distance = 0.004  bounds = (-1.01, -0.07, -1.01, 1.01, 0.51, 1
     s.threads = 2;
     return renderImage(src, cameraFromScene(sc, 48, 48), s);
   };
-  auto rmse = [](const Image& a, const Image& b) {
+  auto rmse = [](const fileio::Image& a, const fileio::Image& b) {
     double e = 0;
     for (size_t i = 0; i < a.rgba.size(); ++i)
       if (i % 4 != 3) e += (a.rgba[i] - b.rgba[i]) * double(a.rgba[i] - b.rgba[i]);
     return std::sqrt(e / (a.rgba.size() * 3 / 4));
   };
-  Image exact = shot(false, 0);
+  fileio::Image exact = shot(false, 0);
   double withFallback = rmse(shot(true, 0.3), exact), without = rmse(shot(true, 1.0), exact);
   std::printf("light cache vs exact shadows, RMSE: %.4f with the fallback, %.4f without\n",
               withFallback, without);
@@ -431,9 +431,9 @@ render { sampling_distance = 0.005  bounds = (-0.55, -0.55, -0.55, 0.55, 0.55, 0
     return renderImage(src, cameraFromScene(sc, 32, 32), s);
   };
   auto smooth = make("0"), bumpy = make("0.03 * fbm(p * 12, 3, 2, 0.5)");
-  Image a = shot(smooth, false), b = shot(bumpy, false);
+  fileio::Image a = shot(smooth, false), b = shot(bumpy, false);
   EXPECT_EQ(a.rgba, b.rgba) << "unshaded: bumps must not change opacity or colour";
-  Image sa = shot(smooth, true), sb = shot(bumpy, true);
+  fileio::Image sa = shot(smooth, true), sb = shot(bumpy, true);
   double diff = 0;
   for (size_t i = 0; i < sa.rgba.size(); ++i) diff = std::max(diff, double(std::abs(sa.rgba[i] - sb.rgba[i])));
   EXPECT_GT(diff, 0.05) << "shaded: the bumps show";
@@ -483,22 +483,22 @@ TEST(Camera, FootprintHoldsEveryPixelWhoseRayMeetsTheBox) {
 // Large images and light caches come zero-filled from page-aligned kernel memory (huge
 // pages where offered); small ones from the usual allocator. Both behave as vectors.
 TEST(PageBuffer, LargeBuffersAreZeroAlignedAndBehaveAsVectors) {
-  render::Image big(1024, 1024);  // 16 MiB
+  fileio::Image big(1024, 1024);  // 16 MiB
   ASSERT_EQ(big.rgba.size(), size_t(1024) * 1024 * 4);
   EXPECT_EQ(reinterpret_cast<uintptr_t>(big.rgba.data()) % (size_t(2) << 20), 0u);
   bool zero = true;
   for (float v : big.rgba) zero &= v == 0.f;
   EXPECT_TRUE(zero);
   big.px(1023, 1023)[3] = 0.5f;
-  render::Image copy = big, moved = std::move(copy);
+  fileio::Image copy = big, moved = std::move(copy);
   EXPECT_EQ(moved.px(1023, 1023)[3], 0.5f);
   EXPECT_EQ(moved.rgba, big.rgba);
-  render::Image small(8, 8);
+  fileio::Image small(8, 8);
   small.rgba.resize(size_t(1) << 20, 1.f);  // grows across the threshold: reallocated
   EXPECT_EQ(small.rgba[0], 0.f);
   EXPECT_EQ(small.rgba.back(), 1.f);
-  void* p = render::allocatePages(3);
+  void* p = fileio::allocatePages(3);
   ASSERT_NE(p, nullptr);
   EXPECT_EQ(static_cast<unsigned char*>(p)[2], 0);
-  render::freePages(p, 3);
+  fileio::freePages(p, 3);
 }

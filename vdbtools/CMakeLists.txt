@@ -1,16 +1,22 @@
-# libvdbtools: inspection, grid comparison and conversion (OpenVDB, in info.cpp,
-# grid_diff.cpp and convert.cpp),
-# image comparison, and the speed-against-error benchmark (voxel + render).
+# libvdbtools: the file tools over fileio: inspection (info), grid comparison (diff),
+# conversion (convert), volume import (through libfield's NRRD/raw readers) and image
+# comparison. OpenVDB in info.cpp, grid_diff.cpp, convert.cpp and import.cpp. No
+# renderer, no voxeliser.
 add_library(vdbtoolslib STATIC
   src/info.cpp
   src/image_compare.cpp
   src/grid_diff.cpp
-  src/bench.cpp
   src/convert.cpp
   src/import.cpp
 )
 target_include_directories(vdbtoolslib PUBLIC include)
-target_link_libraries(vdbtoolslib PUBLIC renderlib PRIVATE voxel field OpenVDB::openvdb)
+target_link_libraries(vdbtoolslib PUBLIC fileio field PRIVATE OpenVDB::openvdb)
+
+# vdbtools_bench: the speed-against-error benchmark, the one tool that voxelises and
+# renders (voxel + render).
+add_library(vdbtools_bench STATIC src/bench.cpp)
+target_include_directories(vdbtools_bench PUBLIC include)
+target_link_libraries(vdbtools_bench PUBLIC vdbtoolslib renderlib PRIVATE voxel field)
 
 add_executable(vdbtools main.cpp)
-target_link_libraries(vdbtools PRIVATE vdbtoolslib voxel renderlib field field_vdb CLI11::CLI11)
+target_link_libraries(vdbtools PRIVATE vdbtools_bench vdbtoolslib field field_vdb CLI11::CLI11)

@@ -8,7 +8,7 @@
 //                    [--no-active-mask] [--grid NAME ...]
 #include "field/file_formats.h"
 #include "field/scene.h"
-#include "render/image.h"
+#include "fileio/image.h"
 #include "vdbtools/bench.h"
 #include "vdbtools/convert.h"
 #include "vdbtools/grid_diff.h"
@@ -160,11 +160,11 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*compare) {
-      render::Image ia = render::readImage(a), ib = render::readImage(b), d;
+      fileio::Image ia = fileio::readImage(a), ib = fileio::readImage(b), d;
       vdbtools::ImageDiff r = vdbtools::compareImages(ia, ib, diffOut.empty() ? nullptr : &d, diffScale);
       std::printf("rmse %.6g  psnr %.3f dB  max %.6g  alpha-rmse %.6g  (%dx%d)\n", r.rmse,
                   r.psnr, r.maxAbs, r.alphaRmse, r.width, r.height);
-      if (!diffOut.empty()) render::writeImage(d, diffOut);
+      if (!diffOut.empty()) fileio::writeImage(d, diffOut);
       if (tolerance >= 0 && r.rmse > tolerance) {
         std::fprintf(stderr, "vdbtools: rmse %.6g exceeds the tolerance %.6g\n", r.rmse, tolerance);
         return 3;

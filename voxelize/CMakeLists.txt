@@ -5,11 +5,18 @@ find_package(TBB CONFIG REQUIRED)
 
 add_library(voxel STATIC
   src/voxelizer.cpp
-  src/density_mapping.cpp
-  src/vdb_write.cpp
+  src/field_plan.cpp
+  src/bounds.cpp
+  src/density_topology.cpp
+  src/density_values.cpp
+  src/attributes.cpp
+  src/grid_assembly.cpp
+  src/file_metadata.cpp
+  src/reporting.cpp
 )
 target_include_directories(voxel PUBLIC include)
-target_link_libraries(voxel PUBLIC field PRIVATE OpenVDB::openvdb TBB::tbb)
+# fileio: the grid contract and the atomic .vdb writer.
+target_link_libraries(voxel PUBLIC field PRIVATE fileio OpenVDB::openvdb TBB::tbb)
 
 add_executable(voxelize main.cpp)
 target_link_libraries(voxelize PRIVATE voxel field field_vdb CLI11::CLI11)

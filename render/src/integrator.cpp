@@ -2,8 +2,8 @@
 
 #include "field/batch_eval.h"
 #include "field/sampling.h"
+#include "fileio/page_buffer.h"
 #include "render/occupancy.h"
-#include "render/page_buffer.h"
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -130,7 +130,7 @@ class LightCache {
     // is touched nearly everywhere, and 4 KiB page faults cost more than the zeroing).
     // A stored 0 means "not computed"; computed values are stored as T + 1.
     size_t total = size_t(n_[0]) * n_[1] * n_[2];
-    values_ = std::unique_ptr<uint32_t[], Free>(static_cast<uint32_t*>(allocatePages(total * sizeof(uint32_t))),
+    values_ = std::unique_ptr<uint32_t[], Free>(static_cast<uint32_t*>(fileio::allocatePages(total * sizeof(uint32_t))),
                                                 Free(total * sizeof(uint32_t)));
   }
   double spacing() const { return h_; }
@@ -191,7 +191,7 @@ class LightCache {
     size_t bytes;
     Free() : bytes(0) {}
     explicit Free(size_t b) : bytes(b) {}
-    void operator()(uint32_t* p) const { freePages(p, bytes); }
+    void operator()(uint32_t* p) const { fileio::freePages(p, bytes); }
   };
   std::unique_ptr<uint32_t[], Free> values_;
 };
@@ -874,10 +874,10 @@ class Marcher {
 
 }  // namespace
 
-Image renderImage(const FieldSource& source, const Camera& camera,
+fileio::Image renderImage(const FieldSource& source, const Camera& camera,
                   const IntegratorSettings& settings, RenderStats* stats) {
   auto start = std::chrono::steady_clock::now();
-  Image img(settings.width, settings.height);
+  fileio::Image img(settings.width, settings.height);
   if (settings.depth)
     img.depth.assign(size_t(settings.width) * settings.height, INFINITY);
   int threads = settings.threads > 0 ? settings.threads : tbb::this_task_arena::max_concurrency();

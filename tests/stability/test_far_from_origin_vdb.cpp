@@ -17,7 +17,7 @@
 // origin meets the same bound, and the far grid equals the near one voxel for voxel
 // (shifted by the index of the centre) to 1e-5.
 #include "field/scene.h"
-#include "voxel/density_mapping.h"
+#include "fileio/grid_contract.h"
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
@@ -88,7 +88,7 @@ Errors measure(const Voxelised& v, double cx) {
         openvdb::Vec3d w = v.density->indexToWorld(c);
         double dx = w[0] - cx, r = std::sqrt(dx * dx + w[1] * w[1] + w[2] * w[2]);
         double exact = kO * std::max(0.0, 1 - r / kR);
-        double got = voxel::densityToOpacity(dacc.getValue(c), kDelta);
+        double got = fileio::densityToOpacity(dacc.getValue(c), kDelta);
         e.opacity = std::max(e.opacity, std::fabs(got - exact));
         ++e.voxels;
         if (dacc.isValueOn(c)) {
@@ -132,8 +132,8 @@ TEST(StabilityFar, SmallSphereFarFromTheOriginVoxelisesAsNearTheOrigin) {
     for (int j = st.indexMin[1]; j <= st.indexMax[1]; ++j)
       for (int k = st.indexMin[2]; k <= st.indexMax[2]; ++k) {
         openvdb::Coord cn(i, j, k), cf(ic + i, j, k);
-        double a = voxel::densityToOpacity(na.getValue(cn), kDelta);
-        double b = voxel::densityToOpacity(fa.getValue(cf), kDelta);
+        double a = fileio::densityToOpacity(na.getValue(cn), kDelta);
+        double b = fileio::densityToOpacity(fa.getValue(cf), kDelta);
         worst = std::max(worst, std::fabs(a - b));
         // Where the opacity is clearly non-zero both must be active.
         double w = kO * std::max(0.0, 1 - std::sqrt(double(i * i + j * j + k * k)) * kH / kR);
@@ -171,7 +171,7 @@ TEST(StabilityFar, HardEdgedSmallSphereFarFromTheOriginHasTheRightVoxels) {
   ASSERT_TRUE(g);
   auto acc = g->getConstAccessor();
   uint64_t wrong = 0, inside = 0;
-  const float want = float(voxel::opacityToDensity(0.3, 0.001));
+  const float want = float(fileio::opacityToDensity(0.3, 0.001));
   for (int i = st.indexMin[0]; i <= st.indexMax[0]; ++i)
     for (int j = st.indexMin[1]; j <= st.indexMax[1]; ++j)
       for (int k = st.indexMin[2]; k <= st.indexMax[2]; ++k) {

@@ -31,13 +31,13 @@ IntegratorSettings basic(int w, double step, int spp) {
   return s;
 }
 
-double meanAlpha(const Image& img) {
+double meanAlpha(const fileio::Image& img) {
   double a = 0;
   for (size_t i = 3; i < img.rgba.size(); i += 4) a += img.rgba[i];
   return a / (img.rgba.size() / 4);
 }
 
-bool finite(const Image& img) {
+bool finite(const fileio::Image& img) {
   for (float v : img.rgba)
     if (!std::isfinite(v)) return false;
   return true;
@@ -78,13 +78,13 @@ TEST(Stability, ThinShellsKeepTheirOpacityAcrossSteps) {
   Camera cam({c.eye.x, c.eye.y, c.eye.z}, {c.lookAt.x, c.lookAt.y, c.lookAt.z},
              {c.up.x, c.up.y, c.up.z}, c.fov, 48, 48);
   const double Delta = sc.render.samplingDistance;
-  Image fine = renderImage(src, cam, basic(48, Delta / 4, 16));
+  fileio::Image fine = renderImage(src, cam, basic(48, Delta / 4, 16));
   double ref = meanAlpha(fine);
   ASSERT_GT(ref, 0.05);
   for (double f : {1.0, 2.0, 4.0}) {
     IntegratorSettings s = basic(48, Delta * f, 16);
     s.terminationAlpha = 1.0f;
-    Image img = renderImage(src, cam, s);
+    fileio::Image img = renderImage(src, cam, s);
     ASSERT_TRUE(finite(img));
     double m = meanAlpha(img);
     // The correction is exact where opacity is constant over a step. A shell of
@@ -115,7 +115,7 @@ TEST(Stability, SmallObjectFarFromTheOrigin) {
   Camera cn({0, 0, 0.05}, {0, 0, 0}, {0, 1, 0}, 40, 32, 32);
   IntegratorSettings s = basic(32, 0.0005, 4);
   s.shading = false;
-  Image a = renderImage(sf, cf, s), b = renderImage(sn, cn, s);
+  fileio::Image a = renderImage(sf, cf, s), b = renderImage(sn, cn, s);
   double se = 0;
   for (size_t i = 3; i < a.rgba.size(); i += 4) se += (a.rgba[i] - b.rgba[i]) * (a.rgba[i] - b.rgba[i]);
   double rmse = std::sqrt(se / (a.rgba.size() / 4));
@@ -133,7 +133,7 @@ TEST(Stability, ZeroAndTinyGradientsGiveFiniteShading) {
     Camera cam({0, 0, 2}, {0, 0, 0}, {0, 1, 0}, 40, 16, 16);
     IntegratorSettings s = basic(16, 0.01, 1);
     s.shadows = true;
-    Image img = renderImage(src, cam, s);
+    fileio::Image img = renderImage(src, cam, s);
     EXPECT_TRUE(finite(img)) << geo;
     EXPECT_GT(meanAlpha(img), 0.1) << geo;
   }

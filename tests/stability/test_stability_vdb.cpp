@@ -10,7 +10,7 @@
 #include "render/live_source.h"
 #include "vdbtools/grid_diff.h"
 #include "vdbtools/info.h"
-#include "voxel/density_mapping.h"
+#include "fileio/grid_contract.h"
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
@@ -46,22 +46,22 @@ double depthOf(double T) { return -std::log(T); }
 // round trip O -> sigma -> O' keeps the transmittance 1 - O to 1e-9 relative below the
 // cap (and O' = the cap above it); NaN and O <= 0 map to 0.
 TEST(StabilityVdb, DensityMappingCapAndRoundTripNearOpaque) {
-  const double cap = voxel::kMaxOpacity;
+  const double cap = fileio::kMaxOpacity;
   const double inf = std::numeric_limits<double>::infinity();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (double delta : {1e-6, 1e-4, 0.01, 1.0, 100.0}) {
-    const double sMax = voxel::maxDensity(delta);
+    const double sMax = fileio::maxDensity(delta);
     ASSERT_TRUE(std::isfinite(sMax));
     EXPECT_NEAR(sMax * delta, -std::log(1e-6), 1e-9) << "cap at Delta=" << delta;
     double prev = 0;
     for (double O : {0.0, 1e-300, 1e-12, 1e-8, 0.1, 0.5, 0.9, 1 - 1e-3, 1 - 1e-5,
                      1 - 2e-6, cap, 1 - 1e-7, 1 - 1e-12, 1 - 1e-16, 1.0, 1.5, inf}) {
-      double s = voxel::opacityToDensity(O, delta);
+      double s = fileio::opacityToDensity(O, delta);
       ASSERT_TRUE(std::isfinite(s)) << "O=" << O << " Delta=" << delta;
       ASSERT_GE(s, prev) << "not monotone at O=" << O;
       ASSERT_LE(s, sMax * (1 + 1e-15));
       prev = s;
-      double back = voxel::densityToOpacity(s, delta);
+      double back = fileio::densityToOpacity(s, delta);
       ASSERT_TRUE(std::isfinite(back));
       if (O >= cap) {
         EXPECT_DOUBLE_EQ(s, sMax) << "O=" << O << " is over the cap";
@@ -78,12 +78,12 @@ TEST(StabilityVdb, DensityMappingCapAndRoundTripNearOpaque) {
         EXPECT_EQ(s, 0.0);
       }
     }
-    EXPECT_EQ(voxel::opacityToDensity(nan, delta), 0.0);
-    EXPECT_EQ(voxel::opacityToDensity(-0.5, delta), 0.0);
-    EXPECT_EQ(voxel::densityToOpacity(nan, delta), 0.0);
-    EXPECT_EQ(voxel::densityToOpacity(-1.0, delta), 0.0);
-    EXPECT_NEAR(voxel::densityToOpacity(1e300, delta), cap, 1e-15);  // no overflow
-    EXPECT_NEAR(voxel::densityToOpacity(inf, delta), cap, 1e-15);
+    EXPECT_EQ(fileio::opacityToDensity(nan, delta), 0.0);
+    EXPECT_EQ(fileio::opacityToDensity(-0.5, delta), 0.0);
+    EXPECT_EQ(fileio::densityToOpacity(nan, delta), 0.0);
+    EXPECT_EQ(fileio::densityToOpacity(-1.0, delta), 0.0);
+    EXPECT_NEAR(fileio::densityToOpacity(1e300, delta), cap, 1e-15);  // no overflow
+    EXPECT_NEAR(fileio::densityToOpacity(inf, delta), cap, 1e-15);
   }
 }
 
@@ -109,7 +109,7 @@ render { sampling_distance = 0.01  bounds = (-0.3, -0.3, -0.3, 0.3, 0.3, 0.3) }
   f.open();
   auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(f.readGrid("density"));
   ASSERT_TRUE(g);
-  const float sMax = float(voxel::maxDensity(0.01));
+  const float sMax = float(fileio::maxDensity(0.01));
   uint64_t n = 0;
   for (auto it = g->cbeginValueOn(); it; ++it) {
     ASSERT_TRUE(std::isfinite(*it));
@@ -285,11 +285,11 @@ TEST(StabilityVdb, AxisRaysOnCellFacesAndCornerGrazingRaysThroughAVoxelisedBox) 
     s.shadows = false;
     s.threads = 1;
     render::Camera cam({2, 0, 0}, {0, 0, 0}, {0, 1, 0}, 0.5, 9, 9);
-    render::Image img = render::renderImage(g, cam, s);
+    fileio::Image img = render::renderImage(g, cam, s);
     EXPECT_NEAR(img.px(4, 4)[3], closedAlpha(2 * kHalf), 0.01);
     // Camera inside the box: the chord is from the eye to the face.
     render::Camera inside({0.1, 0, 0}, {1, 0, 0}, {0, 1, 0}, 0.5, 9, 9);
-    render::Image in = render::renderImage(g, inside, s);
+    fileio::Image in = render::renderImage(g, inside, s);
     EXPECT_NEAR(in.px(4, 4)[3], closedAlpha(kHalf - 0.1), 0.01) << "camera inside";
   }
 }
@@ -331,7 +331,7 @@ render { sampling_distance = 0.0001  bounds = (-0.0035, -0.0035, -0.0035, 0.0035
   s.shadows = false;
   s.threads = 1;
   render::Camera cam({0, 0, 0.02}, {0, 0, 0}, {0, 1, 0}, 1.0, 9, 9);
-  render::Image img = render::renderImage(g, cam, s);
+  fileio::Image img = render::renderImage(g, cam, s);
   EXPECT_NEAR(img.px(4, 4)[3], closed(0), 0.02);
   for (float v : img.rgba) ASSERT_TRUE(std::isfinite(v));
 }
@@ -384,7 +384,7 @@ render { sampling_distance = 0.01  bounds = (-0.3, -0.3, -0.3, 0.3, 0.3, 0.3) }
     s.step = kDelta;
     s.threads = 1;
     render::Camera cam({0, 0, 2}, {0, 0, 0}, {0, 1, 0}, 20, 16, 16);
-    render::Image img = render::renderImage(g, cam, s);
+    fileio::Image img = render::renderImage(g, cam, s);
     size_t bad = 0;
     for (float v : img.rgba) bad += !std::isfinite(v);
     EXPECT_EQ(bad, 0u) << "NaN colour voxels reached " << bad << " channel values of the image";

@@ -31,7 +31,7 @@ render::IntegratorSettings settings(const field::Scene& sc) {
   return s;
 }
 
-double directVsIndirect(const field::Scene& sc, int res, const render::Image& direct) {
+double directVsIndirect(const field::Scene& sc, int res, const fileio::Image& direct) {
   std::string path = "/tmp/fieldvol_dvi_" + std::to_string(::getpid()) + "_" +
                      std::to_string(res) + ".vdb";
   voxel::Options vo;
@@ -42,7 +42,7 @@ double directVsIndirect(const field::Scene& sc, int res, const render::Image& di
   render::GridSource grids(path, render::indirectOptions(sc, live));
   std::remove(path.c_str());
   render::Camera cam = render::cameraFromScene(sc, 64, 64);
-  render::Image img = render::renderImage(grids, cam, settings(sc));
+  fileio::Image img = render::renderImage(grids, cam, settings(sc));
   return vdbtools::compareImages(direct, img).rmse;
 }
 
@@ -74,7 +74,7 @@ TEST(DirectVsIndirect, Fig1aAgreesAndConverges) {
   field::Scene sc = field::loadScene(FIELDVOL_SOURCE_DIR "/data/scenes/fig1a.cvg", {{"band", "0.1"}});
   render::LiveSource live(sc);
   render::Camera cam = render::cameraFromScene(sc, 64, 64);
-  render::Image direct = render::renderImage(live, cam, settings(sc));
+  fileio::Image direct = render::renderImage(live, cam, settings(sc));
   double peak = 0;
   for (float v : direct.rgba) peak = std::max<double>(peak, v);
   ASSERT_GT(peak, 0.2);  // the scene is in view
@@ -110,7 +110,7 @@ render { sampling_distance = 0.01  bounds = (-0.6, -0.2, -0.6, 0.6, 0.9, 0.6) }
   s.spp = 4;
   s.shading = false;  // colour = albedo
   render::Camera cam = render::cameraFromScene(sc, 16, 16);
-  render::Image img = render::renderImage(grids, cam, s);
+  fileio::Image img = render::renderImage(grids, cam, s);
   // Pixels away from the ball's shadow: the slab seen from above is red.
   const float* p = img.px(2, 2);
   ASSERT_GT(p[3], 0.9f);

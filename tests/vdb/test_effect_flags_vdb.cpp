@@ -48,7 +48,7 @@ render::IntegratorSettings settings(const field::Scene& sc) {
 // Direct against indirect RMSE of a scene voxelised at `res` (the grids written to and
 // read from `path`).
 double directVsIndirect(const field::Scene& sc, const std::string& path, int res,
-                        render::Image* indirectOut = nullptr) {
+                        fileio::Image* indirectOut = nullptr) {
   voxel::Options vo;
   vo.resolution = res;
   vo.quiet = true;
@@ -56,13 +56,13 @@ double directVsIndirect(const field::Scene& sc, const std::string& path, int res
   render::LiveSource live(sc);
   render::GridSource grids(path, render::indirectOptions(sc, live));
   render::Camera cam = render::cameraFromScene(sc, 64, 64);
-  render::Image direct = render::renderImage(live, cam, settings(sc));
-  render::Image indirect = render::renderImage(grids, cam, settings(sc));
+  fileio::Image direct = render::renderImage(live, cam, settings(sc));
+  fileio::Image indirect = render::renderImage(grids, cam, settings(sc));
   if (indirectOut) *indirectOut = indirect;
   return vdbtools::compareImages(direct, indirect).rmse;
 }
 
-float maxRed(const render::Image& img) {
+float maxRed(const fileio::Image& img) {
   float m = 0;
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) m = std::max(m, img.px(x, y)[0]);
@@ -83,7 +83,7 @@ TEST(EffectFlagsVdb, GridsCarryTheViewsAndRenderLikeTheLiveScene) {
   const double rmsePlain = directVsIndirect(plain, path, 160);
 
   field::Scene sc = field::parseScene("flags.cvg", kScene);
-  render::Image indirect(1, 1);
+  fileio::Image indirect(1, 1);
   const double rmse = directVsIndirect(sc, path, 160, &indirect);
   std::set<std::string> names;
   {

@@ -62,7 +62,7 @@ render::IntegratorSettings settings(int maxDepth) {
 
 // The scene voxelised at voxel size 0.02 with the given grids (empty: all it sets),
 // rendered from the file alone.
-render::Image fromGrids(const field::Scene& sc, const std::vector<std::string>& fields,
+fileio::Image fromGrids(const field::Scene& sc, const std::vector<std::string>& fields,
                         int maxDepth) {
   static int count = 0;
   const std::string path = "/tmp/fieldvol_rtgrid_" + std::to_string(::getpid()) + "_" +
@@ -77,7 +77,7 @@ render::Image fromGrids(const field::Scene& sc, const std::vector<std::string>& 
   return render::renderImage(grids, render::cameraFromScene(sc, kRes, kRes), settings(maxDepth));
 }
 
-double rmse(const render::Image& a, const render::Image& b) {
+double rmse(const fileio::Image& a, const fileio::Image& b) {
   return vdbtools::compareImages(a, b).rmse;
 }
 
@@ -87,8 +87,8 @@ TEST(GridRayTrace, ReflectsAndRefractsLikeTheDirectPath) {
   const field::Scene sc = field::parseScene("rt.cvg", kScene);
   render::LiveSource live(sc);
   const render::Camera cam = render::cameraFromScene(sc, kRes, kRes);
-  const render::Image direct = render::renderImage(live, cam, settings(3));
-  const render::Image plain = render::renderImage(live, cam, settings(0));
+  const fileio::Image direct = render::renderImage(live, cam, settings(3));
+  const fileio::Image plain = render::renderImage(live, cam, settings(0));
   const double secondary = rmse(direct, plain);
   ASSERT_GT(secondary, 0.1) << "the reflections and refractions matter in the image";
 
@@ -135,7 +135,7 @@ TEST(GridRayTrace, LevelSetSurfaceIsNotShadowedByItself) {
     s.shadowCache = !exact;
     s.lights = {render::LightDesc{}};
     s.lights[0].direction = {0.4, -0.3, -1};  // from the camera's side
-    render::Image img = render::renderImage(src, cam, s);
+    fileio::Image img = render::renderImage(src, cam, s);
     double worst = 0;
     int tested = 0;
     for (int y = 1; y < R - 1; ++y)

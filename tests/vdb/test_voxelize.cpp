@@ -1,6 +1,6 @@
 // Tests of the voxeliser: accuracy, support, the density mapping, empty scenes,
 // non-finite values, bad input and atomic output.
-#include "voxel/density_mapping.h"
+#include "fileio/grid_contract.h"
 #include "voxel/voxelizer.h"
 
 #include "field/dag.h"
@@ -89,28 +89,28 @@ struct Smooth {
 TEST(DensityMapping, RoundTripAndCap) {
   const double delta = 0.01;
   for (double o : {0.0, 1e-7, 1e-3, 0.1, 0.5, 0.9, 0.999, 0.99999}) {
-    double s = voxel::opacityToDensity(o, delta);
+    double s = fileio::opacityToDensity(o, delta);
     EXPECT_GE(s, 0.0);
-    EXPECT_NEAR(voxel::densityToOpacity(s, delta), o, 1e-12 + 1e-9 * o) << o;
+    EXPECT_NEAR(fileio::densityToOpacity(s, delta), o, 1e-12 + 1e-9 * o) << o;
   }
   // sigma = -ln(1 - O) / Delta
-  EXPECT_NEAR(voxel::opacityToDensity(0.5, delta), std::log(2.0) / delta, 1e-9);
+  EXPECT_NEAR(fileio::opacityToDensity(0.5, delta), std::log(2.0) / delta, 1e-9);
   // the cap: O = 1 (and beyond) gives a finite maximum density
-  double cap = voxel::maxDensity(delta);
+  double cap = fileio::maxDensity(delta);
   EXPECT_TRUE(std::isfinite(cap));
   EXPECT_NEAR(cap, -std::log(1e-6) / delta, 1e-6);
-  EXPECT_DOUBLE_EQ(voxel::opacityToDensity(1.0, delta), cap);
-  EXPECT_DOUBLE_EQ(voxel::opacityToDensity(7.0, delta), cap);
-  EXPECT_DOUBLE_EQ(voxel::densityToOpacity(cap, delta), voxel::kMaxOpacity);
-  EXPECT_DOUBLE_EQ(voxel::densityToOpacity(1e30, delta), voxel::kMaxOpacity);
+  EXPECT_DOUBLE_EQ(fileio::opacityToDensity(1.0, delta), cap);
+  EXPECT_DOUBLE_EQ(fileio::opacityToDensity(7.0, delta), cap);
+  EXPECT_DOUBLE_EQ(fileio::densityToOpacity(cap, delta), fileio::kMaxOpacity);
+  EXPECT_DOUBLE_EQ(fileio::densityToOpacity(1e30, delta), fileio::kMaxOpacity);
   // non-positive and NaN opacities are transparent
-  EXPECT_EQ(voxel::opacityToDensity(-0.5, delta), 0.0);
-  EXPECT_EQ(voxel::opacityToDensity(std::nan(""), delta), 0.0);
-  EXPECT_EQ(voxel::densityToOpacity(-1.0, delta), 0.0);
+  EXPECT_EQ(fileio::opacityToDensity(-0.5, delta), 0.0);
+  EXPECT_EQ(fileio::opacityToDensity(std::nan(""), delta), 0.0);
+  EXPECT_EQ(fileio::densityToOpacity(-1.0, delta), 0.0);
   // monotone
   double prev = -1;
   for (int i = 0; i <= 1000; ++i) {
-    double s = voxel::opacityToDensity(i / 1000.0, delta);
+    double s = fileio::opacityToDensity(i / 1000.0, delta);
     EXPECT_GE(s, prev);
     prev = s;
   }
@@ -139,7 +139,7 @@ TEST(Voxelize, SecondOrderAccuracy) {
       double r = sm.scene.dag->evalReference(sm.red, x, y, z);
       double dv = ds.wsSample(openvdb::Vec3d(x, y, z));
       double cv = cs.wsSample(openvdb::Vec3d(x, y, z))[0];
-      err[k][0] = std::max(err[k][0], std::fabs(dv - voxel::opacityToDensity(o, 0.01)));
+      err[k][0] = std::max(err[k][0], std::fabs(dv - fileio::opacityToDensity(o, 0.01)));
       err[k][1] = std::max(err[k][1], std::fabs(cv - r));
     }
     fs::remove(out);
@@ -182,7 +182,7 @@ TEST(Voxelize, SupportHasNoMissingVoxels) {
         if (o > 1e-5) {
           ++positive;
           ASSERT_TRUE(dacc.isValueOn(c)) << c;
-          EXPECT_NEAR(dacc.getValue(c), voxel::opacityToDensity(o, 0.01), 1e-3);
+          EXPECT_NEAR(dacc.getValue(c), fileio::opacityToDensity(o, 0.01), 1e-3);
           for (int di = -1; di <= 1; ++di)
             for (int dj = -1; dj <= 1; ++dj)
               for (int dk = -1; dk <= 1; ++dk) {
@@ -217,7 +217,7 @@ TEST(Voxelize, ConstantInteriorBecomesTiles) {
   auto density = findGrid<openvdb::FloatGrid>(grids, "density");
   ASSERT_TRUE(density);
   EXPECT_NEAR(density->tree().getValue(openvdb::Coord(0, 0, 0)),
-              voxel::opacityToDensity(0.5, 0.01), 1e-3);
+              fileio::opacityToDensity(0.5, 0.01), 1e-3);
   fs::remove(out);
 }
 

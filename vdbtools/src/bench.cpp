@@ -137,7 +137,7 @@ BenchResult runBench(const BenchOptions& o) {
   log("reference: direct, step " + stepAscii(o.referenceStepFactor) + ", " +
       std::to_string(rs.spp) + " spp, exact shadows");
   auto t0 = Clock::now();
-  render::Image ref = render::renderImage(live, cam, rs);
+  fileio::Image ref = render::renderImage(live, cam, rs);
   {
     BenchRow r;
     r.path = "reference";
@@ -153,7 +153,7 @@ BenchResult runBench(const BenchOptions& o) {
     render::IntegratorSettings s = base;
     s.step = r.step;
     auto t = Clock::now();
-    render::Image img = render::renderImage(src, cam, s);
+    fileio::Image img = render::renderImage(src, cam, s);
     r.renderSeconds += since(t);
     ImageDiff d = compareImages(ref, img);
     r.rmse = d.rmse;

@@ -1,7 +1,7 @@
 #include "vdbtools/convert.h"
 
-#include "render/vdb_read.h"
-#include "voxel/vdb_write.h"
+#include "fileio/vdb_read.h"
+#include "fileio/vdb_write.h"
 
 #include <openvdb/io/Compression.h>
 #include <openvdb/openvdb.h>
@@ -77,9 +77,9 @@ ConvertResult convertVdb(const std::string& in, const std::string& out,
     }
   }
   if (!opt.activeMask) flags &= ~uint32_t(openvdb::io::COMPRESS_ACTIVE_MASK);
-  voxel::checkVdbWritable(out);
+  fileio::checkVdbWritable(out);
 
-  render::VdbContents contents = render::readVdbFile(in);
+  fileio::VdbContents contents = fileio::readVdbFile(in);
   ConvertResult res;
   std::error_code ec;
   res.bytesIn = std::filesystem::file_size(in, ec);
@@ -125,7 +125,7 @@ ConvertResult convertVdb(const std::string& in, const std::string& out,
 
   openvdb::MetaMap meta;
   if (contents.metadata) meta = *contents.metadata;
-  voxel::writeVdbAtomically(grids, meta, out, flags);
+  fileio::writeVdbAtomically(grids, meta, out, flags);
   res.compression = describeCompression(flags);
   res.bytesOut = std::filesystem::file_size(out, ec);
   return res;

@@ -1,6 +1,7 @@
 #include "vdbtools/grid_diff.h"
 
-#include "render/vdb_read.h"
+#include "fileio/vdb_checks.h"
+#include "fileio/vdb_read.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/GridTransformer.h>
@@ -81,18 +82,14 @@ void diffTyped(const GridT& a, const GridT& bIn, GridDiff& d) {
   }
 }
 
-bool isPoints(const openvdb::GridBase& g) {
-  return g.valueType().find("ptdata") != std::string::npos;
-}
-
 std::string typeName(const openvdb::GridBase& g) { return g.valueType(); }
 
 }  // namespace
 
 GridDiffReport diffVdbFiles(const std::string& fileA, const std::string& fileB,
                             const std::string& gridName) {
-  render::VdbContents ca = render::readVdbFile(fileA);
-  render::VdbContents cb = render::readVdbFile(fileB);
+  fileio::VdbContents ca = fileio::readVdbFile(fileA);
+  fileio::VdbContents cb = fileio::readVdbFile(fileB);
   GridDiffReport r;
   r.fileA = fileA;
   r.fileB = fileB;
@@ -125,7 +122,7 @@ GridDiffReport diffVdbFiles(const std::string& fileA, const std::string& fileB,
     if (gb) d.typeB = typeName(*gb);
     if (!ga || !gb) {
       d.note = std::string("only in ") + (ga ? "A" : "B");
-    } else if ((isPoints(*ga) || isPoints(*gb))) {
+    } else if ((fileio::isPointsGrid(*ga) || fileio::isPointsGrid(*gb))) {
       d.note = "points grid (no voxel data), not compared";
     } else if (d.typeA != d.typeB) {
       d.note = "value types differ (" + d.typeA + " vs " + d.typeB + "), not compared";

@@ -6,8 +6,8 @@
 
 namespace vdbtools {
 
-ImageDiff compareImages(const render::Image& a, const render::Image& b,
-                        render::Image* diff, double diffScale) {
+ImageDiff compareImages(const fileio::Image& a, const fileio::Image& b,
+                        fileio::Image* diff, double diffScale) {
   if (a.width != b.width || a.height != b.height)
     throw std::runtime_error("image sizes differ: " + std::to_string(a.width) + "x" +
                              std::to_string(a.height) + " vs " + std::to_string(b.width) +
@@ -15,7 +15,7 @@ ImageDiff compareImages(const render::Image& a, const render::Image& b,
   ImageDiff d;
   d.width = a.width;
   d.height = a.height;
-  if (diff) *diff = render::Image(a.width, a.height);
+  if (diff) *diff = fileio::Image(a.width, a.height);
   double se = 0, sea = 0;
   const size_t n = size_t(a.width) * a.height;
   for (size_t i = 0; i < n; ++i) {

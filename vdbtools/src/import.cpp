@@ -1,6 +1,6 @@
 #include "vdbtools/import.h"
 
-#include "voxel/vdb_write.h"
+#include "fileio/vdb_write.h"
 
 #include <openvdb/openvdb.h>
 
@@ -11,7 +11,7 @@ namespace vdbtools {
 
 ImportResult importVolume(const std::string& inPath, const std::string& outPath,
                           const ImportOptions& o) {
-  voxel::checkVdbWritable(outPath);  // before reading a large file
+  fileio::checkVdbWritable(outPath);  // before reading a large file
   field::VolumeData v = o.raw ? field::readRaw(inPath, *o.raw) : field::readNrrd(inPath);
   if (!std::isfinite(o.scale) || !std::isfinite(o.offset) || !std::isfinite(o.background) ||
       !(o.tolerance >= 0))
@@ -61,7 +61,7 @@ ImportResult importVolume(const std::string& inPath, const std::string& outPath,
   }
   openvdb::MetaMap meta;
   meta.insertMeta("creator", openvdb::StringMetadata("fieldvol vdbtools import"));
-  voxel::writeVdbAtomically(openvdb::GridPtrVec{grid}, meta, outPath);
+  fileio::writeVdbAtomically(openvdb::GridPtrVec{grid}, meta, outPath);
   return res;
 }
 

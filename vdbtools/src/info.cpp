@@ -1,6 +1,6 @@
 #include "vdbtools/info.h"
 
-#include "render/vdb_read.h"
+#include "fileio/vdb_read.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Statistics.h>
@@ -68,7 +68,7 @@ void vecStats(const openvdb::Vec3SGrid& g, GridFacts& f) {
 }  // namespace
 
 std::string describeVdb(const std::string& path, bool json) {
-  render::VdbContents contents = render::readVdbFile(path);
+  fileio::VdbContents contents = fileio::readVdbFile(path);
   openvdb::GridPtrVecPtr grids = contents.grids;
   openvdb::MetaMap::Ptr fileMeta = contents.metadata;
   std::vector<GridFacts> facts;

@@ -2,7 +2,7 @@
 
 #include "field/image_volume.h"
 #include "field/vdb_dataset.h"
-#include "render/image.h"
+#include "fileio/image.h"
 
 #include <mutex>
 
@@ -13,7 +13,7 @@ void registerFileFormats() {
   std::call_once(once, [] {
     registerVdbDatasetLoader();
     setImageReader([](const std::string& path) {
-      render::Image im = render::readImage(path);  // linear, premultiplied
+      fileio::Image im = fileio::readImage(path);  // linear, premultiplied
       RgbaImage out;
       out.width = im.width;
       out.height = im.height;

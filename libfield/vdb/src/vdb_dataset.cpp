@@ -1,7 +1,8 @@
 #include "field/vdb_dataset.h"
 
 #include "field/reconstruction.h"
-#include "render/vdb_read.h"
+#include "fileio/grid_contract.h"
+#include "fileio/vdb_read.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointDataGrid.h>
@@ -299,9 +300,9 @@ std::string gridNames(const openvdb::GridPtrVec& grids) {
 }  // namespace
 
 std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOptions& o) {
-  render::VdbContents vc;
+  fileio::VdbContents vc;
   try {
-    vc = render::readVdbFile(path);
+    vc = fileio::readVdbFile(path);
   } catch (const std::exception& e) {
     throw VolumeFileError(e.what());
   }
@@ -316,7 +317,7 @@ std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOpt
     if (!g) throw VolumeFileError(path + ": no grid named '" + o.grid + "' (grids: " + gridNames(grids) + ")");
   } else {
     for (const auto& c : grids)
-      if (c->getName() == "density" && (c->isType<openvdb::FloatGrid>() || c->isType<openvdb::Vec3SGrid>())) {
+      if (c->getName() == fileio::kDensityGrid && (c->isType<openvdb::FloatGrid>() || c->isType<openvdb::Vec3SGrid>())) {
         g = c;
         break;
       }

@@ -1,5 +1,7 @@
 // The indirect path and third-party files: a FieldSource over OpenVDB grids. OpenVDB
-// stays inside grid_source.cpp; this header is plain C++.
+// stays inside the grid_*.cpp files (and their private headers in render/src); this
+// header is plain C++. The names and metadata it reads are the grid contract's
+// (fileio/grid_contract.h).
 //
 // Files written by voxelize carry the sampling distance Delta in their metadata: the
 // `density` grid holds sigma = -ln(1 - O) / Delta, so O = 1 - exp(-sigma Delta) is the

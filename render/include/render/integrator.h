@@ -11,9 +11,9 @@
 // field changes in matter with `refraction` > 0 (total internal reflection included),
 // under ray-tree depth control (docs/scene-language.md, "Reflection and refraction").
 #pragma once
+#include "fileio/image.h"  // the output
 #include "render/camera.h"
 #include "render/field_source.h"
-#include "render/image.h"
 #include "render/npr.h"
 
 #include <cstdint>
@@ -66,7 +66,7 @@ struct IntegratorSettings {
   // its colour, and then is opaque (alpha 1). Black (the default) leaves the image as
   // rendered, with the volume's alpha.
   dvec3 background{0, 0, 0};
-  bool depth = false;       // fill Image::depth
+  bool depth = false;       // fill fileio::Image::depth
   // The scene's tuple transfer function (render/npr.h), applied after lighting in dvr
   // mode on both paths; nullptr: none.
   std::shared_ptr<const NprProgram> npr;
@@ -87,7 +87,7 @@ struct RenderStats {
   double occupiedFraction = 0;   // of the empty-space grid
 };
 
-Image renderImage(const FieldSource& source, const Camera& camera,
+fileio::Image renderImage(const FieldSource& source, const Camera& camera,
                   const IntegratorSettings& settings, RenderStats* stats = nullptr);
 
 // Mirror direction of d about the normal n (either orientation; n unit length).

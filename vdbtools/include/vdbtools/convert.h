@@ -1,11 +1,11 @@
 // `vdbtools convert`: rewrite a .vdb file with another storage precision or
 // compression, optionally keeping only some of its grids.
 //
-// The input is read with render::readVdbFile (the structural check of
+// The input is read with fileio::readVdbFile (the structural check of
 // vdb_file_check.h first, then OpenVDB; every leaf buffer is loaded before writing, so
 // a corrupt input is reported as such). Grids keep their transforms, classes and
 // metadata; the file metadata is kept. The output is written by
-// voxel::writeVdbAtomically (temporary file, checks, rename): on any error it is left
+// fileio::writeVdbAtomically (temporary file, checks, rename): on any error it is left
 // untouched. Input and output may be the same file.
 #pragma once
 #include <cstdint>

@@ -1,6 +1,6 @@
 // Image comparison statistics (vdbtools compare, tests, benchmarks).
 #pragma once
-#include "render/image.h"
+#include "fileio/image.h"
 
 #include <string>
 
@@ -16,7 +16,7 @@ struct ImageDiff {
 
 // Throws std::runtime_error when the sizes differ. `diff` (optional) receives
 // |a - b| per RGB channel, scaled by `diffScale`, alpha 1.
-ImageDiff compareImages(const render::Image& a, const render::Image& b,
-                        render::Image* diff = nullptr, double diffScale = 1.0);
+ImageDiff compareImages(const fileio::Image& a, const fileio::Image& b,
+                        fileio::Image* diff = nullptr, double diffScale = 1.0);
 
 }  // namespace vdbtools

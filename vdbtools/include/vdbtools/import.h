@@ -6,9 +6,10 @@
 // spacing included), so `render` and Blender place it where the header says. Samples
 // equal to the background (within `tolerance`) stay inactive: the grid is sparse where
 // the scan is empty. Values are stored as read (Hounsfield units for CT), optionally
-// mapped linearly (`scale`, `offset`) first. Written with voxel::writeVdbAtomically.
+// mapped linearly (`scale`, `offset`) first. Written with fileio::writeVdbAtomically.
 #pragma once
 #include "field/volume_file.h"
+#include "fileio/grid_contract.h"
 
 #include <cstdint>
 #include <optional>
@@ -17,7 +18,7 @@
 namespace vdbtools {
 
 struct ImportOptions {
-  std::string gridName = "density";
+  std::string gridName = fileio::kDensityGrid;
   std::optional<field::RawLayout> raw;  // set: a raw file with this layout
   double background = 0.0;              // value of inactive voxels
   double tolerance = 0.0;               // |v - background| <= tolerance: inactive

@@ -4,7 +4,8 @@
 //
 // Grid layout (see voxelizer.cpp for the algorithm):
 //  - `density`: float, FOG_VOLUME, background 0: extinction per world unit,
-//    opacityToDensity(O, Delta) (density_mapping.h). Active where O > 0.
+//    opacityToDensity(O, Delta) (fileio/grid_contract.h, which names every grid and
+//    metadata key below). Active where O > 0.
 //  - `color`: Vec3s from red/green/blue (defaults for unset components), written when the
 //    scene sets any of them; other set attributes as float grids under their own names.
 //    Attributes are sampled where O > 0 plus a one-voxel apron (26-neighbourhood), so

@@ -1,4 +1,6 @@
-#include "render/image.h"
+// The image codecs (image.h): EXR through OpenEXR, PNG through libpng, written to a
+// temporary file and renamed.
+#include "fileio/image.h"
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -17,7 +19,7 @@
 #include <thread>
 #include <unistd.h>
 
-namespace render {
+namespace fileio {
 
 namespace {
 
@@ -193,4 +195,4 @@ Image readImage(const std::string& path) {
   throw std::runtime_error("'" + path + "': unknown image format (use .exr or .png)");
 }
 
-}  // namespace render
+}  // namespace fileio

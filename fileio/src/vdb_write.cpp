@@ -1,6 +1,6 @@
-// Atomic .vdb output (vdb_write.h). Moved here from voxelizer.cpp so that `vdbtools
-// convert` writes through the same code.
-#include "voxel/vdb_write.h"
+// Atomic .vdb output (vdb_write.h), shared by `voxelize`, `vdbtools convert` and
+// `vdbtools import`.
+#include "fileio/vdb_write.h"
 
 #include <atomic>
 #include <cerrno>
@@ -16,7 +16,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-namespace voxel {
+namespace fileio {
 
 namespace {
 
@@ -159,4 +159,4 @@ void writeVdbAtomically(const openvdb::GridPtrVec& grids, const openvdb::MetaMap
   }
 }
 
-}  // namespace voxel
+}  // namespace fileio

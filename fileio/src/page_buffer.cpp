@@ -1,11 +1,12 @@
-#include "render/page_buffer.h"
+// Page-aligned kernel memory advised as transparent huge pages (page_buffer.h).
+#include "fileio/page_buffer.h"
 
 #include <sys/mman.h>
 
 #include <cstdint>
 #include <new>
 
-namespace render {
+namespace fileio {
 
 namespace {
 constexpr size_t kHuge = size_t(2) << 20;
@@ -29,4 +30,4 @@ void freePages(void* p, size_t bytes) {
   if (p) munmap(p, rounded(bytes ? bytes : 1));
 }
 
-}  // namespace render
+}  // namespace fileio

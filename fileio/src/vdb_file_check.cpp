@@ -1,4 +1,5 @@
-#include "render/vdb_file_check.h"
+// The structural check of a .vdb file before OpenVDB reads it (vdb_file_check.h).
+#include "fileio/vdb_file_check.h"
 
 #include <cerrno>
 #include <cstdint>
@@ -6,7 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 
-namespace render {
+namespace fileio {
 
 namespace {
 
@@ -91,4 +92,4 @@ void checkVdbFile(const std::string& path) {
   }
 }
 
-}  // namespace render
+}  // namespace fileio

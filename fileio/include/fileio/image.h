@@ -2,12 +2,12 @@
 // writers: EXR (float RGBA [+ Z]) and PNG (8-bit sRGB, straight alpha). Both write to a
 // temporary file and rename it, so a failure never leaves a partial image.
 #pragma once
-#include "render/page_buffer.h"
+#include "fileio/page_buffer.h"
 
 #include <string>
 #include <vector>
 
-namespace render {
+namespace fileio {
 
 struct Image {
   int width = 0, height = 0;
@@ -31,4 +31,4 @@ void checkImageOutputPath(const std::string& path);
 // Reads .exr or .png into premultiplied float RGBA (for comparisons and tests).
 Image readImage(const std::string& path);
 
-}  // namespace render
+}  // namespace fileio

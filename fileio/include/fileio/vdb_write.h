@@ -1,4 +1,4 @@
-// Writing a .vdb file atomically: shared by `voxelize` and `vdbtools convert`.
+// Writing a .vdb file atomically: shared by `voxelize`, `vdbtools convert` and `import`.
 //
 // The grids go to a temporary file in the output's directory (".NAME.tmp.XXXXXX", mode
 // 0666 & ~umask like any file the user writes), which is checked for write errors
@@ -16,7 +16,7 @@
 #include <optional>
 #include <string>
 
-namespace voxel {
+namespace fileio {
 
 // Fails early (before any work) when `outPath` cannot be created: empty, a directory,
 // a missing or unwritable directory. Throws std::runtime_error naming the path.
@@ -30,4 +30,4 @@ void writeVdbAtomically(const openvdb::GridPtrVec& grids, const openvdb::MetaMap
                         const std::string& outPath,
                         std::optional<uint32_t> compression = std::nullopt);
 
-}  // namespace voxel
+}  // namespace fileio

@@ -6,7 +6,7 @@
 
 #include <string>
 
-namespace render {
+namespace fileio {
 
 struct VdbContents {
   openvdb::GridPtrVecPtr grids;
@@ -16,4 +16,4 @@ struct VdbContents {
 // Initialises OpenVDB once. Throws std::runtime_error naming the file.
 VdbContents readVdbFile(const std::string& path);
 
-}  // namespace render
+}  // namespace fileio

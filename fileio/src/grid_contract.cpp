@@ -1,8 +1,15 @@
-#include "voxel/density_mapping.h"
+// The density mapping and the name look-ups of the grid contract (grid_contract.h).
+#include "fileio/grid_contract.h"
 
 #include <cmath>
 
-namespace voxel {
+namespace fileio {
+
+int viewGridIndex(const std::string& name) {
+  for (int c = 0; c < kNumViewGrids; ++c)
+    if (name == kViewGrids[c]) return c;
+  return -1;
+}
 
 double opacityToDensity(double opacity, double delta) {
   if (!(opacity > 0.0)) return 0.0;  // also NaN
@@ -23,4 +30,4 @@ const char* opacityMappingDescription() {
          "(cap: density <= 13.8155 / Delta); inverse O = 1 - exp(-density * Delta)";
 }
 
-}  // namespace voxel
+}  // namespace fileio

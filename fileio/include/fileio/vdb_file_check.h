@@ -6,8 +6,8 @@
 #pragma once
 #include <string>
 
-namespace render {
+namespace fileio {
 
 void checkVdbFile(const std::string& path);
 
-}  // namespace render
+}  // namespace fileio

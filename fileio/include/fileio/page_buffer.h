@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <memory>
 
-namespace render {
+namespace fileio {
 
 // Zero-filled, 2 MiB aligned; throws std::bad_alloc. Free with freePages(p, bytes).
 void* allocatePages(size_t bytes);
@@ -37,4 +37,4 @@ struct PageAllocator {
   bool operator!=(const PageAllocator<U>&) const { return false; }
 };
 
-}  // namespace render
+}  // namespace fileio

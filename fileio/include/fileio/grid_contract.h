@@ -1,0 +1,94 @@
+// The grid contract: what a .vdb file written by `voxelize` holds and how the renderer
+// (GridSource), volume("x.vdb") datasets, `vdbtools` and the tests read it back. Every
+// grid name, metadata key, attribute order and the density mapping is defined here and
+// nowhere else; writers and readers use these names, never string literals of their own.
+// Plain C++ (no OpenVDB types), so any translation unit may include it.
+//
+// Grids (one shared linear transform, cubic voxels of size h, voxel (i, j, k) centred at
+// world (i, j, k) h; docs in voxel/voxelizer.h):
+//  - kDensityGrid: float FOG_VOLUME, sigma = opacityToDensity(O, Delta) below: the
+//    extinction per world unit that Blender's Principled Volume reads too. With effect
+//    flags it is what any class of rays sees, and kViewGrids[c] what class c sees (only
+//    those that differ are written).
+//  - kColorGrid: vec3s (red, green, blue) = kColorComponents; other attributes as float
+//    grids named for the attribute (field/spatial_object.h's names), among them
+//    kGeometryGrid and the kShadingGrids the renderer's shading reads.
+//  - Third-party files are read by the same names where they match (a fog `density`).
+//
+// The density mapping. A scene's opacity O is defined for the global sampling distance
+// Delta (design.md, "Conventions"): a step of length Delta through the field absorbs a
+// fraction O of the light. The equivalent extinction coefficient per world unit is
+//
+//     sigma = -ln(1 - O) / Delta,        and back:   O = 1 - exp(-sigma * Delta).
+//
+// O is clamped to [0, kMaxOpacity] first. O = 1 (or more) would give an infinite sigma,
+// so it is capped: kMaxOpacity = 1 - 1e-6, i.e. one Delta step transmits at least 1e-6
+// of the light, sigma_max = -ln(1e-6) / Delta = 13.8155 / Delta. Visually that is fully
+// opaque; the cap is recorded in the metadata (kMetaMaxOpacity, kMetaMaxDensity).
+// O <= 0 and NaN map to 0.
+#pragma once
+#include <cmath>
+#include <string>
+
+namespace fileio {
+
+// --- grid names -------------------------------------------------------------------------
+inline constexpr const char* kDensityGrid = "density";
+inline constexpr const char* kColorGrid = "color";
+inline constexpr const char* kColorComponents[3] = {"red", "green", "blue"};
+inline constexpr const char* kGeometryGrid = "geometry";
+// What each class of rays sees, in ray-class order (field/ray_class.h: primary,
+// secondary, shadow; the users static_assert the count).
+inline constexpr int kNumViewGrids = 3;
+inline constexpr const char* kViewGrids[kNumViewGrids] = {"density_primary", "density_secondary",
+                                                          "density_shadow"};
+// The float attribute grids the renderer's shading reads, in the order of its arrays.
+inline constexpr int kNumShadingGrids = 8;
+inline constexpr const char* kShadingGrids[kNumShadingGrids] = {
+    "ambient", "diffuse", "specular", "shininess", "reflection", "refraction", "ior",
+    "receives_shadows"};
+
+// The index of `name` in kViewGrids, or -1.
+int viewGridIndex(const std::string& name);
+
+// --- metadata keys (on the file and on every grid) ---------------------------------------
+inline constexpr const char* kMetaCreator = "creator";  // OpenVDB's own key
+inline constexpr const char* kMetaScene = "fieldvol_scene";            // string: scene path
+inline constexpr const char* kMetaParams = "fieldvol_params";          // string "k=v k=v"
+inline constexpr const char* kMetaParamPrefix = "fieldvol_param_";     // double, per param
+inline constexpr const char* kMetaSamplingDistance = "fieldvol_sampling_distance";  // Delta
+inline constexpr const char* kMetaOpacityMapping = "fieldvol_opacity_mapping";  // string
+inline constexpr const char* kMetaMaxOpacity = "fieldvol_max_opacity";          // double
+inline constexpr const char* kMetaMaxDensity = "fieldvol_max_density";          // double
+inline constexpr const char* kMetaResolution = "fieldvol_resolution";           // int32
+inline constexpr const char* kMetaVoxelSize = "fieldvol_voxel_size";            // double
+inline constexpr const char* kMetaBoundsMin = "fieldvol_bounds_min";            // vec3d
+inline constexpr const char* kMetaBoundsMax = "fieldvol_bounds_max";            // vec3d
+inline constexpr const char* kMetaVoxelCentres = "fieldvol_voxel_centres";      // string
+// The value of kMetaVoxelCentres.
+inline constexpr const char* kVoxelCentresDescription =
+    "voxel (i,j,k) is centred at world (i,j,k)*voxel_size";
+
+// --- the density mapping ---------------------------------------------------------------
+// 1 - 1e-6: the largest opacity the mapping represents exactly.
+constexpr double kMaxOpacity = 1.0 - 1e-6;
+
+// sigma for opacity O at sampling distance delta (> 0). Monotone, finite, >= 0.
+double opacityToDensity(double opacity, double delta);
+// The inverse: O = -expm1(-sigma * delta), clamped to [0, kMaxOpacity].
+double densityToOpacity(double density, double delta);
+// The largest density the mapping produces: -log(1 - kMaxOpacity) / delta.
+double maxDensity(double delta);
+// The renderer's form of the inverse, in float per sample: the optical depth of one
+// Delta step, tau = sigma * Delta (0 for sigma <= 0 or NaN), and O = 1 - exp(-tau).
+inline float densityToTau(float density, float delta) {
+  return density > 0.f ? density * delta : 0.f;
+}
+inline float densityToOpacityF(float density, float delta) {
+  return density > 0.f ? -std::expm1(-density * delta) : 0.f;
+}
+
+// A one-line description of the mapping, as stored under kMetaOpacityMapping.
+const char* opacityMappingDescription();
+
+}  // namespace fileio

@@ -1,0 +1,25 @@
+// Checks on grids read from a file, shared by every reader (the renderer's GridSource,
+// `vdbtools diff`): points grids recognised, grid lists for messages, and the refusal of
+// NaN / inf values naming the file, the grid and the first bad voxel. OpenVDB types:
+// include only from translation units that already use OpenVDB.
+#pragma once
+#include <openvdb/openvdb.h>
+
+#include <string>
+
+namespace fileio {
+
+// An OpenVDB points grid (no voxel values to sample).
+bool isPointsGrid(const openvdb::GridBase& g);
+
+// "'a' (float), 'b' (vec3s)", or "none".
+std::string gridList(const openvdb::GridPtrVec& grids);
+
+// Throws std::runtime_error "'path': grid 'G' holds a non-finite value (v) at voxel
+// (i, j, k); <refusal>" for the first NaN or inf among the active values. Leaf buffers
+// are scanned in parallel (which also loads a delay-loaded file's leaves); tiles
+// through a value iterator that stops above the leaves.
+void checkFinite(const openvdb::FloatGrid& grid, const std::string& path, const char* refusal);
+void checkFinite(const openvdb::Vec3SGrid& grid, const std::string& path, const char* refusal);
+
+}  // namespace fileio

@@ -1,0 +1,32 @@
+// readVdbFile (vdb_read.h): the structural check, then OpenVDB's reader, its errors
+// turned into messages that name the file.
+#include "fileio/vdb_read.h"
+
+#include "fileio/vdb_file_check.h"
+
+#include <mutex>
+#include <stdexcept>
+
+namespace fileio {
+
+VdbContents readVdbFile(const std::string& path) {
+  static std::once_flag once;
+  std::call_once(once, [] { openvdb::initialize(); });
+  checkVdbFile(path);
+  VdbContents c;
+  try {
+    openvdb::io::File file(path);
+    file.open();  // delay-loaded: the readers' finite checks load the leaves in parallel
+    c.grids = file.getGrids();
+    c.metadata = file.getMetadata();
+    file.close();
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    if (what.size() > 300) what = what.substr(0, 300) + "...";
+    throw std::runtime_error("'" + path + "': cannot read OpenVDB file (" + what + ")");
+  }
+  if (!c.grids) c.grids = std::make_shared<openvdb::GridPtrVec>();
+  return c;
+}
+
+}  // namespace fileio

@@ -1,0 +1,185 @@
+// Attribute grids (attributes.h): step 4 of the voxeliser.
+#include "attributes.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <functional>
+
+namespace voxel {
+
+namespace {
+
+template <class V> V packValue(const float* c);
+template <> float packValue<float>(const float* c) { return c[0]; }
+template <> openvdb::Vec3s packValue<openvdb::Vec3s>(const float* c) {
+  return openvdb::Vec3s(c[0], c[1], c[2]);
+}
+
+struct AttrLeafItem {
+  Coord origin;
+  LeafMask mask;
+};
+
+template <class TreeT>
+AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, const Geometry& geo,
+                                 double tol, NanTracker& nans, const Options& opt) {
+  using V = typename TreeT::ValueType;
+  using LeafT = typename TreeT::LeafNodeType;
+  const size_t K = spec.progs.size();
+  float background[3] = {0, 0, 0};
+  for (size_t k = 0; k < K; ++k)
+    background[k] = spec.progs[k] ? 0.f : spec.constants[k];
+  AttrResult<TreeT> res;
+  res.tree = std::make_shared<TreeT>(packValue<V>(background));
+  // With no evaluated component, the background is not necessarily the value: still write
+  // active voxels, but every value is constant.
+
+  std::vector<AttrLeafItem> items;
+  std::vector<ValuedTile<V>> tiles;
+  LeafMask full(true);
+
+  // Tiles of the support: constant over the tile, else split (octree) down to full leaves.
+  std::function<void(const Coord&, int)> splitTile = [&](const Coord& lo, int size) {
+    float c[3] = {0, 0, 0};
+    bool allConst = true;
+    for (size_t k = 0; k < K; ++k) {
+      if (!spec.progs[k]) {
+        c[k] = spec.constants[k];
+        continue;
+      }
+      field::IntervalEvaluator ie(spec.progs[k]->prog);
+      field::Interval r = ie.eval(geo.box(lo, size));
+      ++res.intervals;
+      if (r.hi - r.lo <= tol) c[k] = float(0.5 * (r.lo + r.hi));
+      else allConst = false;
+    }
+    if (allConst) {
+      V v = packValue<V>(c);
+      forEachTile(lo, size, [&](const TileItem& t) { tiles.push_back({t, v}); });
+      return;
+    }
+    if (size == kLeafDim) {
+      items.push_back({lo, full});
+      return;
+    }
+    int half = size / 2;
+    for (int i = 0; i < 8; ++i)
+      splitTile(lo.offsetBy((i & 4) ? half : 0, (i & 2) ? half : 0, (i & 1) ? half : 0), half);
+  };
+  {
+    auto it = mask.cbeginValueOn();
+    it.setMaxDepth(MaskTree::ValueOnCIter::LEAF_DEPTH - 1);
+    for (; it; ++it) {
+      openvdb::CoordBBox bb = it.getBoundingBox();
+      splitTile(bb.min(), bb.dim()[0]);
+    }
+  }
+  for (auto it = mask.cbeginLeaf(); it; ++it) items.push_back({it->origin(), it->getValueMask()});
+
+  // Group the leaves by block.
+  auto blockOf = [](const Coord& c) {
+    return Coord(c[0] & ~(kBlockSize - 1), c[1] & ~(kBlockSize - 1), c[2] & ~(kBlockSize - 1));
+  };
+  std::sort(items.begin(), items.end(), [&](const AttrLeafItem& a, const AttrLeafItem& b) {
+    Coord ba = blockOf(a.origin), bb = blockOf(b.origin);
+    if (ba != bb) return ba < bb;
+    return a.origin < b.origin;
+  });
+  std::vector<size_t> groupStart;
+  for (size_t i = 0; i < items.size(); ++i)
+    if (i == 0 || blockOf(items[i].origin) != blockOf(items[i - 1].origin)) groupStart.push_back(i);
+  groupStart.push_back(items.size());
+
+  std::vector<LeafT*> leaves(items.size(), nullptr);
+  tbb::enumerable_thread_specific<EvalCache> caches;
+  std::atomic<uint64_t> evals{0}, intervals{0};
+  Progress progress(opt, spec.name.c_str(), items.size());
+
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, groupStart.size() - 1, 1),
+                    [&](const tbb::blocked_range<size_t>& rg) {
+    EvalCache& cache = caches.local();
+    float xs[512], ys[512], zs[512], out[3][512];
+    uint16_t idx[512];
+    uint64_t myEvals = 0, myIntervals = 0;
+    for (size_t g = rg.begin(); g != rg.end(); ++g) {
+      Coord block = blockOf(items[groupStart[g]].origin);
+      std::vector<ProgPtr> blockProgs(K);
+      for (size_t k = 0; k < K; ++k) {
+        if (!spec.progs[k]) continue;
+        field::IntervalEvaluator ie(spec.progs[k]->prog);
+        ie.eval(geo.box(block, kBlockSize));
+        ++myIntervals;
+        blockProgs[k] = maybeShorten(ie, spec.progs[k], false);
+      }
+      for (size_t i = groupStart[g]; i < groupStart[g + 1]; ++i) {
+        const AttrLeafItem& item = items[i];
+        size_t n = 0;
+        for (auto on = item.mask.beginOn(); on; ++on) {
+          Coord c = LeafT::offsetToLocalCoord(on.pos()) + item.origin;
+          idx[n] = uint16_t(on.pos());
+          xs[n] = float(geo.local(c[0], 0)), ys[n] = float(geo.local(c[1], 1)),
+          zs[n] = float(geo.local(c[2], 2));
+          ++n;
+        }
+        if (n == 0) continue;
+        for (size_t k = 0; k < K; ++k) {
+          float cval = spec.constants[k];
+          ProgPtr p = blockProgs[k];
+          if (p) {
+            field::IntervalEvaluator ie(p->prog);
+            field::Interval r = ie.eval(geo.box(item.origin, kLeafDim));
+            ++myIntervals;
+            if (r.hi - r.lo <= tol) {
+              cval = float(0.5 * (r.lo + r.hi));
+              p = nullptr;
+            } else {
+              p = maybeShorten(ie, p, true);
+            }
+          }
+          if (!p) {
+            std::fill(out[k], out[k] + n, cval);
+            continue;
+          }
+          field::BatchEvaluator& be = cache.get(p);
+          size_t bad = be.eval(xs, ys, zs, out[k], n);
+          myEvals += n;
+          if (bad) nans.record(spec.fields[k], bad, be, xs, ys, zs, n);
+        }
+        LeafT* leaf = new LeafT(item.origin, packValue<V>(background), false);
+        for (size_t j = 0; j < n; ++j) {
+          float c[3] = {out[0][j], K > 1 ? out[1][j] : 0.f, K > 2 ? out[2][j] : 0.f};
+          leaf->setValueOn(idx[j], packValue<V>(c));
+        }
+        leaves[i] = leaf;
+      }
+      progress.add(groupStart[g + 1] - groupStart[g]);
+    }
+    evals += myEvals;
+    intervals += myIntervals;
+  });
+  for (auto& t : tiles) res.tree->addTile(t.tile.level, t.tile.origin, t.value, true);
+  for (LeafT* l : leaves)
+    if (l) res.tree->addLeaf(l);
+  res.evaluations = K ? evals.load() / K : 0;
+  res.intervals += intervals.load();
+  return res;
+}
+
+}  // namespace
+
+AttrResult<FloatTree> buildFloatAttribute(const AttrSpec& spec, const MaskTree& mask,
+                                          const Geometry& geo, double tol, NanTracker& nans,
+                                          const Options& opt) {
+  return buildAttribute<FloatTree>(spec, mask, geo, tol, nans, opt);
+}
+AttrResult<Vec3Tree> buildColorAttribute(const AttrSpec& spec, const MaskTree& mask,
+                                         const Geometry& geo, double tol, NanTracker& nans,
+                                         const Options& opt) {
+  return buildAttribute<Vec3Tree>(spec, mask, geo, tol, nans, opt);
+}
+
+}  // namespace voxel

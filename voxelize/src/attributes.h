@@ -1,0 +1,37 @@
+// Step 4 of the voxeliser (voxelizer.cpp): an attribute grid on the attribute support
+// (the density topology dilated by one voxel, tiles kept), private to voxelize/src. The
+// support's tiles are interval-checked for constancy (else split down to leaves), its
+// leaves grouped by kBlockSize^3 block with the programs shortened per block and per
+// leaf; constant leaves need no samples, other leaves are evaluated at their active
+// voxels only.
+#pragma once
+#include "field_plan.h"
+#include "lattice.h"
+#include "programs.h"
+#include "reporting.h"
+#include "voxel/voxelizer.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace voxel {
+
+constexpr int kBlockSize = 64;  // attribute leaves are grouped (and programs shortened) per block
+
+template <class TreeT>
+struct AttrResult {
+  typename TreeT::Ptr tree;
+  uint64_t evaluations = 0;  // point evaluations (summed over components / K)
+  uint64_t intervals = 0;
+};
+
+// A float attribute (one component) or the colour (three).
+AttrResult<FloatTree> buildFloatAttribute(const AttrSpec& spec, const MaskTree& mask,
+                                          const Geometry& geo, double tol, NanTracker& nans,
+                                          const Options& opt);
+AttrResult<Vec3Tree> buildColorAttribute(const AttrSpec& spec, const MaskTree& mask,
+                                         const Geometry& geo, double tol, NanTracker& nans,
+                                         const Options& opt);
+
+}  // namespace voxel

@@ -1,0 +1,69 @@
+// The density topology (density_topology.h): step 2 of the voxeliser.
+#include "density_topology.h"
+
+#include "fileio/grid_contract.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+namespace voxel {
+
+
+void DensityBuilder::recurse(const Coord& lo, int size, const ProgPtr& prog,
+                             DensityCollect& out, bool collectTasks) {
+  if (aborted.load(std::memory_order_relaxed)) return;
+  int a[3], b[3];
+  if (!geo.clip(lo, size, a, b)) return;
+  if (collectTasks && size == kTaskSize) {
+    out.tasks.emplace_back(lo, prog);
+    return;
+  }
+  field::IntervalEvaluator ie(prog->prog);
+  field::Interval r = ie.eval(geo.box(a, b));
+  ++out.intervals;
+  if (r.hi <= 0) return;  // provably transparent
+  if (r.hi - r.lo <= tol && geo.inside(lo, size)) {
+    float v = float(fileio::opacityToDensity(0.5 * (r.lo + r.hi), delta));
+    if (v > 0) {
+      forEachTile(lo, size, [&](const TileItem& t) { out.tiles.push_back({t, v}); });
+      return;
+    }
+  }
+  ProgPtr next = maybeShorten(ie, prog, size == kLeafDim);
+  if (size == kLeafDim) {
+    out.leaves.push_back({lo, next, r.lo <= 0});
+    if (leafCount.fetch_add(1, std::memory_order_relaxed) + 1 > maxLeaves) aborted = true;
+    return;
+  }
+  int half = size / 2;
+  for (int i = 0; i < 8; ++i)
+    recurse(lo.offsetBy((i & 4) ? half : 0, (i & 2) ? half : 0, (i & 1) ? half : 0), half,
+            next, out, collectTasks);
+}
+
+DensityCollect DensityBuilder::run(const ProgPtr& root) {
+  DensityCollect top;
+  const int S = 4096;
+  auto floorDiv = [](int v, int d) { return (v >= 0 ? v / d : -((-v + d - 1) / d)) * d; };
+  for (int x = floorDiv(geo.imin[0], S); x <= geo.imax[0]; x += S)
+    for (int y = floorDiv(geo.imin[1], S); y <= geo.imax[1]; y += S)
+      for (int z = floorDiv(geo.imin[2], S); z <= geo.imax[2]; z += S)
+        recurse(Coord(x, y, z), S, root, top, true);
+  std::vector<DensityCollect> parts(top.tasks.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, top.tasks.size(), 1),
+                    [&](const tbb::blocked_range<size_t>& rg) {
+                      for (size_t i = rg.begin(); i != rg.end(); ++i)
+                        recurse(top.tasks[i].first, kTaskSize, top.tasks[i].second, parts[i],
+                                false);
+                    });
+  for (auto& p : parts) {
+    top.leaves.insert(top.leaves.end(), std::make_move_iterator(p.leaves.begin()),
+                      std::make_move_iterator(p.leaves.end()));
+    top.tiles.insert(top.tiles.end(), p.tiles.begin(), p.tiles.end());
+    top.intervals += p.intervals;
+  }
+  top.tasks.clear();
+  return top;
+}
+
+}  // namespace voxel

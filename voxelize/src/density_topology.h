@@ -1,0 +1,47 @@
+// Step 2 of the voxeliser (voxelizer.cpp): the density's topology, top-down over an
+// octree of index space aligned to the VDB tree, interval-pruned (private to
+// voxelize/src). Boxes where the opacity is provably 0 are dropped, boxes where it is
+// constant within the tolerance become active tiles, and 8^3 boxes become leaf work
+// items carrying the program shortened for them. The boxes of kTaskSize voxels are the
+// parallel tasks; the recursion stops as soon as the leaf count exceeds maxLeaves.
+#pragma once
+#include "lattice.h"
+#include "programs.h"
+
+#include <atomic>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace voxel {
+
+constexpr int kTaskSize = 128;  // parallel tasks of the density recursion
+
+struct DensityLeafItem {
+  Coord origin;
+  ProgPtr prog;
+  bool mayBeZero;  // the leaf's interval includes 0: prune its 4^3 sub-boxes first
+};
+
+struct DensityCollect {
+  std::vector<DensityLeafItem> leaves;
+  std::vector<ValuedTile<float>> tiles;
+  std::vector<std::pair<Coord, ProgPtr>> tasks;  // boxes of kTaskSize
+  uint64_t intervals = 0;
+};
+
+struct DensityBuilder {
+  const Geometry& geo;
+  double delta;
+  double tol;
+  uint64_t maxLeaves;
+  std::atomic<uint64_t> leafCount{0};
+  std::atomic<bool> aborted{false};
+
+  void recurse(const Coord& lo, int size, const ProgPtr& prog, DensityCollect& out,
+               bool collectTasks);
+  // The whole topology: serial above kTaskSize, parallel below.
+  DensityCollect run(const ProgPtr& root);
+};
+
+}  // namespace voxel

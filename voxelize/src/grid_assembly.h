@@ -1,0 +1,29 @@
+// Step 4 of the voxeliser (voxelizer.cpp): the grids of the field plan, in its order,
+// on one transform (private to voxelize/src). The density as a FOG_VOLUME; the colour
+// and the other attributes (attributes.h) on the attribute support: the density
+// topology (tiles included) dilated by one voxel (26-neighbourhood, tiles preserved),
+// so trilinear interpolation never reads an unsampled voxel.
+#pragma once
+#include "field_plan.h"
+#include "lattice.h"
+#include "reporting.h"
+#include "voxel/voxelizer.h"
+
+#include <openvdb/openvdb.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace voxel {
+
+struct AssembledGrids {
+  openvdb::GridPtrVec grids;     // named, with the transform and half storage set
+  std::vector<GridStats> stats;  // in the same order
+  uint64_t intervals = 0;        // interval evaluations of the attributes
+};
+
+AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Ptr& density,
+                             uint64_t densityEvals, const Geometry& geo, NanTracker& nans,
+                             const Options& opt);
+
+}  // namespace voxel
