@@ -13,8 +13,8 @@ add_library(field STATIC
   src/interval.cpp
   src/interval_eval.cpp
   src/gradient_eval.cpp
-  src/lexer.cpp
-  src/parser.cpp
+  src/lang/lexer.cpp
+  src/lang/parser.cpp
   src/scene_builder.cpp
   src/dense_volume.cpp
   src/volume_file.cpp
