@@ -15,7 +15,14 @@ add_library(field STATIC
   src/gradient_eval.cpp
   src/lang/lexer.cpp
   src/lang/parser.cpp
-  src/scene_builder.cpp
+  src/lang/elaborate.cpp
+  src/lang/expressions.cpp
+  src/lang/builtins.cpp
+  src/lang/builtins_math.cpp
+  src/lang/builtins_procedural.cpp
+  src/lang/builtins_spatial.cpp
+  src/lang/builtins_discrete.cpp
+  src/lang/scene_blocks.cpp
   src/dense_volume.cpp
   src/volume_file.cpp
   src/dataset_loader.cpp

@@ -1,0 +1,402 @@
+// Elaborates parsed .cvg programs into a Scene: collects every declaration (across
+// includes) first, then elaborates lazily with memoisation, so declarations may appear
+// in any order. This file holds the files and includes, the declarations and their
+// lazy elaboration, objects and the root, and the public entry points parseScene,
+// loadScene and parseOverride; expressions are in expressions.cpp, calls and the
+// builtin table in builtins.cpp. See docs/scene-language.md.
+#include "elaborate.h"
+
+#include "field/cvg.h"
+#include "field/lexer.h"
+#include "field/parser.h"
+#include "field/scene.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+namespace field {
+
+namespace lang {
+
+const char* typeName(Type t) {
+  switch (t) {
+    case Type::Scalar: return "scalar";
+    case Type::Vec3: return "vec3";
+    case Type::Object: return "object";
+    case Type::List: return "list";
+  }
+  return "?";
+}
+
+const char* kindWord(Decl::Kind k) {
+  switch (k) {
+    case Decl::Kind::Param: return "param";
+    case Decl::Kind::Fn: return "fn";
+    case Decl::Kind::Field: return "field";
+    case Decl::Kind::Object: return "object";
+  }
+  return "?";
+}
+
+std::string locString(const SourceLoc& l) {
+  if (!l.file) return "<command line>";
+  return l.file->path + ":" + std::to_string(l.line) + ":" + std::to_string(l.column);
+}
+
+namespace {
+
+size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] != b[j - 1])});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+}  // namespace
+
+std::string suggestion(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t bestD = 3;
+  for (const std::string& c : candidates) {
+    size_t d = editDistance(name, c);
+    bool close = (d == 1 && name.size() >= 2) || (d == 2 && name.size() >= 5);
+    if (d < bestD && close) {
+      bestD = d;
+      best = c;
+    }
+  }
+  return best.empty() ? std::string() : "; did you mean '" + best + "'?";
+}
+
+bool parseNumber(const std::string& text, double& out) {
+  if (text.empty()) return false;
+  const char* b = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  double v = std::strtod(b, &end);
+  if (end == b || *end != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+  out = v;
+  return true;
+}
+
+std::string trim(const std::string& s) {
+  size_t b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return {};
+  size_t e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+std::string plural(size_t n, const char* word) {
+  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+Scene Elaborator::build(const std::string& path, const std::string& text) {
+  scene_.dag = std::make_shared<Dag>();
+  dag_ = scene_.dag.get();
+  scene_.path = path;
+  addFile(path, text, nullptr);
+  checkOverrides();
+  for (const Decl& d : decls_)
+    if (d.kind == Decl::Kind::Fn) checkFnNames(*d.stmt);
+  for (size_t i = 0; i < decls_.size(); ++i)
+    if (decls_[i].kind != Decl::Kind::Fn) force(i, decls_[i].stmt->nameLoc);
+  for (size_t i = 0; i < decls_.size(); ++i) {
+    const Decl& d = decls_[i];
+    if (d.kind == Decl::Kind::Field) scene_.fields[d.stmt->name] = d.value.s;
+    if (d.kind == Decl::Kind::Object) scene_.objects[d.stmt->name] = d.value.obj;
+  }
+  if (cameraStmt_) buildCamera(*cameraStmt_);
+  for (const Stmt* l : lightStmts_) buildLight(*l);
+  if (renderStmt_) buildRender(*renderStmt_);
+  if (nprStmt_) buildNpr(*nprStmt_);
+  buildRoot();
+  return std::move(scene_);
+}
+
+// ---------------------------------------------------------------- files, declarations
+
+std::string Elaborator::canonicalKey(const std::string& path) {
+  std::error_code ec;
+  fs::path c = fs::weakly_canonical(fs::absolute(fs::path(path), ec), ec);
+  if (ec) return fs::path(path).lexically_normal().string();
+  return c.string();
+}
+
+void Elaborator::addFile(const std::string& path, const std::string& text, const Stmt* includedBy) {
+  std::string key = canonicalKey(path);
+  if (includedBy && loaded_.count(key)) return;  // included before: include-once
+  loaded_.insert(key);
+  scene_.files.push_back(path);
+  auto file = std::make_shared<const SourceFile>(path, text);
+  programs_.push_back(std::make_unique<SourceUnit>(parseSourceUnit(file)));
+  const SourceUnit& prog = *programs_.back();
+  includeStack_.push_back(key);
+  includeStackShown_.push_back(path);
+  for (const Stmt& st : prog.stmts) {
+    switch (st.kind) {
+      case Stmt::Kind::Include: include(st, path); break;
+      case Stmt::Kind::Param: declare(st, Decl::Kind::Param); break;
+      case Stmt::Kind::Fn: declare(st, Decl::Kind::Fn); break;
+      case Stmt::Kind::Field: declare(st, Decl::Kind::Field); break;
+      case Stmt::Kind::ObjectBlock:
+      case Stmt::Kind::ObjectTerm: declare(st, Decl::Kind::Object); break;
+      case Stmt::Kind::Scene: single(sceneStmt_, st, "scene = ..."); break;
+      case Stmt::Kind::Camera: single(cameraStmt_, st, "camera"); break;
+      case Stmt::Kind::Render: single(renderStmt_, st, "render"); break;
+      case Stmt::Kind::Npr: single(nprStmt_, st, "npr"); break;
+      case Stmt::Kind::Light: lightStmts_.push_back(&st); break;
+    }
+  }
+  includeStack_.pop_back();
+  includeStackShown_.pop_back();
+}
+
+void Elaborator::include(const Stmt& st, const std::string& fromPath) {
+  fs::path target(st.name);
+  if (target.is_relative()) target = fs::path(fromPath).parent_path() / target;
+  std::string shown = target.lexically_normal().string();
+  std::string key = canonicalKey(shown);
+  for (size_t i = 0; i < includeStack_.size(); ++i) {
+    if (includeStack_[i] == key) {
+      std::string chain;
+      for (size_t j = i; j < includeStackShown_.size(); ++j) chain += includeStackShown_[j] + " -> ";
+      throw SceneError(st.nameLoc, "include cycle: " + chain + shown);
+    }
+  }
+  if (loaded_.count(key)) return;
+  std::ifstream in(shown, std::ios::binary);
+  if (!in) {
+    int err = errno;
+    throw SceneError(st.nameLoc, "cannot read included file '" + shown + "': " +
+                                     std::strerror(err ? err : ENOENT));
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  addFile(shown, ss.str(), &st);
+}
+
+void Elaborator::single(const Stmt*& slot, const Stmt& st, const char* what) {
+  if (slot)
+    throw SceneError(st.loc, std::string("duplicate '") + what + "' statement (first at " +
+                                 locString(slot->loc) + ")");
+  slot = &st;
+}
+
+void Elaborator::declare(const Stmt& st, Decl::Kind kind) {
+  if (findBuiltin(st.name))
+    throw SceneError(st.nameLoc, "'" + st.name + "' is a builtin and cannot be redefined");
+  auto it = declIndex_.find(st.name);
+  if (it != declIndex_.end()) {
+    const Decl& first = decls_[it->second];
+    throw SceneError(st.nameLoc, "duplicate declaration of '" + st.name + "' (first declared as " +
+                                     kindWord(first.kind) + " at " +
+                                     locString(first.stmt->nameLoc) + ")");
+  }
+  Decl d;
+  d.kind = kind;
+  d.stmt = &st;
+  declIndex_[st.name] = decls_.size();
+  decls_.push_back(d);
+}
+
+void Elaborator::checkOverrides() {
+  std::vector<std::string> params;
+  for (const Decl& d : decls_)
+    if (d.kind == Decl::Kind::Param) params.push_back(d.stmt->name);
+  for (const auto& kv : overrides_) {
+    auto it = declIndex_.find(kv.first);
+    if (it == declIndex_.end() || decls_[it->second].kind != Decl::Kind::Param) {
+      std::string list;
+      for (const std::string& p : params) list += (list.empty() ? "" : ", ") + p;
+      throw SceneError("--set: the scene has no param '" + kv.first + "' (" +
+                       (params.empty() ? std::string("it declares no params")
+                                       : "params: " + list) +
+                       ")");
+    }
+    double v;
+    if (!parseNumber(trim(kv.second), v))
+      throw SceneError("--set " + kv.first + "=" + kv.second + ": '" + kv.second +
+                       "' is not a number");
+    overrideValues_[kv.first] = v;
+  }
+}
+
+// Unused fns are still checked for unknown names.
+void Elaborator::checkFnNames(const Stmt& fn) {
+  std::set<std::string> locals(fn.fnParams.begin(), fn.fnParams.end());
+  std::function<void(const Expr&)> walk = [&](const Expr& e) {
+    if (e.kind == Expr::Kind::Name) {
+      if (!locals.count(e.name) && !declIndex_.count(e.name) &&
+          !isBuiltin(e.name, Builtin::Kind::Constant))
+        unknownName(e, &locals);
+    } else if (e.kind == Expr::Kind::Call) {
+      if (!declIndex_.count(e.name) && !isBuiltin(e.name, Builtin::Kind::Function))
+        unknownFunction(e);
+    }
+    for (const ExprPtr& a : e.args) walk(*a);
+  };
+  walk(*fn.expr);
+}
+
+// ---------------------------------------------------------------- lazy elaboration
+// force() elaborates a declaration on first use and memoises it; a declaration met
+// again while in progress is a cycle.
+
+const Value& Elaborator::force(size_t idx, const SourceLoc& refLoc) {
+  Decl& d = decls_[idx];
+  if (d.state == 2) return d.value;
+  if (d.state == 1) {
+    size_t start = 0;
+    while (inProgress_[start] != idx) ++start;
+    std::string chain;
+    bool sameKind = true;
+    for (size_t i = start; i < inProgress_.size(); ++i) {
+      chain += decls_[inProgress_[i]].stmt->name + " -> ";
+      if (decls_[inProgress_[i]].kind != d.kind) sameKind = false;
+    }
+    chain += d.stmt->name;
+    std::string what = sameKind ? std::string(kindWord(d.kind)) + "s" : "declarations";
+    throw SceneError(refLoc, "cycle between " + what + ": " + chain);
+  }
+  d.state = 1;
+  inProgress_.push_back(idx);
+  const Stmt& st = *d.stmt;
+  Value v;
+  switch (d.kind) {
+    case Decl::Kind::Param: {
+      auto ov = overrideValues_.find(st.name);
+      double value;
+      if (ov != overrideValues_.end()) {
+        value = ov->second;
+      } else {
+        value = constScalar(*st.expr, nullptr, "param '" + st.name + "'");
+      }
+      scene_.params[st.name] = value;
+      v = Value::scalar(dag_->constant(value));
+      break;
+    }
+    case Decl::Kind::Field: {
+      v = eval(*st.expr, nullptr);
+      if (v.type != Type::Scalar)
+        throw SceneError(st.expr->loc, "field '" + st.name + "' must be a scalar expression, found " +
+                                           typeName(v.type));
+      break;
+    }
+    case Decl::Kind::Object:
+      v = st.kind == Stmt::Kind::ObjectBlock ? objectBlock(st) : objectTerm(st);
+      break;
+    case Decl::Kind::Fn: break;  // never forced
+  }
+  inProgress_.pop_back();
+  Decl& dd = decls_[idx];  // decls_ does not grow during elaboration, but be safe
+  dd.value = v;
+  dd.state = 2;
+  return dd.value;
+}
+
+// ---------------------------------------------------------------- objects and the root
+
+Value Elaborator::objectBlock(const Stmt& st) {
+  SpatialObject o;
+  std::map<std::string, const BlockEntry*> seen;
+  std::map<std::string, NodeId> flags;
+  for (const BlockEntry& e : st.entries) {
+    auto it = seen.find(e.key);
+    if (it != seen.end())
+      throw SceneError(e.keyLoc, "attribute '" + e.key + "' set twice in object '" + st.name +
+                                     "' (first at " + locString(it->second->keyLoc) + ")");
+    seen[e.key] = &e;
+    Value v = eval(*e.value, nullptr);
+    if (v.type != Type::Scalar)
+      throw SceneError(e.value->loc, "attribute '" + e.key + "' must be a scalar field, found " +
+                                         typeName(v.type));
+    if (e.key == "opacity") o.opacity = v.s;
+    else if (isEffectFlag(e.key)) flags[e.key] = v.s;
+    else o.attributes[e.key] = v.s;
+  }
+  if (o.opacity == kNoNode)
+    throw SceneError(st.nameLoc, "object '" + st.name + "' has no 'opacity' attribute");
+  return Value::object(applyFlags(o, flags));
+}
+
+Value Elaborator::objectTerm(const Stmt& st) {
+  Value v = eval(*st.expr, nullptr);
+  if (v.type != Type::Object)
+    throw SceneError(st.expr->loc, "object '" + st.name + "' must be an object term, found " +
+                                       typeName(v.type));
+  return v;
+}
+
+void Elaborator::buildRoot() {
+  if (sceneStmt_) {
+    Value v = eval(*sceneStmt_->expr, nullptr);
+    if (v.type != Type::Object)
+      throw SceneError(sceneStmt_->expr->loc,
+                       std::string("'scene' must be an object term, found ") + typeName(v.type));
+    scene_.root = v.obj;
+    return;
+  }
+  bool any = false;
+  for (const Decl& d : decls_) {
+    if (d.kind != Decl::Kind::Object) continue;
+    scene_.root = any ? cvgCombine(*dag_, CvgOp::Union, scene_.root, d.value.obj) : d.value.obj;
+    any = true;
+  }
+  if (!any) throw SceneError("scene '" + scene_.path + "' declares no objects");
+}
+
+}  // namespace lang
+
+
+Scene parseScene(const std::string& path, const std::string& text,
+                 const ParamOverrides& overrides) {
+  lang::Elaborator b(overrides);
+  return b.build(path, text);
+}
+
+Scene loadScene(const std::string& path, const ParamOverrides& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    int err = errno;
+    throw SceneError("cannot read scene file '" + path + "': " + std::strerror(err ? err : ENOENT));
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw SceneError("cannot read scene file '" + path + "': read error");
+  return parseScene(path, ss.str(), overrides);
+}
+
+void parseOverride(const std::string& arg, ParamOverrides& out) {
+  size_t eq = arg.find('=');
+  if (eq == std::string::npos)
+    throw SceneError("--set expects name=value, got '" + arg + "'");
+  std::string name = lang::trim(arg.substr(0, eq));
+  std::string value = lang::trim(arg.substr(eq + 1));
+  bool ident = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
+  for (char c : name) ident = ident && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+  if (!ident) throw SceneError("--set " + arg + ": '" + name + "' is not a param name");
+  double v;
+  if (!lang::parseNumber(value, v))
+    throw SceneError("--set " + arg + ": '" + value + "' is not a number");
+  out[name] = value;
+}
+
+}  // namespace field
