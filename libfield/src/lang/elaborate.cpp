@@ -7,7 +7,6 @@
 #include "elaborate.h"
 
 #include "field/cvg.h"
-#include "field/lexer.h"
 #include "field/parser.h"
 #include "field/scene.h"
 

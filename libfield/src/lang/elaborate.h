@@ -117,13 +117,17 @@ struct Arity {
   }
 };
 
+// One entry of the table. A Constant (p, x, y, z, pi) is used as a name: no arguments,
+// its handler gets a Call without any. A Function is called as name(...): the call's
+// options are checked against `options`, then its positional arguments against
+// `arity`, before the handler runs.
 struct Builtin {
   enum class Kind { Constant, Function };
   std::string name;
   Kind kind = Kind::Function;
   Arity arity;
   // What the arity error says after "'name' expects "; empty: "2 arguments" or "at
-  // least 2 arguments" from the arity.
+  // least 2 arguments" from an exactly / atLeast arity (others must spell it out).
   std::string expects;
   // The `key = value` options it accepts, in the order error messages list them. A
   // builtin without options rejects named arguments ("takes no named arguments").
@@ -192,6 +196,9 @@ struct Call {
 
 // ---------------------------------------------------------------- the elaborator
 
+// Turns a scene's source units into a Scene. One per parseScene call; its member
+// functions are defined in elaborate.cpp (files, declarations, objects, the root),
+// expressions.cpp, builtins.cpp (calls) and scene_blocks.cpp (effect flags, blocks).
 class Elaborator {
  public:
   explicit Elaborator(const ParamOverrides& overrides) : overrides_(overrides) {}
