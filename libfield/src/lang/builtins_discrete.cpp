@@ -17,8 +17,17 @@ namespace field::lang {
 
 namespace {
 
-// image("photo.png", ...) and images("fire_%03d.png", first = 1, count = 24, ...):
-// see docs/scene-language.md, "Images and image sequences".
+// The `interp = "nearest"|"trilinear"|"tricubic"` option, when given.
+void interpOption(const Call& call, Interpolation& out) {
+  const Expr* x = call.option("interp");
+  if (!x) return;
+  std::string v = stringArg(*x, "'interp'");
+  if (!parseInterpolation(v, out))
+    throw SceneError(x->loc, "unknown interpolation '" + v + "' (expected nearest, trilinear or tricubic)");
+}
+
+// image("photo.png", ...) and images("fire_%03d.png", first = 1, count = 24, ...): a
+// dataset per colour channel (a vec3), or the one `channel` asked for (a scalar).
 Value imageCall(Call& call) {
   const Expr& e = call.e;
   const Scope* sc = call.sc;
@@ -27,11 +36,7 @@ Value imageCall(Call& call) {
   const bool seq = e.name == "images";
   std::string file = stringArg(*a.pos[0], "the file name of '" + e.name + "'");
   Interpolation interp = Interpolation::Trilinear;
-  if (auto it = a.named.find("interp"); it != a.named.end()) {
-    std::string v = stringArg(*it->second, "'interp'");
-    if (!parseInterpolation(v, interp))
-      throw SceneError(it->second->loc, "unknown interpolation '" + v + "' (expected nearest, trilinear or tricubic)");
-  }
+  interpOption(call, interp);
   bool rgb = true;
   ImageChannel channel = ImageChannel::Red;
   if (auto it = a.named.find("channel"); it != a.named.end()) {
@@ -120,13 +125,7 @@ Value volume(Call& call) {
   Dag& dag = call.dag();
   std::string file = stringArg(*a.pos[0], "the file name of 'volume'");
   DatasetOptions o;
-  std::string key;
-  if (auto it = a.named.find("interp"); it != a.named.end()) {
-    std::string s = stringArg(*it->second, "'interp'");
-    if (!parseInterpolation(s, o.interp))
-      throw SceneError(it->second->loc, "unknown interpolation '" + s +
-                                            "' (expected nearest, trilinear or tricubic)");
-  }
+  interpOption(call, o.interp);
   if (auto it = a.named.find("outside"); it != a.named.end())
     o.outside = call.el.constScalar(*it->second, sc, "'outside'");
   if (auto it = a.named.find("grid"); it != a.named.end())
