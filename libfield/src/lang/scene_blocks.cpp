@@ -52,9 +52,11 @@ const std::vector<std::string>& toggleOptions() {
 // toggle(object, visible = 0, casts_shadows = 1, ...): the object with effect flags.
 Value toggle(Call& c) {
   SpatialObject o = c.object(0);
-  if (c.a.named.empty())
-    throw SceneError(c.e.loc, "'toggle' without flags does nothing (flags: visible, "
-                              "in_reflections, casts_shadows, receives_shadows, refracts)");
+  if (c.a.named.empty()) {
+    std::string list;
+    for (const std::string& k : toggleOptions()) list += (list.empty() ? "" : ", ") + k;
+    throw SceneError(c.e.loc, "'toggle' without flags does nothing (flags: " + list + ")");
+  }
   std::map<std::string, NodeId> flags;
   for (const auto& [key, x] : c.a.named) {
     Value f = c.el.eval(*x, c.sc);
