@@ -7,11 +7,14 @@
 #include "elaborate.h"
 
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 
 namespace field::lang {
 
 // ---------------------------------------------------------------- the table
+// Indexed by name, so in alphabetical order: the "did you mean" suggestions take the
+// first of equally close names, so that order is part of the messages.
 
 const std::map<std::string, const Builtin*>& builtinIndex() {
   static const std::vector<Builtin> table = [] {
