@@ -7,8 +7,9 @@
 #include "render/integrator.h"
 #include "render/live_source.h"
 #include "render/occupancy.h"
-#include "fileio/page_buffer.h"
 #include "render/scene_setup.h"
+#include "fileio/page_buffer.h"
+#include "../render/src/light_cache.h"  // private to librender: tested directly
 
 #include <gtest/gtest.h>
 
@@ -405,6 +406,29 @@ render { sampling_distance = 0.004  bounds = (-1.01, -0.07, -1.01, 1.01, 0.51, 1
               withFallback, without);
   EXPECT_LT(withFallback, 0.01);
   EXPECT_GT(without, 0.05) << "the case must be one the plain cache gets wrong";
+}
+
+// The light cache is shared by the threads, and which sample computes a vertex first
+// depends on their timing: the value a lookup returns must not. The sample that
+// computes a vertex used to take its exact value while every later reader took the
+// stored (T + 1) - 1, which rounds differently for nearly every T < 1.
+TEST(Render, LightCacheLookupIsTheSameForTheComputingSampleAndLaterReaders) {
+  LightCache cache(Aabb{dvec3(0), dvec3(1)}, 0.25, 1000);
+  int computed = 0;
+  auto transmittance = [&](const dvec3& v) {
+    ++computed;
+    return float(0.1 + 0.7 * v.x + 0.123456789 * v.y * v.z);  // not a multiple of 2^-23
+  };
+  const dvec3 points[] = {dvec3(0.3, 0.6, 0.1), dvec3(0.51, 0.52, 0.77), dvec3(0.9, 0.05, 0.4)};
+  for (const dvec3& p : points) {
+    const int before = computed;
+    const float first = cache.lookup(p, 1.f, transmittance);
+    EXPECT_GT(computed, before) << "the first lookup computes its cell's vertices";
+    const int after = computed;
+    const float again = cache.lookup(p, 1.f, transmittance);
+    EXPECT_EQ(computed, after) << "the second reads them";
+    EXPECT_EQ(first, again) << "at (" << p.x << ", " << p.y << ", " << p.z << ")";
+  }
 }
 
 // Bump mapping (the paper's Figure 2(b), data/scenes/fig2b.cvg): noise added to the
