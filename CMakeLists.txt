@@ -32,6 +32,7 @@ find_package(CLI11 CONFIG REQUIRED)
 include(cmake/openvdb.cmake)  # the OpenVDB::openvdb target
 
 add_subdirectory(libfield)
+add_subdirectory(cli)
 add_subdirectory(voxelize)
 add_subdirectory(render)
 add_subdirectory(libfield/vdb)

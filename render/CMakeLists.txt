@@ -15,9 +15,10 @@ add_library(renderlib STATIC
   src/npr.cpp
   src/vdb_file_check.cpp
   src/scene_setup.cpp
+  src/render_policy.cpp
 )
 target_include_directories(renderlib PUBLIC include)
 target_link_libraries(renderlib PUBLIC field TBB::tbb PRIVATE OpenEXR::OpenEXR PNG::PNG OpenVDB::openvdb)
 
 add_executable(render main.cpp)
-target_link_libraries(render PRIVATE renderlib field field_vdb CLI11::CLI11)
+target_link_libraries(render PRIVATE renderlib cliutil field field_vdb CLI11::CLI11)

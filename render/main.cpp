@@ -2,49 +2,33 @@
 //   render SCENE.cvg -o OUT            direct: the live fields
 //   render SCENE.cvg --volume G.vdb    indirect: every field the grids hold from the grids
 //   render ANY.vdb -o OUT              a third-party file, framed automatically
+// The defaults per input kind (steps, shadows, framing) are librender's policy
+// (render/render_policy.h); option values are parsed by cliutil (cli/cli_args.h).
+#include "cli/cli_args.h"
 #include "field/file_formats.h"
 #include "field/scene.h"
 #include "render/camera.h"
 #include "render/grid_source.h"
 #include "render/integrator.h"
 #include "render/live_source.h"
+#include "render/render_policy.h"
 #include "render/scene_setup.h"
 
 #include <CLI/CLI.hpp>
 
 #include <unistd.h>
 
+#include <array>
 #include <chrono>
-#include <cmath>
-#include <cstdlib>
 #include <cstdio>
-#include <iostream>
 #include <mutex>
-#include <sstream>
+#include <stdexcept>
 
 namespace {
 
-bool parseVec3(const std::string& s, render::dvec3& v) {
-  std::stringstream ss(s);
-  char c1, c2;
-  double a, b, c;
-  if (!(ss >> a >> c1 >> b >> c2 >> c) || c1 != ',' || c2 != ',') return false;
-  std::string rest;
-  if (ss >> rest) return false;
-  v = {a, b, c};
-  return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
-}
+render::dvec3 toVec(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
 
 // "dir=x,y,z[,color=r,g,b]" or "pos=x,y,z[,color=r,g,b]"; also "intensity=k".
-// A finite number or an error naming the option.
-double parseNumber(const std::string& text, const std::string& what) {
-  char* end = nullptr;
-  double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
-    throw std::runtime_error(what + ": '" + text + "' is not a number");
-  return v;
-}
-
 render::LightDesc parseLight(const std::string& spec) {
   render::LightDesc L;
   L.color = {1, 1, 1};
@@ -60,22 +44,24 @@ render::LightDesc parseLight(const std::string& spec) {
     size_t stop = end == std::string::npos ? spec.size() : spec.rfind(',', end);
     std::string val = spec.substr(eq + 1, stop - eq - 1);
     i = stop == spec.size() ? stop : stop + 1;
-    render::dvec3 v;
+    std::array<double, 3> a;
+    const bool isVec = cli::tryParseVec3(val, a);
+    const render::dvec3 v = isVec ? toVec(a) : render::dvec3(0);
     if (key == "dir" || key == "direction") {
-      if (!parseVec3(val, v) || glm::length(v) == 0) throw std::runtime_error("--light: bad direction '" + val + "'");
+      if (!isVec || glm::length(v) == 0) throw std::runtime_error("--light: bad direction '" + val + "'");
       L.kind = render::LightDesc::Kind::Directional;
       L.direction = v;
       kindSet = true;
     } else if (key == "pos" || key == "position") {
-      if (!parseVec3(val, v)) throw std::runtime_error("--light: bad position '" + val + "'");
+      if (!isVec) throw std::runtime_error("--light: bad position '" + val + "'");
       L.kind = render::LightDesc::Kind::Point;
       L.position = v;
       kindSet = true;
     } else if (key == "color" || key == "colour") {
-      if (!parseVec3(val, v)) throw std::runtime_error("--light: bad color '" + val + "'");
+      if (!isVec) throw std::runtime_error("--light: bad color '" + val + "'");
       L.color = v;
     } else if (key == "intensity") {
-      intensity = parseNumber(val, "--light intensity");
+      intensity = cli::parseNumber(val, "--light intensity");
     } else {
       throw std::runtime_error("--light: unknown key '" + key + "' (dir, pos, color, intensity)");
     }
@@ -144,10 +130,8 @@ int main(int argc, char** argv) {
     render::checkImageOutputPath(output);  // refuse a bad output path before any work
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
-    auto endsWith = [](const std::string& a, const std::string& b) {
-      return a.size() >= b.size() && a.compare(a.size() - b.size(), b.size(), b) == 0;
-    };
-    const bool vdbInput = endsWith(input, ".vdb");
+    const render::InputKind kind = render::inputKind(input, volume);
+    const bool vdbInput = kind == render::InputKind::GridFile;
     field::Scene scene;
     if (!vdbInput) scene = field::loadScene(input, ov);
     else if (!sets.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
@@ -156,24 +140,18 @@ int main(int argc, char** argv) {
     st.width = scene.render.width;
     st.height = scene.render.height;
     if (!resStr.empty()) {
-      int w = 0, h = 0;
-      char x = 0, extra = 0;
-      if (std::sscanf(resStr.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || x != 'x' ||
-          w <= 0 || h <= 0 || w > 32768 || h > 32768)
-        throw std::runtime_error("--res '" + resStr + "': expected WxH with 1 <= W, H <= 32768");
-      st.width = w;
-      st.height = h;
+      const cli::Size size = cli::parseSize("--res", resStr, 32768);
+      st.width = size.width;
+      st.height = size.height;
     }
     st.spp = spp > 0 ? spp : scene.render.spp;
-    st.step = step > 0 ? step : scene.render.step;
     if (step < 0) throw std::runtime_error("--step must be positive");
     if (modeS == "dvr") st.mode = render::RenderMode::Dvr;
     else if (modeS == "mip") st.mode = render::RenderMode::Mip;
     else if (modeS.rfind("iso=", 0) == 0) {
       st.mode = render::RenderMode::Iso;
-      std::stringstream ss(modeS.substr(4));
-      std::string tok;
-      while (std::getline(ss, tok, ',')) st.isoLevels.push_back(parseNumber(tok, "--mode iso"));
+      for (const std::string& tok : cli::splitList(modeS.substr(4)))
+        st.isoLevels.push_back(cli::parseNumber(tok, "--mode iso"));
       if (st.isoLevels.empty()) throw std::runtime_error("--mode iso=: give at least one level");
     } else {
       throw std::runtime_error("--mode '" + modeS + "': expected dvr, mip or iso=LEVELS");
@@ -181,7 +159,6 @@ int main(int argc, char** argv) {
     st.shadows = !noShadows;
     st.shadowCache = !exactShadows;
     if (shadowStep < 0) throw std::runtime_error("--shadow-step must be positive");
-    if (shadowStep > 0) st.shadowStepFactor = shadowStep;
     if (app.count("--shadow-spread") && !(shadowSpread >= 0))
       throw std::runtime_error("--shadow-spread must be >= 0");
     st.background = render::toDvec3(scene.render.background);  // black for .vdb input
@@ -218,45 +195,26 @@ int main(int argc, char** argv) {
       if (st.npr && st.mode != render::RenderMode::Dvr)
         std::fprintf(stderr, "render: warning: the scene's npr block applies in dvr mode only\n");
     }
-    if (stepVoxels < 0) throw std::runtime_error("--step-voxels must be positive");
-    // The indirect path marches like the direct one (the scene's step, else Delta), so
-    // the two images differ only by the representation.
-    if (st.step <= 0 && live) st.step = live->defaultStep();
-    if (stepVoxels > 0) {
-      if (!grids) throw std::runtime_error("--step-voxels needs a grid input (--volume or a .vdb)");
-      st.step = stepVoxels * grids->voxelSize();
-    }
-    // A .vdb on its own: primary and shadow rays both march 2 voxels by default (measured
-    // with bench/render_vs_vdb_render.sh: the same error against the converged reference
-    // as 1-voxel primary and 2-voxel shadow steps, with half the primary samples).
-    if (vdbInput && st.step <= 0 && stepVoxels <= 0) {
-      st.step = 2 * grids->voxelSize();
-      if (shadowStep <= 0) st.shadowStepFactor = 1;
-    }
-    // The light cache's exact-ray fallback: a third-party fog has no hard surfaces (fog
-    // sphere: RMSE 0.0092 -> 0.0085 for +40% time, so off by default; the Blender smoke:
-    // 0.0122 -> 0.0075 with --shadow-spread 0.3).
-    st.shadowCacheSpread = shadowSpread >= 0 ? shadowSpread : vdbInput ? 1.0 : 0.3;
+    render::InputScales scales;
+    scales.sceneStep = scene.render.step;
+    scales.liveStep = live ? live->defaultStep() : 0;
+    scales.voxelSize = grids ? grids->voxelSize() : 0;
+    render::StepRequest request;
+    request.step = step;
+    request.stepVoxels = stepVoxels;
+    request.shadowStepFactor = shadowStep;
+    request.shadowSpread = shadowSpread;
+    render::applyStepPolicy(kind, scales, request, st);
     if (source.bounds().empty() && vdbInput)
       std::fprintf(stderr, "render: warning: '%s' has no active voxels; the image is empty\n",
                    input.c_str());
 
-    render::dvec3 eye = render::toDvec3(scene.camera.eye), look = render::toDvec3(scene.camera.lookAt),
-                  up = render::toDvec3(scene.camera.up);
     double camFov = fov > 0 ? fov : scene.camera.fov;
-    if (vdbInput && !source.bounds().empty()) {
-      // Automatic framing: look at the centre along -z from where the bounding sphere
-      // fills the view.
-      render::Aabb b = source.bounds();
-      double r = 0.5 * glm::length(b.size());
-      look = b.center();
-      eye = look + render::dvec3(0, 0, 1) * (r / std::sin(camFov * M_PI / 360.0));
-      up = {0, 1, 0};
-    }
-    if (!eyeS.empty() && !parseVec3(eyeS, eye)) throw std::runtime_error("--eye: expected x,y,z");
-    if (!lookS.empty() && !parseVec3(lookS, look)) throw std::runtime_error("--look-at: expected x,y,z");
-    if (!upS.empty() && !parseVec3(upS, up)) throw std::runtime_error("--up: expected x,y,z");
-    render::Camera cam(eye, look, up, camFov, st.width, st.height);
+    render::View view = render::defaultView(kind, scene, source.bounds(), camFov);
+    if (!eyeS.empty()) view.eye = toVec(cli::parseVec3("--eye", eyeS));
+    if (!lookS.empty()) view.lookAt = toVec(cli::parseVec3("--look-at", lookS));
+    if (!upS.empty()) view.up = toVec(cli::parseVec3("--up", upS));
+    render::Camera cam(view.eye, view.lookAt, view.up, camFov, st.width, st.height);
 
     bool tty = !quiet && ::isatty(2);
     std::mutex mu;
@@ -291,12 +249,8 @@ int main(int argc, char** argv) {
                    (unsigned long long)stats.shadowSamples, 100 * stats.occupiedFraction,
                    secs(tLoad, tRender), secs(tRender, tWrite), secs(tWrite, tEnd));
     }
-  } catch (const field::SceneError& e) {
-    std::cerr << e.what() << "\n";
-    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "render: error: " << e.what() << "\n";
-    return 1;
+    return cli::printError("render", e);
   }
   return 0;
 }

@@ -16,6 +16,9 @@ file(GLOB FIELDVOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/te
 list(APPEND FIELDVOL_TEST_SOURCES ${FIELDVOL_STABILITY_SOURCES})
 add_executable(fieldvol_tests ${FIELDVOL_TEST_SOURCES})
 target_link_libraries(fieldvol_tests PRIVATE field renderlib GTest::gtest GTest::gtest_main)
+# Shared test helpers: tests/support/*.h ("support/NAME.h"); those needing OpenVDB
+# (vdb_support.h/.cpp) only in fieldvol_vdb_tests.
+target_include_directories(fieldvol_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fieldvol_tests PRIVATE
   FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -27,7 +30,8 @@ gtest_discover_tests(fieldvol_tests DISCOVERY_TIMEOUT 60)
 file(GLOB FIELDVOL_VDB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vdb/test_*.cpp)
 list(APPEND FIELDVOL_VDB_TEST_SOURCES ${FIELDVOL_STABILITY_VDB_SOURCES})
 if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
-  add_executable(fieldvol_vdb_tests ${FIELDVOL_VDB_TEST_SOURCES})
+  add_executable(fieldvol_vdb_tests ${FIELDVOL_VDB_TEST_SOURCES} support/vdb_support.cpp)
+  target_include_directories(fieldvol_vdb_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib field field_vdb OpenVDB::openvdb GTest::gtest GTest::gtest_main)
   target_compile_definitions(fieldvol_vdb_tests PRIVATE
     FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

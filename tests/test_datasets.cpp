@@ -1,6 +1,6 @@
 // Discrete fields: dense volumes (nearest / trilinear / tricubic reconstruction, exact
 // gradients, min/max-pyramid interval bounds) through Op::Sample in every evaluator;
-// NRRD and raw readers (the real tooth CT from ../shared/data included: orientation,
+// NRRD and raw readers (the real tooth CT, data/volumes/tooth.nrrd, included: orientation,
 // spacing, values); the scene language's volume(...) and spatial transfer functions.
 #include "field/batch_eval.h"
 #include "field/dag.h"
@@ -16,6 +16,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_file.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -29,11 +31,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path tempDir() {
-  fs::path d = fs::temp_directory_path() / ("fieldvol_datasets_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path tempDir() { return testsupport::tempDir("datasets"); }
 
 void writeFile(const fs::path& p, const std::string& bytes) {
   std::ofstream out(p, std::ios::binary);
@@ -225,8 +223,8 @@ TEST(Sample, EveryEvaluatorAgreesWithTheDataset) {
 // ------------------------------------------------------------------- files
 
 TEST(Nrrd, TheRealToothLoadsWithItsSizeSpacingAndValues) {
-  const fs::path path = fs::path(FIELDVOL_SOURCE_DIR) / "../shared/data/volumes/tooth.nrrd";
-  if (!fs::exists(path)) GTEST_SKIP() << "no " << path;
+  const fs::path path = fs::path(FIELDVOL_SOURCE_DIR) / "data/volumes/tooth.nrrd";
+  ASSERT_TRUE(fs::exists(path)) << path;
   VolumeData v = readNrrd(path.string());
   EXPECT_EQ(v.geometry.dims[0], 103);
   EXPECT_EQ(v.geometry.dims[1], 94);

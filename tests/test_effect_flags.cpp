@@ -12,6 +12,9 @@
 
 #include <gtest/gtest.h>
 
+#include "support/render_settings.h"
+#include "support/scene_errors.h"
+
 #include <cmath>
 #include <random>
 #include <string>
@@ -21,7 +24,7 @@ using field::RayClass;
 
 namespace {
 
-field::Scene scene(const std::string& body) { return field::parseScene("flags.cvg", body); }
+field::Scene scene(const std::string& body) { return testsupport::scene(body, "flags.cvg"); }
 
 // A red ball hovering over a green floor slab, lit from straight above: the ball's
 // shadow is a disc of radius 0.3 around the origin on the floor, in front of the floor
@@ -44,13 +47,10 @@ std::string ballScene(const std::string& ballExtra, const std::string& floorExtr
 
 Image shoot(const field::Scene& sc, bool shadows = true, int maxDepth = 0) {
   LiveSource src(sc);
-  IntegratorSettings s;
-  s.width = s.height = 40;
-  s.step = 0.005;
+  IntegratorSettings s = testsupport::litSettings(sc, 40, 40, 0.005);
   s.shadows = shadows;
   s.shadowCache = false;
   s.shadowStepFactor = 1;
-  s.lights = lightsFromScene(sc);
   s.maxDepth = maxDepth;
   s.minContribution = 0;
   s.threads = 2;
@@ -169,22 +169,12 @@ TEST(EffectFlags, ToggleOnATermEqualsFlagsOnItsParts) {
 }
 
 TEST(EffectFlags, ToggleErrorsNameTheCall) {
-  auto expectError = [](const std::string& text, int line, int col, const std::string& part) {
-    try {
-      scene(text);
-      ADD_FAILURE() << "no error for: " << text;
-    } catch (const field::SceneError& e) {
-      EXPECT_EQ(e.location().line, line) << e.what();
-      EXPECT_EQ(e.location().column, col) << e.what();
-      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-    }
-  };
-  expectError("object a { opacity = 1 }\nscene = toggle(a)\n", 2, 9, "without flags");
-  expectError("object a { opacity = 1 }\nscene = toggle(a, visibel = 0)\n", 2, 29, "visible");
-  expectError("object a { opacity = 1 }\nscene = toggle(x, visible = 0)\n", 2, 16, "must be an object");
-  expectError("object a { opacity = 1 }\nscene = toggle(a, visible = vec3(1,0,0))\n", 2, 29, "must be a scalar");
-  expectError("object a { opacity = 1  visible = vec3(1, 0, 0) }\n", 1, 35, "must be a scalar");
-  expectError("object a { opacity = 1  visible = 0  visible = 1 }\n", 1, 38, "set twice");
+  EXPECT_DIAG("object a { opacity = 1 }\nscene = toggle(a)\n", 2, 9, "without flags");
+  EXPECT_DIAG("object a { opacity = 1 }\nscene = toggle(a, visibel = 0)\n", 2, 29, "visible");
+  EXPECT_DIAG("object a { opacity = 1 }\nscene = toggle(x, visible = 0)\n", 2, 16, "must be an object");
+  EXPECT_DIAG("object a { opacity = 1 }\nscene = toggle(a, visible = vec3(1,0,0))\n", 2, 29, "must be a scalar");
+  EXPECT_DIAG("object a { opacity = 1  visible = vec3(1, 0, 0) }\n", 1, 35, "must be a scalar");
+  EXPECT_DIAG("object a { opacity = 1  visible = 0  visible = 1 }\n", 1, 38, "set twice");
 }
 
 TEST(EffectFlags, AllFlagsOffIsTheSceneWithoutTheObject) {

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scene_errors.h"
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,24 +16,7 @@ using namespace field;
 
 namespace {
 
-// Parses `text` expecting a SceneError; returns it.
-SceneError expectError(const std::string& text, const ParamOverrides& ov = {}) {
-  try {
-    parseScene("t.cvg", text, ov);
-  } catch (const SceneError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no SceneError for:\n" << text;
-  return SceneError("none");
-}
-
-#define EXPECT_DIAG(text, LINE, COL, MSG)                                   \
-  do {                                                                     \
-    SceneError err_ = expectError(text);                                   \
-    EXPECT_EQ(err_.location().line, LINE) << err_.what();                  \
-    EXPECT_EQ(err_.location().column, COL) << err_.what();                 \
-    EXPECT_NE(err_.message().find(MSG), std::string::npos) << err_.what(); \
-  } while (0)
+using testsupport::expectError;
 
 double at(const Scene& s, NodeId n, double x, double y, double z) {
   return s.dag->evalReference(n, x, y, z);

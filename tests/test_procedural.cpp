@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scene_errors.h"
+
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -85,24 +87,6 @@ Scene parse(const std::string& fields) {
 double fieldAt(const Scene& s, const std::string& name, double x, double y, double z) {
   return s.dag->evalReference(s.fields.at(name), x, y, z);
 }
-
-SceneError expectError(const std::string& text) {
-  try {
-    parseScene("t.cvg", text);
-  } catch (const SceneError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no SceneError for:\n" << text;
-  return SceneError("none");
-}
-
-#define EXPECT_DIAG(text, LINE, COL, MSG)                                   \
-  do {                                                                     \
-    SceneError err_ = expectError(text);                                   \
-    EXPECT_EQ(err_.location().line, LINE) << err_.what();                  \
-    EXPECT_EQ(err_.location().column, COL) << err_.what();                 \
-    EXPECT_NE(err_.message().find(MSG), std::string::npos) << err_.what(); \
-  } while (0)
 
 }  // namespace
 

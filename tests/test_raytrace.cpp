@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/render_settings.h"
+
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -18,15 +20,10 @@ using namespace render;
 
 namespace {
 
-field::Scene scene(const std::string& body) { return field::parseScene("test.cvg", body); }
+using testsupport::scene;
 
 IntegratorSettings flatRt(int w, int h, double step, int maxDepth) {
-  IntegratorSettings s;
-  s.width = w;
-  s.height = h;
-  s.step = step;
-  s.shading = false;  // colour = albedo: pure emission-absorption
-  s.shadows = false;
+  IntegratorSettings s = testsupport::flatSettings(w, h, step);
   s.terminationAlpha = 0.999;
   s.maxDepth = maxDepth;
   s.minContribution = 0;

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/render_settings.h"
+
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -21,16 +23,11 @@ using namespace render;
 
 namespace {
 
-field::Scene scene(const std::string& body) { return field::parseScene("test.cvg", body); }
+using testsupport::allFinite;
+using testsupport::scene;
 
 IntegratorSettings flat(int w, int h, double step, int spp = 1) {
-  IntegratorSettings s;
-  s.width = w;
-  s.height = h;
-  s.step = step;
-  s.spp = spp;
-  s.shading = false;  // colour = albedo: pure emission-absorption
-  s.shadows = false;
+  IntegratorSettings s = testsupport::flatSettings(w, h, step, spp);
   s.terminationAlpha = 1.0f;  // no early termination: compare with closed forms
   return s;
 }
@@ -38,12 +35,6 @@ IntegratorSettings flat(int w, int h, double step, int spp = 1) {
 // Orthographic-like check with a narrow pinhole: the centre pixel's ray is the axis.
 Camera axisCamera(const dvec3& eye, const dvec3& at, int w, int h, double fov = 1.0) {
   return Camera(eye, at, {0, 1, 0}, fov, w, h);
-}
-
-bool allFinite(const Image& img) {
-  for (float v : img.rgba)
-    if (!std::isfinite(v)) return false;
-  return true;
 }
 
 }  // namespace

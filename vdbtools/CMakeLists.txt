@@ -12,5 +12,15 @@ add_library(vdbtoolslib STATIC
 target_include_directories(vdbtoolslib PUBLIC include)
 target_link_libraries(vdbtoolslib PUBLIC renderlib PRIVATE voxel field OpenVDB::openvdb)
 
-add_executable(vdbtools main.cpp)
-target_link_libraries(vdbtools PRIVATE vdbtoolslib voxel renderlib field field_vdb CLI11::CLI11)
+# The CLI: main.cpp assembles the subcommands, one file each in cmd/.
+add_executable(vdbtools
+  main.cpp
+  cmd/command.cpp
+  cmd/info.cpp
+  cmd/compare.cpp
+  cmd/diff.cpp
+  cmd/bench.cpp
+  cmd/convert.cpp
+  cmd/import.cpp
+)
+target_link_libraries(vdbtools PRIVATE vdbtoolslib voxel renderlib cliutil field field_vdb CLI11::CLI11)

@@ -12,4 +12,4 @@ target_include_directories(voxel PUBLIC include)
 target_link_libraries(voxel PUBLIC field PRIVATE OpenVDB::openvdb TBB::tbb)
 
 add_executable(voxelize main.cpp)
-target_link_libraries(voxelize PRIVATE voxel field field_vdb CLI11::CLI11)
+target_link_libraries(voxelize PRIVATE voxel cliutil field field_vdb CLI11::CLI11)

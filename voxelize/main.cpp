@@ -1,56 +1,20 @@
-// voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids). A thin layer over libvoxel.
+// voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids). A thin layer over libvoxel;
+// option values are parsed by cliutil (cli/cli_args.h).
+#include "cli/cli_args.h"
 #include "field/file_formats.h"
 #include "voxel/voxelizer.h"
 
-#include "field/diagnostics.h"
 #include "field/scene.h"
 
 #include <CLI/CLI.hpp>
 
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <iostream>
-#include <sstream>
 #include <unistd.h>
 
 namespace {
 
-int fail(const std::string& msg) {
-  std::cerr << "voxelize: error: " << msg << "\n";
-  return 1;
-}
-
-bool parseBounds(const std::string& s, double lo[3], double hi[3]) {
-  std::vector<double> v;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    char* end = nullptr;
-    double d = std::strtod(item.c_str(), &end);
-    if (item.empty() || end == item.c_str() || *end != '\0') return false;
-    v.push_back(d);
-  }
-  if (v.size() != 6) return false;
-  for (int i = 0; i < 3; ++i) lo[i] = v[i], hi[i] = v[i + 3];
-  return true;
-}
-
-// "4G", "512M", "1000000" -> bytes; 0 on error.
-uint64_t parseBytes(const std::string& s) {
-  char* end = nullptr;
-  double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || !(v > 0)) return 0;
-  std::string unit(end);
-  double mul = 1;
-  if (unit == "" || unit == "B") mul = 1;
-  else if (unit == "K" || unit == "KiB" || unit == "k") mul = 1024.0;
-  else if (unit == "M" || unit == "MiB") mul = 1024.0 * 1024;
-  else if (unit == "G" || unit == "GiB") mul = 1024.0 * 1024 * 1024;
-  else if (unit == "T" || unit == "TiB") mul = 1024.0 * 1024 * 1024 * 1024;
-  else return 0;
-  return uint64_t(v * mul);
-}
+int fail(const std::string& msg) { return cli::printError("voxelize", msg); }
 
 }  // namespace
 
@@ -107,24 +71,17 @@ int main(int argc, char** argv) {
   if (!app.count("--voxel-size") && res <= 0)
     return fail("--res must be a positive number of voxels, got " + std::to_string(res));
   if (threads < 0) return fail("--threads must be >= 0");
-  if (!boundsStr.empty()) {
-    if (!parseBounds(boundsStr, opt.boundsMin, opt.boundsMax))
-      return fail("--bounds expects six comma-separated numbers x0,y0,z0,x1,y1,z1, got '" +
-                  boundsStr + "'");
-    opt.hasBounds = true;
-  }
-  if (!fieldsStr.empty()) {
-    std::stringstream ss(fieldsStr);
-    std::string f;
-    while (std::getline(ss, f, ','))
+  try {
+    if (!boundsStr.empty()) {
+      cli::parseBounds("--bounds", boundsStr, opt.boundsMin, opt.boundsMax);
+      opt.hasBounds = true;
+    }
+    for (const std::string& f : cli::splitList(fieldsStr))
       if (!f.empty()) opt.fields.push_back(f);
-    if (opt.fields.empty()) return fail("--fields is empty");
-  }
-  if (!maxMem.empty()) {
-    opt.maxMemoryBytes = parseBytes(maxMem);
-    if (!opt.maxMemoryBytes)
-      return fail("--max-memory expects a size such as 4G, 512M or a byte count, got '" +
-                  maxMem + "'");
+    if (!fieldsStr.empty() && opt.fields.empty()) return fail("--fields is empty");
+    if (!maxMem.empty()) opt.maxMemoryBytes = cli::parseBytes("--max-memory", maxMem);
+  } catch (const std::exception& e) {
+    return fail(e.what());
   }
 
   bool tty = !quiet && ::isatty(STDERR_FILENO);
@@ -150,14 +107,9 @@ int main(int argc, char** argv) {
         std::cerr << "voxelize: warning: field '" << r.field << "' produced " << r.count
                   << " non-finite values; " << r.replacement << "\n";
     }
-  } catch (const field::SceneError& e) {
-    std::cerr << e.what();
-    std::string w = e.what();
-    if (w.empty() || w.back() != '\n') std::cerr << "\n";
-    return 1;
   } catch (const std::exception& e) {
-    if (tty) std::fprintf(stderr, "\n");
-    return fail(e.what());
+    if (tty && !dynamic_cast<const field::SceneError*>(&e)) std::fprintf(stderr, "\n");
+    return cli::printError("voxelize", e);
   }
   return 0;
 }

@@ -27,6 +27,17 @@ grep -q '"fog volume"\|FOG\|fog' "$TMP/info.json" || fail "tooth: not a fog volu
 grep -q 'tooth.nrrd' "$TMP/info.json" || fail "tooth: no source_file metadata"
 "$RENDER" -q "$TMP/tooth.vdb" -o "$TMP/tooth.png" --res 32x32 || fail "render the imported tooth"
 
+# The output as -o OUT (as every tool takes it), or OUT and the same -o; OUT and a
+# different -o, or no output at all, are errors that write nothing.
+"$TOOLS" import "$SRC/data/volumes/tooth.nrrd" -o "$TMP/tooth-o.vdb" --tolerance 100 --fog -q || fail "import -o"
+"$TOOLS" diff "$TMP/tooth.vdb" "$TMP/tooth-o.vdb" --tolerance 0 >/dev/null || fail "import -o: not the grid of import IN OUT"
+"$TOOLS" import "$SRC/data/volumes/tooth.nrrd" "$TMP/tooth-b.vdb" --output "$TMP/tooth-b.vdb" -q || fail "import OUT and the same --output"
+[ -s "$TMP/tooth-b.vdb" ] || fail "import OUT and the same --output: no output"
+expect_error "OUT and a different -o" "differ" "$TMP/tooth-c.vdb" "$SRC/data/volumes/tooth.nrrd" "$TMP/tooth-c.vdb" -o "$TMP/tooth-d.vdb"
+[ -e "$TMP/tooth-d.vdb" ] && fail "OUT and a different -o: left tooth-d.vdb behind"
+expect_error "no output" "-o" "$TMP/none.vdb" "$SRC/data/volumes/tooth.nrrd"
+"$TOOLS" import --help | grep -q -- "-o,--output" || fail "import --help lacks -o,--output"
+
 # A raw file described on the command line (big-endian uint16, spacing, origin).
 python3 - "$TMP/v.raw" <<'PY'
 import struct, sys

@@ -5,7 +5,7 @@ BIN="$1/render"
 TOOLS="$1/vdbtools"
 VOX="$1/voxelize"
 SRC="$2"
-DATA="$SRC/../shared/data/vdb"
+DATA="$SRC/../shared/data/vdb"  # third-party files, when the project has them beside it
 SCENE="$SRC/data/scenes/fig1a.cvg"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
@@ -51,6 +51,17 @@ if [ -d "$DATA" ]; then
     head -c $n "$DATA/openusd_smoke_000002.vdb" > "$TMP/truncated.vdb"
     expect_error "truncated file ($n bytes)" "truncated" "$TMP/t.png" "$TMP/truncated.vdb" -o "$TMP/t.png"
   done
+else
+  echo "skipped: ../shared/data not present (third-party .vdb checks)"
+fi
+# A foreign file made here (vdb_tool, libopenvdb-tools): a fog sphere framed
+# automatically, and refused as --volume (not written by voxelize).
+if command -v vdb_tool >/dev/null; then
+  (cd "$TMP" && vdb_tool -sphere dim=32 -ls2fog -write "$TMP/fog.vdb" >/dev/null 2>&1) || fail "vdb_tool failed"
+  "$BIN" "$TMP/fog.vdb" -o "$TMP/fog.png" --res 32x32 -q || fail "a foreign fog file failed"
+  expect_error "--volume with a foreign file" "not written by voxelize" "$TMP/f.png" "$SCENE" --volume "$TMP/fog.vdb" -o "$TMP/f.png"
+else
+  echo "skipped: vdb_tool not installed (foreign-file checks)"
 fi
 echo "garbage" > "$TMP/corrupt.vdb"
 expect_error "corrupt file" "not a valid OpenVDB file" "$TMP/c.png" "$TMP/corrupt.vdb" -o "$TMP/c.png"
@@ -64,7 +75,6 @@ expect_error "bad --light intensity" "not a number" "$TMP/r.png" "$SCENE" -o "$T
 expect_error "bad iso level" "not a number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --mode iso=a,0.3
 printf 'object a { opacity = 1 +* 2 }\n' > "$TMP/bad.cvg"
 expect_error "malformed scene" "bad.cvg:1:[0-9]+: error" "$TMP/b.png" "$TMP/bad.cvg" -o "$TMP/b.png"
-expect_error "--volume with a foreign file" "not written by voxelize" "$TMP/f.png" "$SCENE" --volume "$DATA/arnoldusd_torus01.vdb" -o "$TMP/f.png"
 
 if [ $fails -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
 echo "all render CLI checks passed"

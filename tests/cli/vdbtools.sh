@@ -68,7 +68,7 @@ if [ -d "$DATA" ]; then
     run "diff smoke frames, tolerance" 3 diff "$DATA/openusd_smoke_000001.vdb" "$DATA/openusd_smoke_000002.vdb" --grid density --tolerance 1e-3
   fi
 else
-  echo "note: $DATA not found; third-party file checks skipped"
+  echo "skipped: ../shared/data not present (third-party file checks)"
 fi
 
 # diff of our own grids: identical, different resolution (resampled), tolerance
@@ -195,6 +195,20 @@ PY
     grep -q "'$g'" "$TMP/stderr" || fail "convert missing grid: '$g' not in the list of grids"
   done
   [ -e "$C/gm.vdb" ] && fail "convert missing grid: output written"
+  # The output as -o OUT (as every tool takes it), as OUT, or both when they agree;
+  # both different, or none, is an error that writes nothing.
+  run "convert -o" 0 convert "$A" -o "$C/o.vdb" --quiet
+  run "convert -o, diff" 0 diff "$A" "$C/o.vdb" --tolerance 0
+  run "convert --output" 0 convert --half "$A" --output "$C/o-half.vdb" --quiet
+  run "convert --output, diff against OUT" 0 diff "$H" "$C/o-half.vdb" --tolerance 0
+  run "convert OUT and the same -o" 0 convert "$A" "$C/o2.vdb" -o "$C/o2.vdb" --quiet
+  [ -s "$C/o2.vdb" ] || fail "convert OUT and the same -o: no output"
+  run "convert OUT and a different -o" nz convert "$A" "$C/o3.vdb" -o "$C/o4.vdb"
+  grep -q "differ" "$TMP/stderr" || { fail "convert OUT and -o differ: unclear message"; cat "$TMP/stderr"; }
+  [ -e "$C/o3.vdb" ] || [ -e "$C/o4.vdb" ] && fail "convert OUT and a different -o: output written"
+  run "convert without an output" nz convert "$A"
+  grep -q -- "-o" "$TMP/stderr" || { fail "convert without an output: -o not suggested"; cat "$TMP/stderr"; }
+  grep -q -- "-o,--output" <("$BIN" convert --help) || fail "convert --help lacks -o,--output"
   # In place (IN = OUT).
   cp "$A" "$C/inplace.vdb"
   run "convert in place" 0 convert "$C/inplace.vdb" "$C/inplace.vdb" --half --quiet
@@ -237,6 +251,8 @@ PY
       n1=$("$BIN" info "$f" | head -1); n2=$("$BIN" info "$C/tp.vdb" | head -1)
       [ "${n1#*: }" = "${n2#*: }" ] || fail "convert $(basename "$f"): grid count $n1 -> $n2"
     done
+  else
+    echo "skipped: ../shared/data not present (convert of third-party files)"
   fi
 else
   fail "voxelize failed; convert checks not run"

@@ -21,6 +21,8 @@
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
+
+#include "support/temp_file.h"
 #include <openvdb/openvdb.h>
 
 #include <cmath>
@@ -32,9 +34,7 @@ namespace {
 
 const double kR = 0.01, kO = 0.5, kDelta = 0.001, kH = 0.0005;
 
-std::string tempPath(const std::string& tag) {
-  return "/tmp/fieldvol_far_" + std::to_string(::getpid()) + "_" + tag + ".vdb";
-}
+std::string tempPath(const std::string& tag) { return testsupport::tempPath("far_" + tag + ".vdb"); }
 
 struct Voxelised {
   std::string path;

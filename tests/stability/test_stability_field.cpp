@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/render_settings.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -37,11 +39,6 @@ double meanAlpha(const Image& img) {
   return a / (img.rgba.size() / 4);
 }
 
-bool finite(const Image& img) {
-  for (float v : img.rgba)
-    if (!std::isfinite(v)) return false;
-  return true;
-}
 
 }  // namespace
 
@@ -85,7 +82,7 @@ TEST(Stability, ThinShellsKeepTheirOpacityAcrossSteps) {
     IntegratorSettings s = basic(48, Delta * f, 16);
     s.terminationAlpha = 1.0f;
     Image img = renderImage(src, cam, s);
-    ASSERT_TRUE(finite(img));
+    ASSERT_TRUE(testsupport::allFinite(img));
     double m = meanAlpha(img);
     // The correction is exact where opacity is constant over a step. A shell of
     // thickness w < step is hit with probability w/step and then counts with the
@@ -134,7 +131,7 @@ TEST(Stability, ZeroAndTinyGradientsGiveFiniteShading) {
     IntegratorSettings s = basic(16, 0.01, 1);
     s.shadows = true;
     Image img = renderImage(src, cam, s);
-    EXPECT_TRUE(finite(img)) << geo;
+    EXPECT_TRUE(testsupport::allFinite(img)) << geo;
     EXPECT_GT(meanAlpha(img), 0.1) << geo;
   }
 }

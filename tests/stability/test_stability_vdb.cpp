@@ -14,6 +14,9 @@
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
+
+#include "support/temp_file.h"
+#include "support/vdb_support.h"
 #include <openvdb/openvdb.h>
 
 #include <cmath>
@@ -24,14 +27,7 @@
 
 namespace {
 
-std::string tempPath(const std::string& tag) {
-  return "/tmp/fieldvol_stab_" + std::to_string(::getpid()) + "_" + tag + ".vdb";
-}
-
-struct Removed {
-  std::string path;
-  ~Removed() { std::remove(path.c_str()); }
-};
+using testsupport::TempFile;
 
 // Optical depth of a transmittance, tau = -ln T.
 double depthOf(double T) { return -std::log(T); }
@@ -98,8 +94,8 @@ object cube { opacity = max(abs(x), max(abs(y), abs(z))) <= 0.25 ? 1 : 0 }
 scene = cube
 render { sampling_distance = 0.01  bounds = (-0.3, -0.3, -0.3, 0.3, 0.3, 0.3) }
 )");
-  std::string path = tempPath("opaque");
-  Removed rm{path};
+  TempFile file("stab_opaque.vdb");
+  const std::string& path = file.path;
   voxel::Options vo;
   vo.voxelSize = 0.02;
   vo.quiet = true;
@@ -138,8 +134,8 @@ TEST(StabilityVdb, NonFiniteVoxelsInAThirdPartyFileAreReported) {
   for (const Case& c : {Case{"nan", openvdb::Coord(3, 4, 5), nan},
                         Case{"inf", openvdb::Coord(-7, 2, 0), inf},
                         Case{"ninf", openvdb::Coord(1, -9, 6), -inf}}) {
-    std::string path = tempPath(std::string("nonfinite_") + c.tag);
-    Removed rm{path};
+    TempFile file(std::string("stab_nonfinite_") + c.tag + ".vdb");
+    const std::string& path = file.path;
     {
       auto g = openvdb::FloatGrid::create(0.f);
       g->setName("smoke");
@@ -186,7 +182,6 @@ namespace {
 const double kO = 0.3, kDelta = 0.01, kH = 0.02, kHalf = 0.25;
 
 struct CubeGrids {
-  std::string path = tempPath("cube");
   std::unique_ptr<render::GridSource> grids;
   CubeGrids() {
     field::Scene sc = field::parseScene("cube.cvg", R"(
@@ -196,11 +191,8 @@ render { sampling_distance = 0.01  bounds = (-0.3, -0.3, -0.3, 0.3, 0.3, 0.3) }
 )");
     voxel::Options vo;
     vo.voxelSize = kH;
-    vo.quiet = true;
-    voxel::voxelizeScene(sc, vo, path);
-    grids = std::make_unique<render::GridSource>(path, render::GridSourceOptions{});
+    grids = testsupport::voxeliseToGrids(sc, vo, render::GridSourceOptions{});
   }
-  ~CubeGrids() { std::remove(path.c_str()); }
 };
 
 // The closed form: a chord of length L through constant opacity O (defined for Delta).
@@ -307,8 +299,8 @@ object ball { opacity = length(p) <= 0.003 ? 0.01 : 0 }
 scene = ball
 render { sampling_distance = 0.0001  bounds = (-0.0035, -0.0035, -0.0035, 0.0035, 0.0035, 0.0035) }
 )");
-  std::string path = tempPath("tiny");
-  Removed rm{path};
+  TempFile file("stab_tiny.vdb");
+  const std::string& path = file.path;
   voxel::Options vo;
   vo.voxelSize = 1e-4;
   vo.quiet = true;
@@ -348,8 +340,8 @@ object cube {
 scene = cube
 render { sampling_distance = 0.01  bounds = (-0.3, -0.3, -0.3, 0.3, 0.3, 0.3) }
 )");
-  std::string path = tempPath("colour_nan");
-  Removed rm{path};
+  TempFile file("stab_colour_nan.vdb");
+  const std::string& path = file.path;
   voxel::Options vo;
   vo.voxelSize = kH;
   vo.quiet = true;

@@ -11,6 +11,9 @@
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
+
+#include "support/render_settings.h"
+#include "support/vdb_support.h"
 #include <openvdb/openvdb.h>
 
 #include <cstdio>
@@ -23,37 +26,19 @@
 namespace {
 
 render::IntegratorSettings settings(const field::Scene& sc) {
-  render::IntegratorSettings s;
-  s.width = s.height = 64;
+  render::IntegratorSettings s = testsupport::litSettings(sc, 64, 64, sc.render.samplingDistance);
   s.spp = 8;
-  s.step = sc.render.samplingDistance;
-  s.lights = render::lightsFromScene(sc);
   return s;
 }
 
 double directVsIndirect(const field::Scene& sc, int res, const render::Image& direct) {
-  std::string path = "/tmp/fieldvol_dvi_" + std::to_string(::getpid()) + "_" +
-                     std::to_string(res) + ".vdb";
   voxel::Options vo;
   vo.resolution = res;
-  vo.quiet = true;
-  voxel::voxelizeScene(sc, vo, path);
   render::LiveSource live(sc);
-  render::GridSource grids(path, render::indirectOptions(sc, live));
-  std::remove(path.c_str());
+  auto grids = testsupport::voxeliseToGrids(sc, vo, render::indirectOptions(sc, live));
   render::Camera cam = render::cameraFromScene(sc, 64, 64);
-  render::Image img = render::renderImage(grids, cam, settings(sc));
+  render::Image img = render::renderImage(*grids, cam, settings(sc));
   return vdbtools::compareImages(direct, img).rmse;
-}
-
-// A GridSource over `grid` alone, written to a temporary file (removed again).
-std::unique_ptr<render::GridSource> gridSource(const openvdb::FloatGrid& grid, const char* tag) {
-  const std::string path =
-      "/tmp/fieldvol_" + std::string(tag) + "_" + std::to_string(::getpid()) + ".vdb";
-  openvdb::io::File(path).write({grid.copyGrid()});
-  auto src = std::make_unique<render::GridSource>(path, render::GridSourceOptions());
-  std::remove(path.c_str());
-  return src;
 }
 
 // Every span the walker reports along the ray over [t0, t1).
@@ -97,14 +82,11 @@ scene = union(ball, slab)
 camera { eye = (0, 2, 0.01)  look_at = (0, 0, 0)  fov = 20 }
 render { sampling_distance = 0.01  bounds = (-0.6, -0.2, -0.6, 0.6, 0.9, 0.6) }
 )");
-  std::string path = "/tmp/fieldvol_bleed_" + std::to_string(::getpid()) + ".vdb";
   voxel::Options vo;
   vo.resolution = 48;
-  vo.quiet = true;
-  voxel::voxelizeScene(sc, vo, path);
   render::LiveSource live(sc);
-  render::GridSource grids(path, render::indirectOptions(sc, live));
-  std::remove(path.c_str());
+  auto gridsPtr = testsupport::voxeliseToGrids(sc, vo, render::indirectOptions(sc, live));
+  const render::GridSource& grids = *gridsPtr;
   render::IntegratorSettings s;
   s.width = s.height = 16;
   s.spp = 4;
@@ -137,7 +119,7 @@ TEST(GridSpans, HierarchicalDdaNeverSkipsAVisibleSample) {
     acc.setValue(c, 0.7f);
   acc.setValueOn(openvdb::Coord(16, 16, 16), 0.f);  // active but invisible
   grid->tree().addTile(1, openvdb::Coord(-32, -32, 8), 0.4f, true);  // an 8^3 tile
-  auto srcPtr = gridSource(*grid, "spans");
+  auto srcPtr = testsupport::gridSourceOf(*grid);
   const render::GridSource& src = *srcPtr;
   auto walker = src.makeSpanWalker();
   ASSERT_TRUE(walker);
@@ -188,7 +170,7 @@ TEST(GridSpans, CellsFinerThanLeavesSkipAnEmptyCorner) {
   auto acc = grid->getAccessor();
   acc.setValue(openvdb::Coord(0, 0, 0), 0.7f);  // one leaf: voxels 0..7
   acc.setValue(openvdb::Coord(7, 7, 7), 0.7f);
-  auto src = gridSource(*grid, "cells");  // (outlives its walker)
+  auto src = testsupport::gridSourceOf(*grid);  // (outlives its walker)
   auto walker = src->makeSpanWalker();
   ASSERT_TRUE(walker);
   auto spans = [&](double iy, double iz) {

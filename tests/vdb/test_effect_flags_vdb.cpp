@@ -11,6 +11,9 @@
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
+
+#include "support/render_settings.h"
+#include "support/temp_file.h"
 #include <openvdb/openvdb.h>
 
 #include <cstdio>
@@ -36,10 +39,7 @@ render { sampling_distance = 0.01  bounds = (-1.01, -0.11, -1.01, 1.01, 0.7, 1.0
 )";
 
 render::IntegratorSettings settings(const field::Scene& sc) {
-  render::IntegratorSettings s;
-  s.width = s.height = 64;
-  s.step = 0.005;
-  s.lights = render::lightsFromScene(sc);
+  render::IntegratorSettings s = testsupport::litSettings(sc, 64, 64, 0.005);
   s.shadowCache = false;
   s.threads = 2;
   return s;
@@ -73,7 +73,8 @@ float maxRed(const render::Image& img) {
 
 TEST(EffectFlagsVdb, GridsCarryTheViewsAndRenderLikeTheLiveScene) {
   openvdb::initialize();
-  const std::string path = "/tmp/fieldvol_flags_" + std::to_string(::getpid()) + ".vdb";
+  const testsupport::TempFile file("flags.vdb");
+  const std::string& path = file.path;
   // The same scene without flags: the hard-edged slab makes direct and indirect differ
   // (its sides, its self-shadowing); the flags must not add to that.
   std::string plainText = kScene;
@@ -118,5 +119,4 @@ TEST(EffectFlagsVdb, GridsCarryTheViewsAndRenderLikeTheLiveScene) {
   EXPECT_TRUE(!noViews.hasViews());
   render::Camera cam = render::cameraFromScene(sc, 64, 64);
   EXPECT_GT(maxRed(render::renderImage(noViews, cam, settings(sc))), 0.2f);
-  std::remove(path.c_str());
 }

@@ -9,6 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_file.h"
+
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -19,9 +21,7 @@ namespace fs = std::filesystem;
 using namespace field;
 
 namespace {
-std::string tmp(const std::string& name) {
-  return (fs::temp_directory_path() / ("fieldvol_import_" + std::to_string(::getpid()) + "_" + name)).string();
-}
+std::string tmp(const std::string& name) { return testsupport::tempPath("import_" + name); }
 }  // namespace
 
 TEST(Import, ToothNrrdMatchesTheVolumeEverywhere) {

@@ -7,11 +7,15 @@
 #include "render/grid_source.h"
 #include "render/integrator.h"
 #include "render/live_source.h"
+#include "render/render_policy.h"
 #include "render/scene_setup.h"
 #include "vdbtools/image_compare.h"
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
+
+#include "support/render_settings.h"
+#include "support/vdb_support.h"
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
 
@@ -49,12 +53,9 @@ render { sampling_distance = 0.01  bounds = (-1.02, -0.62, -1.02, 1.02, 0.62, 1.
 
 constexpr int kRes = 64;
 
+// colour = albedo: the images differ only by where rays go
 render::IntegratorSettings settings(int maxDepth) {
-  render::IntegratorSettings s;
-  s.width = s.height = kRes;
-  s.step = 0.01;
-  s.shading = false;  // colour = albedo: the images differ only by where rays go
-  s.shadows = false;
+  render::IntegratorSettings s = testsupport::flatSettings(kRes, kRes, 0.01);
   s.maxDepth = maxDepth;
   s.minContribution = 0.01;
   return s;
@@ -64,17 +65,11 @@ render::IntegratorSettings settings(int maxDepth) {
 // rendered from the file alone.
 render::Image fromGrids(const field::Scene& sc, const std::vector<std::string>& fields,
                         int maxDepth) {
-  static int count = 0;
-  const std::string path = "/tmp/fieldvol_rtgrid_" + std::to_string(::getpid()) + "_" +
-                           std::to_string(count++) + ".vdb";
   voxel::Options vo;
   vo.voxelSize = 0.02;
   vo.fields = fields;
-  vo.quiet = true;
-  voxel::voxelizeScene(sc, vo, path);
-  render::GridSource grids(path, render::GridSourceOptions());  // no live fallback
-  std::remove(path.c_str());
-  return render::renderImage(grids, render::cameraFromScene(sc, kRes, kRes), settings(maxDepth));
+  auto grids = testsupport::voxeliseToGrids(sc, vo, render::GridSourceOptions());  // no live fallback
+  return render::renderImage(*grids, render::cameraFromScene(sc, kRes, kRes), settings(maxDepth));
 }
 
 double rmse(const render::Image& a, const render::Image& b) {
@@ -120,18 +115,16 @@ TEST(GridRayTrace, LevelSetSurfaceIsNotShadowedByItself) {
   openvdb::initialize();
   auto ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0), 0.02f);
   ls->setName("surface");
-  const std::string path = "/tmp/fieldvol_lsself_" + std::to_string(::getpid()) + ".vdb";
-  openvdb::io::File(path).write({ls});
-  render::GridSource src(path, render::GridSourceOptions());
-  std::remove(path.c_str());
+  auto srcPtr = testsupport::gridSourceOf(*ls);
+  const render::GridSource& src = *srcPtr;
   const int R = 96;
   render::Camera cam({0, 0, 4}, {0, 0, 0}, {0, 1, 0}, 35.0, R, R);
   for (bool exact : {false, true}) {
     render::IntegratorSettings s;  // as `render ANY.vdb` does: steps of 2 voxels
     s.width = s.height = R;
-    s.step = 2 * 0.02;
-    s.shadowStepFactor = 1;
-    s.shadowCacheSpread = 1;
+    render::InputScales scales;
+    scales.voxelSize = src.voxelSize();
+    render::applyStepPolicy(render::InputKind::GridFile, scales, render::StepRequest(), s);
     s.shadowCache = !exact;
     s.lights = {render::LightDesc{}};
     s.lights[0].direction = {0.4, -0.3, -1};  // from the camera's side

@@ -6,6 +6,8 @@
 #include "render/grid_source.h"
 
 #include <gtest/gtest.h>
+
+#include "support/temp_file.h"
 #include <openvdb/openvdb.h>
 
 #include <cmath>
@@ -31,7 +33,7 @@ std::string writeGrid(openvdb::FloatGrid::Ptr g, const char* tag) {
   g->setName("density");
   g->setGridClass(openvdb::GRID_FOG_VOLUME);
   g->setTransform(openvdb::math::Transform::createLinearTransform(0.01));
-  std::string path = "/tmp/fieldvol_sparse_" + std::to_string(::getpid()) + "_" + tag + ".vdb";
+  std::string path = testsupport::tempPath(std::string("sparse_") + tag + ".vdb");
   openvdb::io::File(path).write({g});
   return path;
 }

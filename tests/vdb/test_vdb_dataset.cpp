@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_file.h"
+
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -38,7 +40,7 @@ std::string writeSphereFile(const std::string& tag, const openvdb::Vec3d& voxel)
   for (int i = 0; i < 20; ++i) acc.setValue(openvdb::Coord(i, -4, 6), openvdb::Vec3s(i * 0.01f, 1.0f, 0.5f));
   auto heat = openvdb::Int32Grid::create(0);
   heat->setName("labels");
-  std::string path = (fs::temp_directory_path() / ("fieldvol_vdbds_" + tag + "_" + std::to_string(::getpid()) + ".vdb")).string();
+  std::string path = testsupport::tempPath("vdbds_" + tag + ".vdb");
   openvdb::io::File f(path);
   f.write({ls, col, heat});
   f.close();
@@ -139,7 +141,7 @@ TEST(VdbDataset, Vec3GridsAreThreeComponentsAndErrorsNameTheGrids) {
 
 TEST(VdbDataset, ThirdPartyFiles) {
   const fs::path data = fs::path(FIELDVOL_SOURCE_DIR) / "../shared/data/vdb";
-  if (!fs::exists(data)) GTEST_SKIP();
+  if (!fs::exists(data)) GTEST_SKIP() << "skipped: ../shared/data not present";
   DatasetOptions o;
   try {
     loadVdbDataset((data / "arnoldusd_pointgrid.vdb").string(), o);

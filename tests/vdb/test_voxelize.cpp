@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/temp_file.h"
+
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -25,9 +27,7 @@ using field::Op;
 namespace {
 
 std::string tmpPath(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() / ("fieldvol_vdb_tests_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return (dir / name).string();
+  return (testsupport::tempDir("voxelize") / name).string();
 }
 
 field::Scene makeScene() {

@@ -1,5 +1,8 @@
+// `vdbtools bench` (bench.h): the speed-against-error report of a scene, direct path
+// against indirect, each render set up by the rendering policy (render_policy.h).
 #include "vdbtools/bench.h"
 
+#include "render/render_policy.h"
 #include "render/scene_setup.h"
 
 #include "field/scene.h"
@@ -125,13 +128,24 @@ BenchResult runBench(const BenchOptions& o) {
   base.threads = o.threads;
   base.lights = render::lightsFromScene(scene);
   render::Camera cam = render::cameraFromScene(scene, o.width, o.height);
+  // Every render at an explicit step, the rest (shadow step, light cache) as `render`
+  // chooses it for the path.
+  render::InputScales scales;
+  scales.sceneStep = scene.render.step;
+  scales.liveStep = live.defaultStep();
+  auto settingsAt = [&](render::InputKind kind, double step) {
+    render::IntegratorSettings s = base;
+    render::StepRequest request;
+    request.step = step;
+    render::applyStepPolicy(kind, scales, request, s);
+    return s;
+  };
 
   BenchResult result;
   result.delta = delta;
 
   // The converged reference.
-  render::IntegratorSettings rs = base;
-  rs.step = delta * o.referenceStepFactor;
+  render::IntegratorSettings rs = settingsAt(render::InputKind::Scene, delta * o.referenceStepFactor);
   rs.spp = o.referenceSpp;
   rs.shadowCache = false;
   log("reference: direct, step " + stepAscii(o.referenceStepFactor) + ", " +
@@ -149,9 +163,8 @@ BenchResult runBench(const BenchOptions& o) {
     result.rows.push_back(r);
   }
 
-  auto measure = [&](const render::FieldSource& src, BenchRow& r) {
-    render::IntegratorSettings s = base;
-    s.step = r.step;
+  auto measure = [&](render::InputKind kind, const render::FieldSource& src, BenchRow& r) {
+    render::IntegratorSettings s = settingsAt(kind, r.step);
     auto t = Clock::now();
     render::Image img = render::renderImage(src, cam, s);
     r.renderSeconds += since(t);
@@ -166,7 +179,7 @@ BenchResult runBench(const BenchOptions& o) {
     r.stepFactor = f;
     r.step = f * delta;
     log("direct, step " + stepAscii(f));
-    measure(live, r);
+    measure(render::InputKind::Scene, live, r);
     result.rows.push_back(r);
   }
 
@@ -205,7 +218,7 @@ BenchResult runBench(const BenchOptions& o) {
         auto tl = Clock::now();
         render::GridSource grids(vdb, render::indirectOptions(scene, live));
         r.renderSeconds = since(tl);
-        measure(grids, r);
+        measure(render::InputKind::SceneGrids, grids, r);
         result.rows.push_back(r);
       }
     } catch (...) {

@@ -1,0 +1,88 @@
+// vdbtools import IN.nrrd|IN.raw -o OUT.vdb (or IN OUT): a scalar volume as a float grid
+// with the volume's own geometry (libvdbtools' import.h).
+#include "command.h"
+
+#include "field/volume_file.h"
+#include "vdbtools/import.h"
+
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+namespace vdbtools::cmd {
+
+Command addImport(CLI::App& app) {
+  struct Args {
+    std::string in, out, grid = "density", type = "uint8", endian = "little";
+    std::vector<int> dims;
+    std::vector<double> spacing, origin;
+    double background = 0, tolerance = 0, scale = 1, offset = 0;
+    size_t header = 0;
+    bool half = false, fog = false, quiet = false;
+  };
+  auto a = std::make_shared<Args>();
+  auto* import = app.add_subcommand(
+      "import", "Write a scalar volume (NRRD, or a headerless raw file described by --dims, "
+                "--type, ...) as an OpenVDB float grid with the volume's own geometry "
+                "(spacing, space directions, origin). Samples equal to the background stay "
+                "inactive, so empty space costs nothing");
+  import->add_option("in", a->in, "Input volume: .nrrd / .nhdr, or a raw file with --dims")->required();
+  addOutput(import, a->out, "Output .vdb file");
+  import->add_option("--grid", a->grid, "Name of the grid (default: density)");
+  import->add_option("--dims", a->dims, "Raw: NX NY NZ (makes the input a raw file)")->expected(3);
+  import->add_option("--type", a->type, "Raw: int8, uint8, int16, uint16, int32, uint32, float, double (default uint8)");
+  import->add_option("--endian", a->endian, "Raw: little or big (default little)")
+      ->check(CLI::IsMember({"little", "big"}));
+  import->add_option("--spacing", a->spacing, "Raw: SX SY SZ sample spacing (default 1 1 1)")->expected(3);
+  import->add_option("--origin", a->origin, "Raw: X Y Z of the first sample (default 0 0 0)")->expected(3);
+  import->add_option("--header", a->header, "Raw: bytes to skip at the start of the file");
+  import->add_option("--background", a->background, "Value of inactive voxels (default 0)");
+  import->add_option("--tolerance", a->tolerance, "Samples within this of the background stay inactive (default 0)");
+  import->add_option("--scale", a->scale, "Store value * scale + offset (default 1)");
+  import->add_option("--offset", a->offset, "See --scale (default 0); e.g. --scale 0.001 --offset 1 maps HU -1000 to 0");
+  import->add_flag("--half", a->half, "Store as 16-bit floats");
+  import->add_flag("--fog", a->fog, "Mark the grid as a fog volume (for densities)");
+  import->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
+  import->footer("The grid's transform maps voxel (i, j, k) to the sample's position, so the "
+                 "file renders and imports (Blender) where the header places it. Exit status: "
+                 "0 success, 1 error (no output file is left behind).");
+  return {import, [a, import] {
+            vdbtools::ImportOptions io;
+            io.gridName = a->grid;
+            io.background = a->background;
+            io.tolerance = a->tolerance;
+            io.scale = a->scale;
+            io.offset = a->offset;
+            io.half = a->half;
+            io.fog = a->fog;
+            bool rawGiven = !a->dims.empty() || *import->get_option("--type") ||
+                            *import->get_option("--spacing") || *import->get_option("--origin") ||
+                            *import->get_option("--header") || *import->get_option("--endian");
+            if (rawGiven) {
+              if (a->dims.size() != 3)
+                throw std::runtime_error(a->in + ": a raw volume needs --dims NX NY NZ");
+              field::RawLayout L;
+              for (int k = 0; k < 3; ++k) L.dims[k] = a->dims[k];
+              L.type = a->type;
+              L.bigEndian = a->endian == "big";
+              if (!a->spacing.empty()) L.spacing = {a->spacing[0], a->spacing[1], a->spacing[2]};
+              if (!a->origin.empty()) L.origin = {a->origin[0], a->origin[1], a->origin[2]};
+              L.headerBytes = a->header;
+              io.raw = L;
+            } else if (!field::isNrrdPath(a->in)) {
+              throw std::runtime_error(a->in + ": not a .nrrd/.nhdr file; describe a raw file with --dims NX NY NZ --type T");
+            }
+            vdbtools::ImportResult r = vdbtools::importVolume(a->in, a->out, io);
+            if (!a->quiet)
+              std::fprintf(stderr,
+                           "vdbtools: wrote %s: grid '%s', %dx%dx%d %s samples, %llu active "
+                           "voxels, values %g..%g, voxel size %g x %g x %g\n",
+                           a->out.c_str(), a->grid.c_str(), r.dims[0], r.dims[1], r.dims[2],
+                           r.sampleType.c_str(), static_cast<unsigned long long>(r.activeVoxels),
+                           r.minValue, r.maxValue, r.voxelSize[0], r.voxelSize[1], r.voxelSize[2]);
+            return 0;
+          }};
+}
+
+}  // namespace vdbtools::cmd
