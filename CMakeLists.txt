@@ -35,6 +35,7 @@ include(cmake/openvdb.cmake)  # the OpenVDB::openvdb target
 add_subdirectory(fileio)
 add_subdirectory(libfield)
 add_subdirectory(libfield/vdb)
+add_subdirectory(cli)
 add_subdirectory(voxelize)
 add_subdirectory(render)
 add_subdirectory(vdbtools)

@@ -13,10 +13,11 @@ add_library(renderlib STATIC
   src/tree_dda.cpp
   src/npr.cpp
   src/scene_setup.cpp
+  src/render_policy.cpp
 )
 target_include_directories(renderlib PUBLIC include)
 # fileio is PUBLIC: the integrator's output is a fileio::Image.
 target_link_libraries(renderlib PUBLIC field fileio TBB::tbb PRIVATE OpenVDB::openvdb)
 
 add_executable(render main.cpp)
-target_link_libraries(render PRIVATE renderlib field field_vdb CLI11::CLI11)
+target_link_libraries(render PRIVATE renderlib cliutil field field_vdb CLI11::CLI11)

@@ -18,5 +18,15 @@ add_library(vdbtools_bench STATIC src/bench.cpp)
 target_include_directories(vdbtools_bench PUBLIC include)
 target_link_libraries(vdbtools_bench PUBLIC vdbtoolslib renderlib PRIVATE voxel field)
 
-add_executable(vdbtools main.cpp)
-target_link_libraries(vdbtools PRIVATE vdbtools_bench vdbtoolslib field field_vdb CLI11::CLI11)
+# The CLI: main.cpp assembles the subcommands, one file each in cmd/.
+add_executable(vdbtools
+  main.cpp
+  cmd/command.cpp
+  cmd/info.cpp
+  cmd/compare.cpp
+  cmd/diff.cpp
+  cmd/bench.cpp
+  cmd/convert.cpp
+  cmd/import.cpp
+)
+target_link_libraries(vdbtools PRIVATE vdbtools_bench vdbtoolslib cliutil field field_vdb CLI11::CLI11)
