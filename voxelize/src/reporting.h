@@ -1,7 +1,7 @@
 // What the voxeliser tells its caller (private to voxelize/src): throttled progress,
 // the non-finite values found while sampling, and the number formats of its messages.
+// No OpenVDB types.
 #pragma once
-#include "lattice.h"
 #include "voxel/voxelizer.h"
 
 #include "field/batch_eval.h"
@@ -49,11 +49,12 @@ class Progress {
 };
 
 // Non-finite values: counts per field and the first position (world coordinates; the
-// samples are in the local frame of `geo`).
+// samples are in the voxeliser's local frame, whose world origin the tracker is given).
 class NanTracker {
  public:
-  explicit NanTracker(const Geometry& geo) {
-    for (int d = 0; d < 3; ++d) origin_[d] = geo.origin(d);
+  // `origin`: the world position of the local frame's origin (Geometry::origin).
+  explicit NanTracker(const double origin[3]) {
+    for (int d = 0; d < 3; ++d) origin_[d] = origin[d];
   }
   void record(const std::string& field, size_t count, field::BatchEvaluator& be,
               const float* xs, const float* ys, const float* zs, size_t n) {

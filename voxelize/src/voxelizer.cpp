@@ -237,7 +237,8 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   st.intervalEvaluations += dc.intervals;
 
   // Step 3: density values.
-  NanTracker nans(geo);
+  const double frameOrigin[3] = {geo.origin(0), geo.origin(1), geo.origin(2)};
+  NanTracker nans(frameOrigin);
   DensityValues dv = fillDensity(dc, geo, delta, nans, opt);
   st.intervalEvaluations += dv.intervals;
   const FloatTree::Ptr& density = dv.tree;
