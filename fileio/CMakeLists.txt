@@ -9,6 +9,7 @@ find_package(PNG REQUIRED)
 add_library(fileio STATIC
   src/grid_contract.cpp
   src/image.cpp
+  src/output_path.cpp
   src/page_buffer.cpp
   src/vdb_file_check.cpp
   src/vdb_read.cpp

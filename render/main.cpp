@@ -7,6 +7,7 @@
 #include "cli/cli_args.h"
 #include "field/file_formats.h"
 #include "field/scene.h"
+#include "fileio/output_path.h"
 #include "render/camera.h"
 #include "render/grid_source.h"
 #include "render/integrator.h"
@@ -128,6 +129,7 @@ int main(int argc, char** argv) {
 
   try {
     fileio::checkImageOutputPath(output);  // refuse a bad output path before any work
+    fileio::checkNotAnInput(output, {input, volume});
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
     const render::InputKind kind = render::inputKind(input, volume);

@@ -2,6 +2,8 @@
 // temporary file and renamed.
 #include "fileio/image.h"
 
+#include "fileio/output_path.h"
+
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
@@ -161,6 +163,7 @@ Image readExr(const std::string& path) {
 void checkImageOutputPath(const std::string& path) {
   if (!endsWith(path, ".exr") && !endsWith(path, ".png"))
     throw std::runtime_error("output '" + path + "': use a .exr or .png file name");
+  checkReplaceable(path);
   size_t slash = path.find_last_of('/');
   std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
   if (dir.empty()) dir = "/";

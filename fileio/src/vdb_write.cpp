@@ -2,6 +2,8 @@
 // `vdbtools import`.
 #include "fileio/vdb_write.h"
 
+#include "fileio/output_path.h"
+
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -83,6 +85,7 @@ int createTemp(const std::string& outPath, std::string& tmp) {
   if (outPath.empty()) throw std::runtime_error("no output path given");
   std::error_code ec;
   if (fs::is_directory(outPath, ec)) fail(outPath, "it is a directory");
+  checkReplaceable(outPath);
   std::string t = tempTemplate(outPath);
   std::vector<char> buf(t.begin(), t.end());
   buf.push_back('\0');

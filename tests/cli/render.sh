@@ -37,6 +37,17 @@ done
 for mode in mip iso=0.3,0.45; do
   "$BIN" "$SCENE" -o "$TMP/mode.png" --res 32x32 --mode "$mode" -q || fail "--mode $mode failed"
 done
+# An output FIFO is refused, not replaced by a regular file; so is an output that is
+# the input scene.
+mkfifo "$TMP/fifo.png"
+if timeout 20 "$BIN" "$SCENE" -o "$TMP/fifo.png" --res 8x8 -q 2>"$TMP/stderr"; then fail "-o onto a FIFO: exit 0"; fi
+grep -q "is a FIFO; refusing to replace it" "$TMP/stderr" || { fail "-o onto a FIFO: no message"; cat "$TMP/stderr"; }
+[ -p "$TMP/fifo.png" ] || fail "-o onto a FIFO: the FIFO was replaced"
+cp "$SCENE" "$TMP/scene.png"
+if "$BIN" "$TMP/scene.png" -o "$TMP/scene.png" --res 8x8 -q 2>"$TMP/stderr"; then fail "-o onto the input: exit 0"; fi
+grep -q "is the input" "$TMP/stderr" || { fail "-o onto the input: no message"; cat "$TMP/stderr"; }
+cmp -s "$SCENE" "$TMP/scene.png" || fail "-o onto the input: the scene was changed"
+
 if [ -d "$DATA" ]; then
   "$BIN" "$DATA/openusd_smoke_000002.vdb" -o "$TMP/smoke.png" --res 64x64 -q || fail "non-cubic smoke failed"
   "$BIN" "$DATA/arnoldusd_torus01.vdb" -o "$TMP/torus.png" --res 32x32 -q || fail "grid not named density failed"

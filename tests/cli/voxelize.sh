@@ -77,6 +77,23 @@ cp "$OUT" "$TMP/keep.vdb"
 ( ulimit -f 16; "$BIN" "$SCENE" -o "$TMP/keep.vdb" --res 32 --quiet ) 2>/dev/null && fail "file size limit: exit status 0"
 cmp -s "$OUT" "$TMP/keep.vdb" || fail "file size limit: the existing output was modified"
 
+# Outputs that are not a previous result are refused, untouched: the scene itself, a
+# FIFO (a regular file would replace it), a device node.
+cp "$SCENE" "$TMP/self.cvg"
+if "$BIN" "$TMP/self.cvg" -o "$TMP/self.cvg" --res 16 -q 2>"$TMP/stderr"; then fail "-o onto the scene: exit 0"; fi
+grep -q "is the input" "$TMP/stderr" || { fail "-o onto the scene: no message"; cat "$TMP/stderr"; }
+cmp -s "$SCENE" "$TMP/self.cvg" || fail "-o onto the scene: the scene was changed"
+mkfifo "$TMP/fifo.vdb"
+if timeout 20 "$BIN" "$SCENE" -o "$TMP/fifo.vdb" --res 16 -q 2>"$TMP/stderr"; then fail "-o onto a FIFO: exit 0"; fi
+grep -q "is a FIFO; refusing to replace it" "$TMP/stderr" || { fail "-o onto a FIFO: no message"; cat "$TMP/stderr"; }
+[ -p "$TMP/fifo.vdb" ] || fail "-o onto a FIFO: the FIFO was replaced"
+# A device node of its own (as root): a broken check must not replace the real /dev/null.
+if [ "$(id -u)" -eq 0 ] && mknod "$TMP/null" c 1 3 2>/dev/null; then
+  if "$BIN" "$SCENE" -o "$TMP/null" --res 16 -q 2>"$TMP/stderr"; then fail "-o onto a device: exit 0"; fi
+  grep -q "character device" "$TMP/stderr" || { fail "-o onto a device: no message"; cat "$TMP/stderr"; }
+  [ -c "$TMP/null" ] || fail "-o onto a device: the device node was replaced"
+fi
+
 # Far from the world origin the fields are evaluated in a local frame (reported); the
 # grid matches the same object at the origin (tests/stability/test_far_from_origin.cpp
 # checks the values).

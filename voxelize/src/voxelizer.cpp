@@ -49,6 +49,7 @@
 #include "reporting.h"
 
 #include "fileio/grid_contract.h"
+#include "fileio/output_path.h"
 #include "fileio/vdb_write.h"
 
 #include <openvdb/openvdb.h>
@@ -120,6 +121,7 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   if (!opt.skipWrite) {
     try {
       fileio::checkVdbWritable(outPath);
+      fileio::checkNotAnInput(outPath, {scene.path});
     } catch (const std::runtime_error& e) {
       throw VoxelizeError(e.what());
     }

@@ -26,7 +26,8 @@ struct Image {
 // extension (.exr or .png); anything else is an error.
 void writeImage(const Image& img, const std::string& path);
 // The checks writeImage's path must pass, to run before any rendering: a .exr or .png
-// name in a writable directory. Throws std::runtime_error naming the path.
+// name in a writable directory, not an existing FIFO, device or other non-regular file
+// (output_path.h). Throws std::runtime_error naming the path.
 void checkImageOutputPath(const std::string& path);
 // Reads .exr or .png into premultiplied float RGBA (for comparisons and tests).
 Image readImage(const std::string& path);

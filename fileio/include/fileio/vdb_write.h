@@ -19,7 +19,8 @@
 namespace fileio {
 
 // Fails early (before any work) when `outPath` cannot be created: empty, a directory,
-// a missing or unwritable directory. Throws std::runtime_error naming the path.
+// a missing or unwritable directory, an existing FIFO, device or other non-regular
+// file (output_path.h). Throws std::runtime_error naming the path.
 void checkVdbWritable(const std::string& outPath);
 
 // Writes `grids` and the file metadata `meta` to `outPath` atomically (see above), with

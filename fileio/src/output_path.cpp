@@ -1,0 +1,35 @@
+// The checks on output paths (output_path.h).
+#include "fileio/output_path.h"
+
+#include <filesystem>
+#include <stdexcept>
+
+namespace fileio {
+
+namespace fs = std::filesystem;
+
+void checkReplaceable(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st) || fs::is_regular_file(st)) return;
+  const char* what = fs::is_directory(st)        ? "a directory"
+                     : fs::is_fifo(st)           ? "a FIFO"
+                     : fs::is_character_file(st) ? "a character device"
+                     : fs::is_block_file(st)     ? "a block device"
+                     : fs::is_socket(st)         ? "a socket"
+                                                 : "not a regular file";
+  throw std::runtime_error("output '" + path + "': it exists and is " + what +
+                           "; refusing to replace it");
+}
+
+void checkNotAnInput(const std::string& path, const std::vector<std::string>& inputs) {
+  for (const std::string& in : inputs) {
+    if (in.empty()) continue;
+    std::error_code ec;
+    if (fs::equivalent(path, in, ec) && !ec)
+      throw std::runtime_error("output '" + path + "' is the input '" + in +
+                               "': refusing to overwrite it");
+  }
+}
+
+}  // namespace fileio
