@@ -94,6 +94,18 @@ if [ "$(id -u)" -eq 0 ] && mknod "$TMP/null" c 1 3 2>/dev/null; then
   [ -c "$TMP/null" ] || fail "-o onto a device: the device node was replaced"
 fi
 
+# Voxels smaller than an OpenVDB transform takes (its determinant must exceed 3e-15):
+# our message, not OpenVDB's "ArithmeticError: Non-zero scale values required".
+if "$BIN" "$SCENE" -o "$TMP/tiny.vdb" --bounds 0,0,0,1e-4,1e-4,1e-4 --res 8 -q 2>"$TMP/stderr"; then
+  fail "tiny voxels: exit 0"
+fi
+grep -q "is below 1.5e-05, the smallest an OpenVDB transform takes" "$TMP/stderr" ||
+  { fail "tiny voxels: message"; cat "$TMP/stderr"; }
+grep -q "ArithmeticError" "$TMP/stderr" && fail "tiny voxels: OpenVDB's error leaks"
+[ -e "$TMP/tiny.vdb" ] && fail "tiny voxels: output written"
+"$BIN" "$SCENE" -o "$TMP/small.vdb" --bounds 0,0,0,2e-4,2e-4,2e-4 --res 8 -q 2>"$TMP/stderr" ||
+  { fail "voxel size 2.5e-5: refused"; cat "$TMP/stderr"; }
+
 # Far from the world origin the fields are evaluated in a local frame (reported); the
 # grid matches the same object at the origin (tests/stability/test_far_from_origin.cpp
 # checks the values).

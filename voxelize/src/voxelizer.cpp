@@ -180,6 +180,11 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   };
   double h = opt.voxelSize > 0 ? opt.voxelSize : extent / opt.resolution;
   if (!(h > 0) || !std::isfinite(h)) throw VoxelizeError("bad voxel size " + fmtDouble(h));
+  if (h < fileio::kMinVoxelSize)
+    throw VoxelizeError("voxel size " + fmtDouble(h) + " (bounds " + boundsString(lo, hi) +
+                        ") is below " + fmtDouble(fileio::kMinVoxelSize) +
+                        ", the smallest an OpenVDB transform takes; scale the scene up, or "
+                        "give larger --bounds or a smaller --res");
   Geometry geo = geometryFor(h);
   std::unordered_map<field::NodeId, field::NodeId> localMemo;
   // The density support: where any class of rays sees matter (the opacity itself for a

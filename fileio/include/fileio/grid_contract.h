@@ -48,6 +48,11 @@ inline constexpr const char* kShadingGrids[kNumShadingGrids] = {
     "ambient", "diffuse", "specular", "shininess", "reflection", "refraction", "ior",
     "receives_shadows"};
 
+// The smallest voxel size a file can have: OpenVDB's linear transform (ScaleMap) refuses
+// a determinant below 3e-15 ("Non-zero scale values required"), i.e. cubic voxels
+// smaller than cbrt(3e-15) = 1.4422e-5; rounded up.
+inline constexpr double kMinVoxelSize = 1.5e-5;
+
 // The index of `name` in kViewGrids, or -1.
 int viewGridIndex(const std::string& name);
 
