@@ -2,10 +2,10 @@
 
 #include "field/reconstruction.h"
 #include "fileio/grid_contract.h"
+#include "fileio/vdb_checks.h"
 #include "fileio/vdb_read.h"
 
 #include <openvdb/openvdb.h>
-#include <openvdb/points/PointDataGrid.h>
 
 #include <algorithm>
 #include <cmath>
@@ -290,13 +290,6 @@ class VdbDataset final : public Dataset {
   double voxel_ = INFINITY;
 };
 
-std::string gridNames(const openvdb::GridPtrVec& grids) {
-  std::string s;
-  for (const auto& g : grids)
-    s += (s.empty() ? "" : ", ") + ("'" + g->getName() + "' (" + g->valueType() + ")");
-  return s.empty() ? std::string("none") : s;
-}
-
 }  // namespace
 
 std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOptions& o) {
@@ -314,7 +307,7 @@ std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOpt
         g = c;
         break;
       }
-    if (!g) throw VolumeFileError(path + ": no grid named '" + o.grid + "' (grids: " + gridNames(grids) + ")");
+    if (!g) throw VolumeFileError(path + ": no grid named '" + o.grid + "' (grids: " + fileio::gridList(grids) + ")");
   } else {
     for (const auto& c : grids)
       if (c->getName() == fileio::kDensityGrid && (c->isType<openvdb::FloatGrid>() || c->isType<openvdb::Vec3SGrid>())) {
@@ -327,10 +320,10 @@ std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOpt
           g = c;
           break;
         }
-    if (!g) throw VolumeFileError(path + ": no float grid (grids: " + gridNames(grids) + "); name one with grid = \"...\"");
+    if (!g) throw VolumeFileError(path + ": no float grid (grids: " + fileio::gridList(grids) + "); name one with grid = \"...\"");
   }
   const std::string label = path + ":" + g->getName();
-  if (g->isType<openvdb::points::PointDataGrid>() || g->valueType().find("ptdata") != std::string::npos)
+  if (fileio::isPointsGrid(*g))
     throw VolumeFileError(label + ": a points grid has no voxel values to sample");
   if (!g->transform().isLinear())
     throw VolumeFileError(label + ": non-linear (frustum) transforms are not supported");
