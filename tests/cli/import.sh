@@ -59,6 +59,11 @@ expect_error "missing file" "nope.nrrd: no such file" "$TMP/bad.vdb" "$TMP/nope.
 printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: bzip2\n\nxxxx' > "$TMP/b.nrrd"
 expect_error "bzip2" "unsupported encoding 'bzip2'" "$TMP/bad.vdb" "$TMP/b.nrrd" "$TMP/bad.vdb"
 expect_error "unwritable output" "nonexistent" "/nonexistent-dir/x.vdb" "$SRC/data/volumes/tooth.nrrd" /nonexistent-dir/x.vdb
+# The input as its own output: refused, the volume untouched.
+cp "$SRC/data/volumes/tooth.nrrd" "$TMP/self.nrrd"
+if "$TOOLS" import "$TMP/self.nrrd" -o "$TMP/self.nrrd" -q 2>"$TMP/stderr"; then fail "import onto its input: exit 0"; fi
+grep -q "is the input" "$TMP/stderr" || { fail "import onto its input: no message"; cat "$TMP/stderr"; }
+cmp -s "$SRC/data/volumes/tooth.nrrd" "$TMP/self.nrrd" || fail "import onto its input: the volume was changed"
 
 [ $fails -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
 echo "vdbtools import: all checks passed"

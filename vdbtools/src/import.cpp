@@ -1,5 +1,6 @@
 #include "vdbtools/import.h"
 
+#include "fileio/output_path.h"
 #include "fileio/vdb_write.h"
 
 #include <openvdb/openvdb.h>
@@ -12,6 +13,7 @@ namespace vdbtools {
 ImportResult importVolume(const std::string& inPath, const std::string& outPath,
                           const ImportOptions& o) {
   fileio::checkVdbWritable(outPath);  // before reading a large file
+  fileio::checkNotAnInput(outPath, {inPath});
   field::VolumeData v = o.raw ? field::readRaw(inPath, *o.raw) : field::readNrrd(inPath);
   if (!std::isfinite(o.scale) || !std::isfinite(o.offset) || !std::isfinite(o.background) ||
       !(o.tolerance >= 0))
