@@ -7,6 +7,10 @@ add_library(renderlib STATIC
   src/live_source.cpp
   src/occupancy.cpp
   src/integrator.cpp
+  src/lighting.cpp
+  src/ray_tree.cpp
+  src/modes.cpp
+  src/render_image.cpp
   src/grid_source.cpp
   src/grid_metadata.cpp
   src/grid_sampler.cpp

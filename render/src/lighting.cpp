@@ -1,0 +1,151 @@
+// Lighting in the ray marcher (marcher.h): Phong shading of a batch of samples with
+// the lights' transmittance (cached, light_cache.h, or exact shadow rays), the shadow
+// ray itself, and the bisection that finds where a ray leaves matter (for refraction).
+#include "marcher.h"
+
+#include <cmath>
+#include <limits>
+
+namespace render {
+namespace detail {
+
+float Marcher::shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromSurface) const {
+  dvec3 dir;
+  double tmax;
+  if (L.kind == LightDesc::Kind::Directional) {
+    dir = -glm::normalize(L.direction);
+    tmax = std::numeric_limits<double>::infinity();
+  } else {
+    dir = L.position - p;
+    tmax = glm::length(dir);
+    if (!(tmax > 0)) return 1.f;
+    dir /= tmax;
+  }
+  Ray ray{p, dir};
+  double t0, t1;
+  if (!intersect(ray, occ_.bounds(), 0.0, tmax, t0, t1)) return 1.f;
+  float T = 1.f;
+  double tStart = std::max(t0, 0.0);
+  if (fromSurface) {
+    int k = 0;
+    for (; k < kSurfaceExit; ++k) {
+      const dvec3 q = p + (k + 0.5) * step_ * dir - origin_;
+      float x = float(q.x), y = float(q.y), z = float(q.z), tau;
+      c.view[int(RayClass::Shadow)]->opticalDepth(&x, &y, &z, &tau, 1);
+      ++c.n.shadow;
+      if (!std::isinf(tau)) break;
+    }
+    if (k == kSurfaceExit) return 0.f;
+    tStart = std::max(tStart, k * step_);
+  }
+  Spans sp;
+  sp.begin(c.shadowWalk.get(), ray, tStart, t1);
+  // Midpoint rule: sample k stands for [t0 + k h, t0 + (k + 1) h] (starting a whole
+  // step out would drop the first half step of optical depth next to the point).
+  double t = tStart + 0.5 * shadowStep_;
+  int batch = 8;  // grows: dense media end a shadow ray after a few samples
+  while (t < t1 && T > 1e-3f) {
+    int m = gather(sp, ray, t, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
+    if (!m) break;
+    c.view[int(RayClass::Shadow)]->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
+    c.n.shadow += m;
+    float tau = 0.f;
+    for (int i = 0; i < m; ++i) tau += c.sop[i];
+    T *= std::exp(-tau * shadowRatio_);  // one exp per batch
+    batch = std::min(K, batch * 2);
+  }
+  return T;
+}
+
+dvec3 Marcher::boundary(Context& c, FieldSampler& S, dvec3 in, dvec3 out, const dvec3& dir,
+                        dvec3& N) const {
+  auto local = [&](const dvec3& q, float* x, float* y, float* z) {
+    *x = float(q.x - origin_.x);
+    *y = float(q.y - origin_.y);
+    *z = float(q.z - origin_.z);
+  };
+  float x, y, z, tau;
+  for (int k = 0; k < 10; ++k) {
+    const dvec3 mid = 0.5 * (in + out);
+    local(mid, &x, &y, &z);
+    S.opticalDepth(&x, &y, &z, &tau, 1);
+    ++c.n.opacity;
+    (alphaOf(tau, ratio_) > 0.f ? in : out) = mid;
+  }
+  local(in, &x, &y, &z);
+  ShadingBlock blk = c.block();  // (clobbers the batch's first entry: callers are done)
+  S.shading(&x, &y, &z, 1, blk);
+  ++c.n.shading;
+  const dvec3 grad(c.gx[0], c.gy[0], c.gz[0]);
+  const double gl = glm::length(grad);
+  if (gl > 1e-12 && std::isfinite(gl)) {
+    N = -grad / gl;
+    if (glm::dot(N, dir) > 0) N = -N;
+  }
+  return in;
+}
+
+void Marcher::shade(Context& c, int m, const dvec3& viewDir) const {
+  if (!s_.shading && !s_.npr) return;
+  for (int q = 0; q < m; ++q) {
+    int i = c.idx[q];
+    dvec3 p = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);  // world
+    vec3 albedo(c.r[q], c.g[q], c.b[q]);
+    vec3 grad(c.gx[q], c.gy[q], c.gz[q]);
+    float gl = glm::length(grad);
+    bool hasN = gl > 1e-12f && std::isfinite(gl);
+    vec3 N = hasN ? -grad / gl : vec3(0);
+    vec3 V = -vec3(viewDir);
+    if (hasN && glm::dot(N, V) < 0) N = -N;  // two-sided
+    vec3 diffuse(0), specular(0);
+    float lum = 0.f;
+    // No diffuse and no specular term (and no npr, which wants the light): the lights
+    // cannot change the colour, so no shadow rays (clear glass has thousands of such
+    // samples along a ray).
+    const bool lit = s_.npr || c.kd[q] != 0.f || c.ks[q] != 0.f;
+    if (lit) {
+      for (const LightDesc& L : s_.lights) {
+        const size_t li = size_t(&L - s_.lights.data());
+        vec3 Ld = L.kind == LightDesc::Kind::Directional ? toLight_[li]
+                                                         : glm::normalize(vec3(L.position - p));
+        float T = 1.f;
+        const bool surface = c.opaque[q] && hasN;
+        if (surface && glm::dot(N, Ld) <= 0.f) continue;  // facing away: unlit
+        if (s_.shadows) {
+          // An opaque surface's own shadow ray (cached transmittance there would mix
+          // in the dark vertices inside it).
+          T = surface ? shadow(c, p, L, true)
+              : caches_.empty()
+                  ? shadow(c, p, L)
+                  : caches_[li]->lookup(p, cacheSpread_, [&](const dvec3& v) { return shadow(c, v, L); });
+          const float recv = std::min(std::max(c.recv[q], 0.f), 1.f);
+          if (recv < 1.f) T = 1.f - recv * (1.f - T);  // receives_shadows
+        }
+        vec3 lc = vec3(L.color) * T;
+        const float lcLum = 0.2126f * lc.r + 0.7152f * lc.g + 0.0722f * lc.b;
+        if (!hasN) {
+          diffuse += lc;  // no normal (zero gradient): lit as if facing the light
+          lum += lcLum;
+          continue;
+        }
+        float nl = glm::dot(N, Ld);
+        if (nl <= 0) continue;
+        diffuse += lc * nl;
+        lum += lcLum * nl;
+        vec3 R = 2.f * nl * N - Ld;
+        float rv = glm::dot(R, V);
+        if (rv > 0) specular += lc * std::pow(rv, std::max(c.shin[q], 0.f));
+      }
+    }
+    c.lum[q] = lum;
+    if (!s_.shading) continue;
+    vec3 col = albedo * (c.ka[q] * vec3(s_.ambientLight) + c.kd[q] * diffuse) +
+               c.ks[q] * specular;
+    c.r[q] = col.r;
+    c.g[q] = col.g;
+    c.b[q] = col.b;
+  }
+}
+
+}  // namespace detail
+}  // namespace render

@@ -1,0 +1,205 @@
+// The ray marcher's shared state, private to librender: the per-thread Context (sample
+// batches, samplers, span walkers), the hash that places stratified and jittered
+// samples, and the Marcher class whose members are defined one concern per file:
+// integrator.cpp (set-up from the settings), lighting.cpp (shading, shadow rays, the
+// boundary search), ray_tree.cpp (dvr as a ray tree of reflection and refraction),
+// modes.cpp (dvr with a tuple transfer function, mip, iso) and render_image.cpp (the
+// pixel loop over tiles and threads). gather() is defined here: every mode's inner
+// loop inlines it.
+#pragma once
+#include "field/batch_eval.h"
+#include "light_cache.h"
+#include "render/integrator.h"
+#include "render/occupancy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <vector>
+
+namespace render {
+namespace detail {
+
+constexpr int K = 64;  // samples evaluated per batch along a ray
+constexpr double kShellSkip = 8;  // steps: the longest mirror shell a reflected ray skips
+constexpr int kSurfaceExit = 8;   // steps: the deepest an opaque sample's own surface is left
+
+
+// alpha for a step from the optical depth per Delta: -expm1(-tau * ratio); tau = inf
+// gives 1, tau = 0 gives 0, never NaN.
+inline float alphaOf(float tau, float ratio) {
+  return tau > 0.f ? -std::expm1(-tau * ratio) : 0.f;
+}
+
+inline uint32_t hash32(uint32_t x) {  // lowbias32
+  x ^= x >> 16;
+  x *= 0x7feb352du;
+  x ^= x >> 15;
+  x *= 0x846ca68bu;
+  x ^= x >> 16;
+  return x;
+}
+inline float uniform(uint32_t a, uint32_t b, uint32_t c) {
+  uint32_t h = hash32(a * 0x9E3779B1u ^ hash32(b * 0x85EBCA77u ^ hash32(c + 0x165667B1u)));
+  return (h >> 8) * (1.0f / 16777216.0f);
+}
+
+struct Counters {
+  uint64_t rays = 0, opacity = 0, shading = 0, shadow = 0, secondary = 0, bends = 0;
+  int maxLevel = 0;
+};
+
+// A ray's position among its non-empty spans.
+struct Spans {
+  SpanWalker* walker = nullptr;
+  double end = -INFINITY;  // end of the current span
+  void begin(SpanWalker* w, const Ray& ray, double t0, double t1) {
+    walker = w;
+    end = -INFINITY;
+    w->begin(ray, t0, t1);
+  }
+};
+
+struct Context {
+  std::unique_ptr<FieldSampler> sampler;  // what primary rays see
+  // Per class of rays (effect flags): the sampler whose opacity that class sees; all
+  // `sampler` unless the source has views.
+  std::unique_ptr<FieldSampler> ownViews[2];
+  FieldSampler* view[field::kNumRayClasses] = {nullptr, nullptr, nullptr};
+  std::unique_ptr<SpanWalker> walk, shadowWalk;  // primary and shadow rays
+  // Secondary rays of the ray tree: one walker per recursion level, made on demand.
+  std::vector<std::unique_ptr<SpanWalker>> nested;
+  std::function<std::unique_ptr<SpanWalker>()> makeWalker;
+  float x[K], y[K], z[K], t[K], op[K], w[K];
+  float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
+  float refl[K], refr[K], ior[K], recv[K];
+  float sx[K], sy[K], sz[K], sop[K];
+  int idx[K];
+  // Listed samples that are opaque (alpha 1: a hard surface, such as a level set's
+  // inside): lit from where their shadow ray leaves the matter they lie in.
+  bool opaque[K];
+  float lum[K];  // the illumination L at shaded samples (render/npr.h)
+  std::unique_ptr<field::BatchEvaluator> npr[4];  // opacity, red, green, blue
+  Counters n;
+  ShadingBlock block() {
+    std::fill(recv, recv + K, 1.f);  // sources without receives_shadows leave it
+    return {r, g, b, ka, kd, ks, shin, gx, gy, gz, refl, refr, ior, recv};
+  }
+  SpanWalker* walker(int nest) {
+    if (nest == 0) return walk.get();
+    while (int(nested.size()) < nest) nested.push_back(makeWalker());
+    return nested[size_t(nest - 1)].get();
+  }
+};
+
+class Marcher {
+ public:
+  Marcher(const FieldSource& src, const OccupancyGrid& occ, const IntegratorSettings& s);
+
+  double step() const { return step_; }
+
+  // lighting.cpp
+  // Transmittance from p towards the light through the whole source. `fromSurface`: p
+  // lies just inside an opaque surface (a sample is up to a step inside it); the ray
+  // starts where it leaves that matter, found at the primary step (at most kSurfaceExit
+  // steps: further on, the object shadows itself). Counting the surface's own matter
+  // would shade the lit side with its own shadow, as speckle where the jitter decides.
+  float shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromSurface = false) const;
+  // Where a ray crosses the boundary of matter (a sample of alpha > 0) between `in` (in
+  // matter) and `out` (empty): bisection to a 1/1024 of the segment. Returns the last
+  // point found in matter; N (facing against dir) becomes the geometry normal there
+  // when it has one. Refraction bends the ray at this point rather than at the sample
+  // up to a step behind the surface (which offsets the refracted view systematically).
+  dvec3 boundary(Context& c, FieldSampler& S, dvec3 in, dvec3 out, const dvec3& dir,
+                 dvec3& N) const;
+  // Shade the samples listed in c.idx[0..m) (their attributes already in the block
+  // arrays at the same list positions); writes RGB into r/g/b.
+  void shade(Context& c, int m, const dvec3& viewDir) const;
+
+  // Next batch of up to `batch` sample positions t, t + step, ... before tFar, inside
+  // the ray's non-empty spans only: empty space is jumped over whole steps, so the
+  // samples stay on the ray's lattice. Advances t (to +inf when no span is left).
+  // `ts` (optional) receives the parameters.
+  int gather(Spans& sp, const Ray& ray, double& t, double tFar, double step, int batch,
+             float* xs, float* ys, float* zs, float* ts) const {
+    int m = 0;
+    while (m < batch && t < tFar) {
+      if (t >= sp.end) {
+        double a, b;
+        bool found = false;
+        while (sp.walker->next(a, b))
+          if (b > t) {
+            found = true;
+            break;
+          }
+        if (!found) {
+          t = INFINITY;
+          break;
+        }
+        sp.end = b;
+        if (t < a) t += std::ceil((a - t) / step) * step;
+        continue;
+      }
+      dvec3 p = ray.origin + t * ray.dir;
+      xs[m] = float(p.x - origin_.x);  // the samplers' local frame
+      ys[m] = float(p.y - origin_.y);
+      zs[m] = float(p.z - origin_.z);
+      if (ts) ts[m] = float(t);
+      ++m;
+      t += step;
+    }
+    return m;
+  }
+  int gather(Context& c, Spans& sp, const Ray& ray, double& t, double tFar,
+             int batch = K) const {
+    return gather(sp, ray, t, tFar, step_, batch, c.x, c.y, c.z, c.t);
+  }
+
+  // ray_tree.cpp
+  // dvr as a ray tree (section 4.3). Front-to-back compositing of one ray; at samples
+  // with reflection > 0 and a normal, the proportion `reflection` of the sample's
+  // weight goes to a reflected ray (one per contiguous run of reflecting samples, from
+  // the run's weighted mean position and normal) traced by this same function; where
+  // the refractive index changes between consecutive samples of a refracting object
+  // (refraction > 0, a normal), the ray itself bends by Snell's law (total internal
+  // reflection: mirrors) and goes on, the proportion 1 - refraction going on unbent as
+  // a secondary ray. `level`: events so far on this path (at most maxDepth); `nest`:
+  // the recursion depth; `pathW`: this ray's weight in the pixel; out: colour and
+  // alpha = 1 - the fraction of the (uniform) background the ray tree sees.
+  void trace(Context& c, Ray ray, double tNear, double tFar, float jitter, int level, int nest,
+             float pathW, bool refract, bool startsInside, float* out, float* depth,
+             bool leavesShell = false) const;
+  void dvr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+           float& depth, bool startsInside) const;
+
+  // modes.cpp
+  // dvr with the scene's tuple transfer function: every sample with non-zero opacity
+  // is shaded first (npr needs its light), npr gives its final opacity and colour, then
+  // the samples are composited front to back.
+  void dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+              float& depth) const;
+  void mip(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+           float& depth) const;
+  void iso(Context& c, const Ray& ray, double tNear, double tFar, float jitter, float* out,
+           float& depth) const;
+
+ private:
+  const FieldSource& src_;
+  const OccupancyGrid& occ_;
+  const IntegratorSettings& s_;
+  double step_, delta_, shadowStep_;
+  dvec3 origin_;
+  float ratio_, shadowRatio_;
+  int maxDepth_ = 0;
+  float minContribution_ = 0.01f;
+  float termAlpha_ = 0.995f;  // a ray ends at this accumulated opacity
+  double reflectOffset_ = 0;
+  float cacheSpread_ = 0.3f;
+  std::vector<vec3> toLight_;  // per light: the unit direction towards a directional one
+  std::vector<std::unique_ptr<LightCache>> caches_;
+};
+
+}  // namespace detail
+}  // namespace render
