@@ -33,12 +33,15 @@
 //     (fileio/vdb_write.h, shared with `vdbtools convert`).
 //
 // Files: this one runs the steps (checks, bounds, the lattice and its local frame, the
-// memory check with a resolution that fits, the statistics); field_plan.* which grids
+// memory check with a resolution that fits, the statistics), split in two (build.h:
+// buildGrids steps 0-4, writeGrids step 5) for tolerance.cpp, which builds at several
+// resolutions, measures each (reconstruction_error.*) and writes one; field_plan.* which grids
 // (step 0), bounds.cpp deriveBounds, density_topology.* step 2, density_values.* step 3,
 // attributes.* and grid_assembly.* step 4, file_metadata.* the metadata of step 5;
 // lattice.h, programs.h and reporting.* the shared pieces.
 #include "voxel/voxelizer.h"
 
+#include "build.h"
 #include "density_topology.h"
 #include "density_values.h"
 #include "field_plan.h"
@@ -76,12 +79,44 @@ uint64_t defaultMemoryLimit() {
   return uint64_t(pages) * uint64_t(page) / 2;
 }
 
+double steadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 }  // namespace
 
-Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::string& outPath) {
-  auto t0 = std::chrono::steady_clock::now();
+uint64_t memoryLimit(const Options& opt) {
+  return opt.maxMemoryBytes ? opt.maxMemoryBytes : defaultMemoryLimit();
+}
+
+// The lattice of voxel size h over the bounds, with its local frame (step 1 and "The
+// local frame" below).
+Geometry latticeFor(const double lo[3], const double hi[3], double h) {
+  double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  double far = 0;
+  for (int d = 0; d < 3; ++d) far = std::max(far, std::fabs(0.5 * (lo[d] + hi[d])));
+  const bool farAway = far > 16 * extent;
+  Geometry g;
+  g.h = h;
+  for (int d = 0; d < 3; ++d) {
+    double a = std::floor(lo[d] / h + 0.5), b = std::ceil(hi[d] / h - 0.5);
+    if (std::fabs(a) > (1 << 30) || std::fabs(b) > (1 << 30))
+      throw VoxelizeError("voxel size " + fmtDouble(h) + " is too small for the bounds " +
+                          boundsString(lo, hi) + " (index coordinates beyond 2^30)");
+    g.imin[d] = int(a);
+    g.imax[d] = std::max(int(a), int(b));
+    if (farAway)
+      g.o[d] = std::clamp(int(std::lround(0.5 * (lo[d] + hi[d]) / h)), g.imin[d], g.imax[d]);
+  }
+  return g;
+}
+
+BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::string& outPath,
+                      bool suggestResolution) {
+  BuiltGrids out;
+  out.startSeconds = steadySeconds();
   openvdb::initialize();
-  Stats st;
+  Stats& st = out.stats;
   if (!scene.dag || scene.root.opacity == field::kNoNode)
     throw VoxelizeError("the scene has no object to voxelise");
   const double delta = scene.render.samplingDistance;
@@ -127,7 +162,7 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
     }
   }
 
-  uint64_t limit = opt.maxMemoryBytes ? opt.maxMemoryBytes : defaultMemoryLimit();
+  uint64_t limit = memoryLimit(opt);
   double attrLeafBytes = 0;
   for (auto& p : plans)
     if (p.kind != Plan::Density)
@@ -147,27 +182,7 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   // apart, local ones keep the object's detail. Constant offsets fold in double in the
   // DAG ((x' + ox) - c = x' + (ox - c)). Otherwise the world frame is kept, and with it
   // exactly the programs and sample coordinates of an object near the origin.
-  bool farAway = false;
-  {
-    double far = 0;
-    for (int d = 0; d < 3; ++d) far = std::max(far, std::fabs(0.5 * (lo[d] + hi[d])));
-    farAway = far > 16 * extent;
-  }
-  auto geometryFor = [&](double h) {
-    Geometry g;
-    g.h = h;
-    for (int d = 0; d < 3; ++d) {
-      double a = std::floor(lo[d] / h + 0.5), b = std::ceil(hi[d] / h - 0.5);
-      if (std::fabs(a) > (1 << 30) || std::fabs(b) > (1 << 30))
-        throw VoxelizeError("voxel size " + fmtDouble(h) + " is too small for the bounds " +
-                            boundsString(lo, hi) + " (index coordinates beyond 2^30)");
-      g.imin[d] = int(a);
-      g.imax[d] = std::max(int(a), int(b));
-      if (farAway)
-        g.o[d] = std::clamp(int(std::lround(0.5 * (lo[d] + hi[d]) / h)), g.imin[d], g.imax[d]);
-    }
-    return g;
-  };
+  auto geometryFor = [&](double h) { return latticeFor(lo, hi, h); };
   // A field compiled in g's local frame; `memo` is shared by the fields of one frame.
   auto compileIn = [&](const Geometry& g, std::unordered_map<field::NodeId, field::NodeId>& memo,
                        field::NodeId node) {
@@ -223,7 +238,7 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
       double res = extent / h;
       std::string suggestion;
       // `est` is only a lower bound while the recursion aborts: shrink by at least 30%.
-      for (int iter = 0; iter < 24 && suggestion.empty(); ++iter) {
+      for (int iter = 0; iter < 24 && suggestion.empty() && suggestResolution; ++iter) {
         res = std::floor(res * std::min(0.7, 0.9 * std::cbrt(double(limit) / est)));
         if (res < 1) break;
         Geometry g2 = geometryFor(extent / res);
@@ -235,7 +250,7 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
           suggestion = "--res " + std::to_string(int(res)) + " (voxel size " +
                        fmtDouble(extent / res) + ", about " + fmtBytes(est) + ")";
       }
-      throw VoxelizeError("voxelising at voxel size " + fmtDouble(h) + " needs more than " +
+      throw MemoryLimitError("voxelising at voxel size " + fmtDouble(h) + " needs more than " +
                           fmtBytes(double(leaves) * perLeaf) + ", over the memory limit of " +
                           fmtBytes(double(limit)) + " (--max-memory)" +
                           (suggestion.empty() ? std::string() : "; a resolution that fits: " + suggestion));
@@ -271,18 +286,6 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
     throw VoxelizeError(m.str());
   }
 
-  // Step 5: metadata, then the file.
-  int resolution = int(std::lround(extent / geo.h));
-  openvdb::MetaMap meta = fileMetadata(scene, delta, resolution, geo.h, lo, hi);
-  stampGrids(grids, meta);
-  if (!opt.skipWrite) {
-    try {
-      fileio::writeVdbAtomically(grids, meta, outPath);
-    } catch (const std::runtime_error& e) {
-      throw VoxelizeError(e.what());
-    }
-  }
-
   st.grids = gstats;
   for (auto& g : gstats) {
     st.activeVoxels += g.activeVoxels;
@@ -296,14 +299,47 @@ Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::st
   st.evaluationsPerActiveVoxel = st.activeVoxels ? double(st.fieldEvaluations) / double(st.activeVoxels) : 0;
   st.densityEvaluationsPerActiveVoxel = densityActive ? double(densityEvals) / double(densityActive) : 0;
   st.voxelSize = geo.h;
-  st.resolution = resolution;
+  st.resolution = int(std::lround(extent / geo.h));
   for (int d = 0; d < 3; ++d) {
     st.boundsMin[d] = lo[d], st.boundsMax[d] = hi[d];
     st.indexMin[d] = geo.imin[d], st.indexMax[d] = geo.imax[d];
     st.localOrigin[d] = geo.origin(d);
   }
-  st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.grids = std::move(grids);
+  out.plans = std::move(plans);
+  out.density = density;
+  out.opacity = opacity;
+  out.geo = geo;
+  out.delta = delta;
+  for (int d = 0; d < 3; ++d) out.lo[d] = lo[d], out.hi[d] = hi[d];
+  out.extent = extent;
+  out.empty = empty;
+  st.seconds = steadySeconds() - out.startSeconds;
+  return out;
+}
+
+Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
+                 const std::string& outPath, const openvdb::MetaMap& extraMeta) {
+  // Step 5: metadata, then the file.
+  openvdb::MetaMap meta = fileMetadata(scene, b.delta, b.stats.resolution, b.geo.h, b.lo, b.hi);
+  for (auto it = extraMeta.beginMeta(); it != extraMeta.endMeta(); ++it)
+    meta.insertMeta(it->first, *it->second);
+  stampGrids(b.grids, meta);
+  if (!opt.skipWrite) {
+    try {
+      fileio::writeVdbAtomically(b.grids, meta, outPath);
+    } catch (const std::runtime_error& e) {
+      throw VoxelizeError(e.what());
+    }
+  }
+  Stats st = b.stats;
+  st.seconds = steadySeconds() - b.startSeconds;
   return st;
+}
+
+Stats voxelizeScene(const field::Scene& scene, const Options& opt, const std::string& outPath) {
+  BuiltGrids b = buildGrids(scene, opt, outPath);
+  return writeGrids(b, scene, opt, outPath);
 }
 
 }  // namespace voxel
