@@ -13,6 +13,8 @@ add_library(voxel STATIC
   src/grid_assembly.cpp
   src/file_metadata.cpp
   src/reporting.cpp
+  src/reconstruction_error.cpp
+  src/tolerance.cpp
 )
 target_include_directories(voxel PUBLIC include)
 # fileio: the grid contract and the atomic .vdb writer.

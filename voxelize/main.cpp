@@ -1,5 +1,7 @@
 // voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids). A thin layer over libvoxel;
-// option values are parsed by cliutil (cli/cli_args.h).
+// option values are parsed by cliutil (cli/cli_args.h). --tolerance E hands the choice of
+// the voxel size to voxel::voxelizeToTolerance (voxelize/src/tolerance.cpp), which checks
+// E itself (the single place of that check).
 #include "cli/cli_args.h"
 #include "field/file_formats.h"
 #include "voxel/voxelizer.h"
@@ -9,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <unistd.h>
 
@@ -22,8 +25,8 @@ int main(int argc, char** argv) {
   field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{"voxelize: sample a CVG scene onto sparse OpenVDB grids (density, color, "
                "attributes), ready for Blender and vdb_render"};
-  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem;
-  int res = 128, threads = 0;
+  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr;
+  int res = 128, threads = 0, maxRes = 2048;
   double voxelSize = 0;
   bool half = false, quiet = false, allowNan = false;
   std::vector<std::string> sets;
@@ -33,6 +36,18 @@ int main(int argc, char** argv) {
                      ->capture_default_str();
   app.add_option("--voxel-size", voxelSize, "voxel size in world units (instead of --res)")
       ->excludes(resOpt);
+  app.add_option("--tolerance", toleranceStr,
+                 "choose the voxel size for an error instead: refine from 64 voxels on the "
+                 "longest side until the RMS difference between the live fields and the "
+                 "grids' trilinear reconstruction (opacity, and each attribute where there "
+                 "is matter; hashed sample points in the active leaves) is <= E for every "
+                 "quantity; the p99 and max are reported too (near a jump in opacity the max "
+                 "stays ~half the jump at any voxel size). Reports the chosen size and the "
+                 "achieved error, also in the file's metadata. If --max-res or --max-memory "
+                 "stops it first, the finest grid is written with a warning (exit 0); a "
+                 "tolerance predicted to need more than 4 x --max-res is refused");
+  app.add_option("--max-res", maxRes, "with --tolerance: the finest resolution tried")
+      ->capture_default_str();
   app.add_option("--bounds", boundsStr,
                  "x0,y0,z0,x1,y1,z1 (default: the scene's render bounds, else derived from "
                  "the opacity by interval analysis)");
@@ -66,6 +81,23 @@ int main(int argc, char** argv) {
   opt.threads = threads;
   opt.quiet = quiet;
   opt.allowNonFinite = allowNan;
+  const bool byTolerance = app.count("--tolerance") > 0;
+  if (byTolerance && (app.count("--res") || app.count("--voxel-size")))
+    return fail(std::string("--tolerance chooses the voxel size; it cannot be combined with ") +
+                (app.count("--res") ? "--res" : "--voxel-size") + " (give one or the other)");
+  if (!byTolerance && app.count("--max-res")) return fail("--max-res needs --tolerance");
+  voxel::ToleranceOptions topt;
+  topt.maxResolution = maxRes;
+  if (byTolerance) {
+    // Any number strtod reads, nan and inf included: the library says what it accepts.
+    const char* b = toleranceStr.c_str();
+    char* e = nullptr;
+    topt.tolerance = std::strtod(b, &e);
+    while (e && *e == ' ') ++e;
+    if (toleranceStr.empty() || e == b || *e != '\0')
+      return fail("--tolerance: '" + toleranceStr + "' is not a number");
+    if (!quiet) topt.log = [](const std::string& line) { std::cerr << line << "\n"; };
+  }
   if (app.count("--voxel-size") && !(voxelSize > 0))
     return fail("--voxel-size must be positive, got " + std::to_string(voxelSize));
   if (!app.count("--voxel-size") && res <= 0)
@@ -99,10 +131,23 @@ int main(int argc, char** argv) {
     field::ParamOverrides overrides;
     for (auto& s : sets) field::parseOverride(s, overrides);
     field::Scene scene = field::loadScene(scenePath, overrides);
-    voxel::Stats st = voxel::voxelizeScene(scene, opt, outPath);
+    voxel::Stats st;
+    voxel::ToleranceStats ts;
+    if (byTolerance) {
+      if (tty) std::fprintf(stderr, "\n");
+      ts = voxel::voxelizeToTolerance(scene, opt, topt, outPath);
+      st = ts.stats;
+    } else {
+      st = voxel::voxelizeScene(scene, opt, outPath);
+    }
     if (!quiet) {
       std::cerr << "wrote " << outPath << "\n" << voxel::formatSummary(st);
+      if (byTolerance) std::cerr << voxel::formatToleranceSummary(ts);
     } else {
+      if (byTolerance && !ts.met)  // the warning, even when quiet
+        std::cerr << "voxelize: warning: --tolerance " << toleranceStr << " not met: "
+                  << ts.capReason << "; wrote the finest grid built (resolution "
+                  << st.resolution << ")\n";
       for (auto& r : st.nonFinite)
         std::cerr << "voxelize: warning: field '" << r.field << "' produced " << r.count
                   << " non-finite values; " << r.replacement << "\n";

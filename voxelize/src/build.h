@@ -13,6 +13,7 @@
 #include <openvdb/openvdb.h>
 
 #include <string>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -46,6 +47,11 @@ uint64_t memoryLimit(const Options& opt);
 // The lattice of voxel size h over the bounds [lo, hi] and its local frame (voxelizer.cpp,
 // step 1): what buildGrids uses, for re-measuring a written file on the same lattice.
 Geometry latticeFor(const double lo[3], const double hi[3], double h);
+
+// `node` compiled in g's local frame (x -> x' + origin); `memo` is shared by the fields
+// of one frame.
+ProgPtr compileInFrame(const field::Scene& scene, const Geometry& g,
+                       std::unordered_map<field::NodeId, field::NodeId>& memo, field::NodeId node);
 
 // Steps 0-4. The output path is checked (writable, not the scene) unless
 // opt.skipWrite; `suggestResolution`: when over the memory limit, search for a

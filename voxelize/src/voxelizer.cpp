@@ -111,6 +111,16 @@ Geometry latticeFor(const double lo[3], const double hi[3], double h) {
   return g;
 }
 
+ProgPtr compileInFrame(const field::Scene& scene, const Geometry& g,
+                       std::unordered_map<field::NodeId, field::NodeId>& memo, field::NodeId node) {
+  field::Dag& dag = *scene.dag;
+  if (g.isLocal())
+    node = dag.substitute(node, dag.add(dag.x(), dag.constant(g.origin(0))),
+                          dag.add(dag.y(), dag.constant(g.origin(1))),
+                          dag.add(dag.z(), dag.constant(g.origin(2))), memo);
+  return makeProg(field::Program::compile(dag, node));
+}
+
 BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::string& outPath,
                       bool suggestResolution) {
   BuiltGrids out;
@@ -185,14 +195,7 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
   auto geometryFor = [&](double h) { return latticeFor(lo, hi, h); };
   // A field compiled in g's local frame; `memo` is shared by the fields of one frame.
   auto compileIn = [&](const Geometry& g, std::unordered_map<field::NodeId, field::NodeId>& memo,
-                       field::NodeId node) {
-    field::Dag& dag = *scene.dag;
-    if (g.isLocal())
-      node = dag.substitute(node, dag.add(dag.x(), dag.constant(g.origin(0))),
-                            dag.add(dag.y(), dag.constant(g.origin(1))),
-                            dag.add(dag.z(), dag.constant(g.origin(2))), memo);
-    return makeProg(field::Program::compile(dag, node));
-  };
+                       field::NodeId node) { return compileInFrame(scene, g, memo, node); };
   double h = opt.voxelSize > 0 ? opt.voxelSize : extent / opt.resolution;
   if (!(h > 0) || !std::isfinite(h)) throw VoxelizeError("bad voxel size " + fmtDouble(h));
   if (h < fileio::kMinVoxelSize)

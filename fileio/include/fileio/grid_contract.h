@@ -70,6 +70,21 @@ inline constexpr const char* kMetaVoxelSize = "fieldvol_voxel_size";            
 inline constexpr const char* kMetaBoundsMin = "fieldvol_bounds_min";            // vec3d
 inline constexpr const char* kMetaBoundsMax = "fieldvol_bounds_max";            // vec3d
 inline constexpr const char* kMetaVoxelCentres = "fieldvol_voxel_centres";      // string
+// Written by `voxelize --tolerance E` only (voxel/voxelizer.h, "voxelising to an error"):
+inline constexpr const char* kMetaTolerance = "fieldvol_tolerance";            // double: E
+inline constexpr const char* kMetaToleranceCriterion = "fieldvol_tolerance_criterion";  // string
+inline constexpr const char* kMetaToleranceMet = "fieldvol_tolerance_met";     // bool
+// The achieved error of the grids written: the largest RMS over the measured quantities
+// (what the criterion compares with E), the largest p99, the largest max, and every
+// quantity's statistics as text ("opacity rms R, p99 P, max M (N samples); color ...").
+inline constexpr const char* kMetaAchievedError = "fieldvol_achieved_error";         // double
+inline constexpr const char* kMetaAchievedErrorP99 = "fieldvol_achieved_error_p99";  // double
+inline constexpr const char* kMetaAchievedErrorMax = "fieldvol_achieved_error_max";  // double
+inline constexpr const char* kMetaAchievedErrors = "fieldvol_achieved_errors";       // string
+// The value of kMetaToleranceCriterion.
+inline constexpr const char* kToleranceCriterionDescription =
+    "RMS over sample points in matter of |live - trilinear reconstruction| <= tolerance for "
+    "the opacity and every attribute grid";
 // The value of kMetaVoxelCentres.
 inline constexpr const char* kVoxelCentresDescription =
     "voxel (i,j,k) is centred at world (i,j,k)*voxel_size";

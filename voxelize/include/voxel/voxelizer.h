@@ -115,4 +115,75 @@ Stats voxelizeScene(const field::Scene& scene, const Options& options,
 // A human-readable multi-line summary of `stats` (for the CLI).
 std::string formatSummary(const Stats& stats);
 
+// --- voxelising to an error (voxelize --tolerance; tolerance.cpp, reconstruction_error.h)
+//
+// The reconstruction error of a voxelisation: the live fields against what the renderer's
+// indirect path reconstructs from the grids (render/src/grid_sampler.cpp), at
+// deterministic hashed points spread uniformly over the cells of the density's active
+// leaves and tiles (clipped to the index box):
+//  - "opacity": |O_live - O_grid| with O_live clamped to [0, kMaxOpacity] and O_grid =
+//    densityToOpacity(trilinear density) (fileio/grid_contract.h), over the samples
+//    where either is > 0 (matter; empty-on-both samples are exact and not counted).
+//    Measured when the density grid is written. A view grid (density_primary, ...) is
+//    measured the same way under its own name.
+//  - the colour ("color": the largest of |dr|, |dg|, |db|) and every other attribute
+//    grid: |A_live - A_grid| with A_grid the density-weighted trilinear interpolation the
+//    renderer uses (plain trilinear where the 8 voxels hold no density), over the samples
+//    where O_live > 0, in the attribute's own units.
+// With --half the voxel values are rounded to half first, as the file stores them.
+struct ErrorStats {
+  std::string quantity;    // "opacity", "color", or the attribute grid's name
+  uint64_t samples = 0;    // samples counted (in matter)
+  double rms = 0, p99 = 0, max = 0;
+};
+
+struct ToleranceOptions {
+  // The criterion: the RMS reconstruction error of every measured quantity <= tolerance.
+  double tolerance = 0;
+  int startResolution = 64;   // voxels along the longest side of the bounds, first level
+  int maxResolution = 2048;   // the finest level tried
+  uint64_t samples = uint64_t(1) << 18;  // sample points per measurement
+  uint64_t seed = 0x5eed5eedULL;
+  // Progress lines (one per level, no newline); null: none.
+  std::function<void(const std::string&)> log;
+};
+
+struct ToleranceLevel {
+  int resolution = 0;
+  double voxelSize = 0;
+  std::vector<ErrorStats> errors;
+  double seconds = 0;          // building and measuring this level
+  uint64_t memoryBytes = 0;
+};
+
+struct ToleranceStats {
+  Stats stats;                  // of the grids written (the last level kept)
+  double tolerance = 0;
+  bool met = false;             // every measured quantity's RMS <= tolerance
+  std::string capReason;        // when !met: why the refinement stopped
+  std::vector<ToleranceLevel> levels;  // in the order built
+  std::vector<ErrorStats> errors;      // of the grids written
+  double seconds = 0;           // the whole search, the write included
+};
+
+// Chooses the voxel size so that the reconstruction error (above) of every measured
+// quantity has an RMS <= topt.tolerance and writes those grids (see tolerance.cpp for
+// the refinement). options.resolution / voxelSize are ignored. When the tolerance is not
+// met by maxResolution or within the memory limit, the finest grid built is written and
+// the result says so (met = false, capReason). Throws VoxelizeError for a tolerance that
+// is not a finite number > 0, below 1e-6 (float grids), or that would need a resolution
+// beyond 4 x maxResolution by the observed convergence (nothing written then).
+ToleranceStats voxelizeToTolerance(const field::Scene& scene, const Options& options,
+                                   const ToleranceOptions& topt, const std::string& outPath);
+
+// Re-measures a file written by voxelize (its grids, bounds and voxel size) against the
+// scene's live fields, with `samples` points from `seed`. `options` supplies the fields
+// (as for voxelizeScene) and `half`.
+std::vector<ErrorStats> measureFileError(const field::Scene& scene, const Options& options,
+                                         const std::string& vdbPath, uint64_t samples,
+                                         uint64_t seed);
+
+// The summary's lines on the search and the achieved error (for the CLI).
+std::string formatToleranceSummary(const ToleranceStats& stats);
+
 }  // namespace voxel
