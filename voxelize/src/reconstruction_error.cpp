@@ -31,7 +31,9 @@ uint64_t splitmix(uint64_t z) {
 double unit(uint64_t h) { return double(h >> 11) * 0x1.0p-53; }  // [0, 1)
 
 struct Region {
-  int a[3], b[3];  // voxel centres a..b (inclusive); the cells [a - 1/2, b + 1/2]
+  int a[3];          // its first voxel (the key's coordinates)
+  double lo[3], hi[3];  // the sampled index box: the cells [a - 1/2, b + 1/2] of voxels
+                        // a..b, clipped to [imin, imax] (between the outermost centres)
   uint64_t key;
   uint64_t first = 0, count = 0;  // its samples
 };
@@ -110,9 +112,12 @@ std::vector<ErrorStats> measureReconstructionError(const MeasureTarget& t, uint6
   auto addRegion = [&](const openvdb::CoordBBox& bb) {
     Region r;
     for (int d = 0; d < 3; ++d) {
-      r.a[d] = std::max(bb.min()[d], geo.imin[d]);
-      r.b[d] = std::min(bb.max()[d], geo.imax[d]);
-      if (r.a[d] > r.b[d]) return;
+      r.a[d] = bb.min()[d];
+      r.lo[d] = std::max(bb.min()[d] - 0.5, double(geo.imin[d]));
+      r.hi[d] = std::min(bb.max()[d] + 0.5, double(geo.imax[d]));
+      // A one-voxel-thick index box along d: its single plane of centres.
+      if (geo.imin[d] == geo.imax[d]) r.lo[d] = r.hi[d] = geo.imin[d];
+      else if (!(r.lo[d] < r.hi[d])) return;
     }
     r.key = regionKey(seed, r.a);
     regions.push_back(r);
@@ -129,12 +134,16 @@ std::vector<ErrorStats> measureReconstructionError(const MeasureTarget& t, uint6
         addRegion(bb);
       }
   }
+  auto volumeOf = [&](const Region& r) {
+    double v = 1;
+    for (int d = 0; d < 3; ++d) v *= geo.imin[d] == geo.imax[d] ? 1.0 : r.hi[d] - r.lo[d];
+    return v;
+  };
   double volume = 0;
-  for (auto& r : regions)
-    volume += double(r.b[0] - r.a[0] + 1) * double(r.b[1] - r.a[1] + 1) * double(r.b[2] - r.a[2] + 1);
+  for (auto& r : regions) volume += volumeOf(r);
   uint64_t total = 0;
   for (auto& r : regions) {
-    double v = double(r.b[0] - r.a[0] + 1) * double(r.b[1] - r.a[1] + 1) * double(r.b[2] - r.a[2] + 1);
+    double v = volumeOf(r);
     double x = double(samples) * v / volume;
     double whole = std::floor(x);
     r.count = uint64_t(whole) + (unit(splitmix(r.key ^ 0xa11c0ULL)) < x - whole ? 1 : 0);
@@ -176,7 +185,7 @@ std::vector<ErrorStats> measureReconstructionError(const MeasureTarget& t, uint6
           uint64_t hj = splitmix(r.key + 3 * (s0 + j));
           for (int d = 0; d < 3; ++d) {
             double u = unit(splitmix(hj + uint64_t(d)));
-            pts[j][d] = double(r.a[d]) - 0.5 + u * double(r.b[d] - r.a[d] + 1);
+            pts[j][d] = r.lo[d] + u * (r.hi[d] - r.lo[d]);
           }
           xs[j] = float((pts[j][0] - geo.o[0]) * geo.h);
           ys[j] = float((pts[j][1] - geo.o[1]) * geo.h);

@@ -3,10 +3,11 @@
 // error"). Used by `voxelize --tolerance` (tolerance.cpp) on every level it builds and by
 // measureFileError on a written file.
 //
-// Sampling: the regions are the cells of the density's active leaves (8^3 voxel cells,
-// clipped to the index box) and of its active tiles; region r gets floor(N v_r / V) or one
-// more sample (a hashed draw on its fraction), N the sample budget, v_r its voxel count, V
-// their sum, so the points are uniform over the active region. Each point is
+// Sampling: the regions are the cells of the density's active leaves (8^3 voxel cells)
+// and of its active tiles, clipped to the box between the outermost voxel centres of the
+// index box (beyond them the reconstruction reads voxels the voxeliser never samples);
+// region r gets floor(N v_r / V) or one more sample (a hashed draw on its fraction), N the
+// sample budget, v_r its volume, V their sum, so the points are uniform over the active region. Each point is
 // splitmix64(seed, region origin, sample index): the same points for any thread count and
 // iteration order, and a different seed gives an independent set. Cells of inactive
 // leaves are not sampled (matter the grid misses within half a voxel of its support).

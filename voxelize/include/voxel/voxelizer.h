@@ -120,7 +120,7 @@ std::string formatSummary(const Stats& stats);
 // The reconstruction error of a voxelisation: the live fields against what the renderer's
 // indirect path reconstructs from the grids (render/src/grid_sampler.cpp), at
 // deterministic hashed points spread uniformly over the cells of the density's active
-// leaves and tiles (clipped to the index box):
+// leaves and tiles (clipped to the box between the outermost voxel centres):
 //  - "opacity": |O_live - O_grid| with O_live clamped to [0, kMaxOpacity] and O_grid =
 //    densityToOpacity(trilinear density) (fileio/grid_contract.h), over the samples
 //    where either is > 0 (matter; empty-on-both samples are exact and not counted).
