@@ -118,5 +118,49 @@ fi
 "$BIN" "$SCENE" -o "$TMP/near.vdb" --res 16 2>"$TMP/stderr" || fail "near run failed"
 grep -q "local frame" "$TMP/stderr" && fail "object at the origin: a local frame reported"
 
+# --tolerance: the voxel size chosen for an RMS reconstruction error.
+printf 'object b {\n  opacity = 0.6 * exp(-3 * (x*x + y*y + z*z))\n  red = 0.5 + 0.5 * sin(4 * x)\n}\nscene = b\nrender { sampling_distance = 0.01  bounds = (-1, -1, -1, 1, 1, 1) }\n' >"$TMP/blob.cvg"
+if "$BIN" "$TMP/blob.cvg" -o "$TMP/tol.vdb" --tolerance 0.0005 2>"$TMP/stderr"; then
+  grep -q "tolerance: 0.0005 .* met at resolution" "$TMP/stderr" || { fail "--tolerance: no summary"; cat "$TMP/stderr"; }
+  grep -q "^  opacity rms .*, p99 .*, max " "$TMP/stderr" || fail "--tolerance: no achieved error"
+  grep -q "^tolerance: resolution 64 " "$TMP/stderr" || fail "--tolerance: no progress lines"
+  [ -s "$TMP/tol.vdb" ] || fail "--tolerance: no output"
+  if command -v vdb_print >/dev/null; then
+    vdb_print -m "$TMP/tol.vdb" >"$TMP/print" 2>&1
+    grep -q "fieldvol_tolerance: 0.0005" "$TMP/print" || { fail "--tolerance: not in the metadata"; cat "$TMP/print"; }
+    grep -q "fieldvol_achieved_error:" "$TMP/print" || fail "--tolerance: achieved error not in the metadata"
+  fi
+else
+  fail "--tolerance run failed"; cat "$TMP/stderr"
+fi
+"$BIN" "$TMP/blob.cvg" -o "$TMP/tolq.vdb" --tolerance 0.001 -q 2>"$TMP/stderr" || fail "--tolerance -q failed"
+[ -s "$TMP/stderr" ] && { fail "--tolerance -q printed something"; cat "$TMP/stderr"; }
+# A jump in opacity converges slowly: stopped by --max-res, the finest grid is written
+# with a warning (even with -q), exit 0.
+printf 'object b { opacity = x*x + y*y + z*z <= 0.5 ? 0.5 : 0 }\nscene = b\nrender { sampling_distance = 0.01  bounds = (-1, -1, -1, 1, 1, 1) }\n' >"$TMP/ball.cvg"
+"$BIN" "$TMP/ball.cvg" -o "$TMP/cap.vdb" --tolerance 0.05 --max-res 48 -q 2>"$TMP/stderr" || fail "--tolerance cap: exit non-zero"
+grep -q "warning: --tolerance 0.05 not met: --max-res 48 reached" "$TMP/stderr" || { fail "--tolerance cap: no warning"; cat "$TMP/stderr"; }
+[ -s "$TMP/cap.vdb" ] || fail "--tolerance cap: no output"
+# Bad tolerances: named, non-zero exit, no file.
+for t in 0 -0.01 nan inf -inf; do
+  expect_error "--tolerance $t" "$TMP/badt.vdb" "$TMP/blob.cvg" -o "$TMP/badt.vdb" --tolerance "$t"
+  grep -q -- "--tolerance must be a finite number > 0" "$TMP/stderr" || { fail "--tolerance $t: message"; cat "$TMP/stderr"; }
+done
+expect_error "--tolerance 1e-9" "$TMP/badt.vdb" "$TMP/blob.cvg" -o "$TMP/badt.vdb" --tolerance 1e-9
+grep -q -- "--tolerance 1e-09 is below 1e-06" "$TMP/stderr" || { fail "--tolerance 1e-9: message"; cat "$TMP/stderr"; }
+expect_error "--tolerance abc" "$TMP/badt.vdb" "$TMP/blob.cvg" -o "$TMP/badt.vdb" --tolerance abc
+grep -q "'abc' is not a number" "$TMP/stderr" || fail "--tolerance abc: message"
+# Out of reach for the scene: the estimate named, refused before writing.
+expect_error "--tolerance out of reach" "$TMP/badt.vdb" "$TMP/ball.cvg" -o "$TMP/badt.vdb" --tolerance 0.0001 --max-res 64
+grep -q "out of reach.*would need a resolution of about" "$TMP/stderr" || { fail "--tolerance out of reach: message"; cat "$TMP/stderr"; }
+expect_error "--tolerance with --res" "$TMP/badt.vdb" "$TMP/blob.cvg" -o "$TMP/badt.vdb" --tolerance 0.01 --res 32
+grep -q "cannot be combined with --res" "$TMP/stderr" || fail "--tolerance --res: message"
+expect_error "--tolerance with --voxel-size" "$TMP/badt.vdb" "$TMP/blob.cvg" -o "$TMP/badt.vdb" --tolerance 0.01 --voxel-size 0.1
+grep -q "cannot be combined with --voxel-size" "$TMP/stderr" || fail "--tolerance --voxel-size: message"
+expect_error "--max-res without --tolerance" "$TMP/badt.vdb" "$TMP/blob.cvg" -o "$TMP/badt.vdb" --max-res 64
+expect_error "--tolerance --max-res 0" "$TMP/badt.vdb" "$TMP/blob.cvg" -o "$TMP/badt.vdb" --tolerance 0.01 --max-res 0
+grep -q -- "--max-res must be a positive" "$TMP/stderr" || fail "--max-res 0: message"
+expect_error "--tolerance unwritable" "$TMP/nodir/t.vdb" "$TMP/blob.cvg" -o "$TMP/nodir/t.vdb" --tolerance 0.01
+
 if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
 echo "all voxelize CLI checks passed"

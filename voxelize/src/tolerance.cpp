@@ -18,7 +18,9 @@
 // order measured between the last two levels, log(e_prev / e) / log(res / res_prev),
 // clamped to [0.5, 2] (0.5 when the error did not fall; 1 before there are two levels);
 // the next level is the largest need times 1.1, but at least 1.25 and at most 4 times the
-// current resolution, and at most maxResolution. The grids of the last level that met E,
+// current resolution, and at most maxResolution. When level 0 already meets E, one
+// coarser level is tried (res (e / E)^(1/2) times 1.1, at least res / 4 and 8, and only
+// if 20% coarser) and kept if it meets E too: the file is then no finer than it needs. The grids of the last level that met E,
 // or of the finest one built, are written, with the tolerance and the achieved error in
 // the metadata (fileio/grid_contract.h, kMetaTolerance...).
 //
@@ -52,6 +54,7 @@ namespace {
 constexpr double kMinTolerance = 1e-6;
 constexpr double kMinOrder = 0.5, kMaxOrder = 2.0, kFirstOrder = 1.0;
 constexpr double kSafety = 1.1;
+constexpr int kMinCoarse = 8;  // the coarsest level tried
 constexpr double kMinStep = 1.25, kMaxStep = 4.0;
 constexpr double kRefuseFactor = 4.0;  // predicted need beyond this x maxResolution: refuse
 
@@ -70,6 +73,14 @@ const ErrorStats* worst(const std::vector<ErrorStats>& v) {
   for (auto& e : v)
     if (!w || e.rms > w->rms) w = &e;
   return w;
+}
+
+std::string fmtFixed(double v) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(3);
+  s << v;
+  return s.str();
 }
 
 std::string errorLine(const ErrorStats& e) {
@@ -120,8 +131,8 @@ ToleranceStats voxelizeToTolerance(const field::Scene& scene, const Options& opt
   Options lv = opt;
   lv.skipWrite = true;
   lv.voxelSize = 0;
-  BuiltGrids best;
-  bool have = false;
+  BuiltGrids best, previous;
+  bool have = false, coarsening = false;
   int res = std::min(topt.startResolution, topt.maxResolution);
   for (;;) {
     const double l0 = now();
@@ -146,14 +157,28 @@ ToleranceStats voxelizeToTolerance(const field::Scene& scene, const Options& opt
     L.memoryBytes = b.stats.memoryBytes;
     L.seconds = now() - l0;
     log("tolerance: resolution " + std::to_string(L.resolution) + " (voxel size " +
-        fmtDouble(L.voxelSize) + "): " + describe(errs) + " [" + fmtDouble(L.seconds) + " s]");
+        fmtDouble(L.voxelSize) + "): " + describe(errs) + " [" + fmtFixed(L.seconds) + " s]");
     ts.levels.push_back(L);
+    if (coarsening) previous = std::move(best);
     best = std::move(b);
     have = true;
     ts.errors = errs;
     const ErrorStats* w = worst(errs);
     if (!w || w->rms <= E) {
       ts.met = true;
+      // Met at the first level: one coarser level, predicted with order 2 (the least
+      // coarsening for a smooth field), when that is at least 20% coarser.
+      const bool first = ts.levels.size() == 1;
+      double coarser = w && w->rms > 0 ? L.resolution * std::pow(w->rms / E, 1 / kMaxOrder) * kSafety : 0;
+      coarser = std::max({coarser, L.resolution / kMaxStep, double(kMinCoarse)});
+      if (!first || !(coarser < 0.8 * L.resolution)) break;
+      res = int(std::ceil(coarser));
+      coarsening = true;
+      continue;
+    }
+    if (coarsening) {  // the coarser level missed: the one before is kept
+      best = std::move(previous);
+      ts.errors = ts.levels[ts.levels.size() - 2].errors;
       break;
     }
     // The need of each quantity over the tolerance, by the observed order.
@@ -215,7 +240,7 @@ std::string formatToleranceSummary(const ToleranceStats& ts) {
   s << "tolerance: " << fmtDouble(ts.tolerance) << " (RMS reconstruction error of every quantity, in matter) "
     << (ts.met ? "met" : "NOT met") << " at resolution " << ts.stats.resolution << " (voxel size "
     << fmtDouble(ts.stats.voxelSize) << "), " << ts.levels.size() << " level(s) in "
-    << fmtDouble(ts.seconds) << " s";
+    << fmtFixed(ts.seconds) << " s";
   if (last) {
     s << ":";
     for (auto& l : ts.levels) s << " " << l.resolution;
