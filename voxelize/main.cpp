@@ -45,8 +45,11 @@ int main(int argc, char** argv) {
                  "stays ~half the jump at any voxel size). Reports the chosen size and the "
                  "achieved error, also in the file's metadata. If --max-res or --max-memory "
                  "stops it first, the finest grid is written with a warning (exit 0); a "
-                 "tolerance predicted to need more than 4 x --max-res is refused");
-  app.add_option("--max-res", maxRes, "with --tolerance: the finest resolution tried")
+                 "tolerance predicted to need more than 4 x --max-res is refused. E is in "
+                 "opacity units for the opacity, in each attribute's own units for it")
+      ->type_name("E");
+  app.add_option("--max-res", maxRes,
+                 "with --tolerance: the finest resolution tried (voxels along the longest side)")
       ->capture_default_str();
   app.add_option("--bounds", boundsStr,
                  "x0,y0,z0,x1,y1,z1 (default: the scene's render bounds, else derived from "

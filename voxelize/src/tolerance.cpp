@@ -30,8 +30,11 @@
 // the file is the best the limits allow, and the achieved error is in it). A tolerance
 // that is not a finite number > 0, or below 1e-6 (what float voxel values of order 1
 // resolve), is refused before any work; so is one whose need, predicted from the
-// measured levels (with the most favourable order, 2, after the first), exceeds
-// 4 x maxResolution: an error naming the estimate, nothing written.
+// measured levels (after the first with the most favourable order, 2; later with the
+// measured one), exceeds 4 x maxResolution: an error naming the estimate, nothing
+// written. Refusing rather than writing the capped grid there: an error 4^p times over
+// the tolerance is not a file the user asked for, and the search up to the cap would
+// cost the most (the finest levels) for it.
 #include "voxel/voxelizer.h"
 
 #include "build.h"
