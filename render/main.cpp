@@ -21,6 +21,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <stdexcept>
@@ -90,20 +91,38 @@ int main(int argc, char** argv) {
   int spp = 0, threads = 0;
   double step = 0, fov = 0;
   bool quiet = false, noShadows = false, depth = false, flat = false, exactShadows = false;
+  bool fixedSteps = false, antiAlias = false, jitter = false;
+  double tolerance = 1.0 / 255;
+  int maxSpp = 64;
   double shadowStep = 0;
   double shadowSpread = -1;  // -1: the default for the input
   app.add_option("input", input, "Scene file (.cvg) or grid file (.vdb)")->required();
   app.add_option("--volume", volume, "With a scene: render the grids voxelize wrote (indirect path)");
   app.add_option("--grid", gridName, "Grid to render from a .vdb (default: density, else the first float grid)");
-  app.add_option("--step-voxels", stepVoxels, "Ray-marching step in voxels of the grid (default for a .vdb input: 2, with shadow rays at the same step)");
+  app.add_option("--step-voxels", stepVoxels, "March the fixed lattice of this step in voxels of the grid instead of the cell walk (--fixed-steps alone: 2 for a .vdb input, with shadow rays at the same step)");
   app.add_option("--absorb", absorb, "Third-party fog: absorption per unit density per voxel (vdb_render's -absorb)")
       ->capture_default_str();
   app.add_option("--scatter", scatter, "Third-party fog: scattering per unit density per voxel (vdb_render's -scatter)")
       ->capture_default_str();
   app.add_option("-o,--output", output, "Output image (.exr or .png)")->required();
   app.add_option("--res", resStr, "Image size WxH (default: the scene's render block, else 512x512)");
-  app.add_option("--spp", spp, "Samples per pixel (default: scene, else 1)");
-  app.add_option("--step", step, "Ray-marching step in world units (default: scene step, else its sampling distance)");
+  app.add_option("--spp", spp, "Samples per pixel in every pixel (default: scene, else 1, at the pixel's centre)");
+  app.add_option("--tolerance", tolerance,
+                 "Error allowed per pixel and channel of premultiplied RGBA (default 1/255): "
+                 "the live fields' interval bisection budget, and --anti-alias's stopping rule");
+  app.add_flag("--anti-alias", antiAlias,
+               "Adaptive anti-aliasing: pixels at edges and sub-pixel features get 4, 16, 64 "
+               "stratified samples until two levels agree within --tolerance");
+  app.add_option("--max-spp", maxSpp, "--anti-alias: the cap of samples per pixel (default 64)");
+  app.add_flag("--jitter", jitter,
+               "The stochastic sampler: the fixed lattice's first sample along each ray "
+               "jittered per pixel sample (noise instead of banding; the default until the cell "
+               "walk and adaptive anti-aliasing)");
+  app.add_option("--step", step, "March the fixed lattice of this step in world units instead of the adaptive stepping (the cell walk on grids, interval bisection of the scene's step on live fields)");
+  app.add_flag("--fixed-steps", fixedSteps,
+               "March the fixed lattice of the default step instead of the adaptive stepping "
+               "(grids: the cell walk, exact transmittance for the trilinear grid; live "
+               "fields: the interval bisection)");
   app.add_option("--eye", eyeS, "Camera position x,y,z");
   app.add_option("--look-at", lookS, "Camera target x,y,z");
   app.add_option("--up", upS, "Camera up vector x,y,z");
@@ -147,6 +166,25 @@ int main(int argc, char** argv) {
       st.height = size.height;
     }
     st.spp = spp > 0 ? spp : scene.render.spp;
+    if (app.count("--spp") && spp <= 0) throw std::runtime_error("--spp must be at least 1");
+    if (!(tolerance > 0) || !std::isfinite(tolerance))
+      throw std::runtime_error("--tolerance must be a positive number (default 1/255 = 0.0039)");
+    if (tolerance < 1e-6)
+      throw std::runtime_error("--tolerance " + std::to_string(tolerance) +
+                               ": below 1e-6 the refinement's sample counts (error ~ 1 / "
+                               "samples) would exceed any cap; the smallest accepted is 1e-6");
+    if (maxSpp < 4 || maxSpp > 65536)
+      throw std::runtime_error("--max-spp must be in [4, 65536]");
+    st.tolerance = tolerance;
+    st.maxSpp = maxSpp;
+    st.adaptivePixels = antiAlias;
+    if (app.count("--tolerance") && (step > 0 || stepVoxels > 0 || fixedSteps))
+      throw std::runtime_error(
+          "--tolerance sets the adaptive stepping's error; --step, --step-voxels and "
+          "--fixed-steps ask for the fixed lattice instead: give one or the other");
+    if (app.count("--max-spp") && !antiAlias)
+      throw std::runtime_error("--max-spp caps --anti-alias: give --anti-alias too");
+    st.jitter = jitter;
     if (step < 0) throw std::runtime_error("--step must be positive");
     if (modeS == "dvr") st.mode = render::RenderMode::Dvr;
     else if (modeS == "mip") st.mode = render::RenderMode::Mip;
@@ -206,6 +244,7 @@ int main(int argc, char** argv) {
     request.stepVoxels = stepVoxels;
     request.shadowStepFactor = shadowStep;
     request.shadowSpread = shadowSpread;
+    request.fixedSteps = fixedSteps;
     render::applyStepPolicy(kind, scales, request, st);
     if (source.bounds().empty() && vdbInput)
       std::fprintf(stderr, "render: warning: '%s' has no active voxels; the image is empty\n",
@@ -239,17 +278,28 @@ int main(int argc, char** argv) {
     const auto tEnd = std::chrono::steady_clock::now();
     auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     if (!quiet) {
+      char stepText[64];
+      if (stats.cellWalk) std::snprintf(stepText, sizeof stepText, "cell walk");
+      else if (stats.intervalBisection)
+        std::snprintf(stepText, sizeof stepText, "interval bisection of step %g", st.step);
+      else std::snprintf(stepText, sizeof stepText, "step %g", st.step > 0 ? st.step : source.defaultStep());
       std::fprintf(stderr,
-                   "render: wrote %s (%dx%d, %d spp, step %g, %s) in %.2f s: %llu rays, "
+                   "render: wrote %s (%dx%d, %d spp, %s, %s) in %.2f s: %llu rays, "
                    "%llu opacity + %llu shading + %llu shadow samples, %.1f%% of space occupied; "
                    "loading %.3f s, rendering %.3f s, writing %.3f s\n",
                    output.c_str(), st.width, st.height, st.spp,
-                   st.step > 0 ? st.step : source.defaultStep(),
+                   stepText,
                    grids ? (vdbInput ? "grid file" : "indirect") : "direct", stats.seconds,
                    (unsigned long long)stats.rays, (unsigned long long)stats.opacitySamples,
                    (unsigned long long)stats.shadingSamples,
                    (unsigned long long)stats.shadowSamples, 100 * stats.occupiedFraction,
                    secs(tLoad, tRender), secs(tRender, tWrite), secs(tWrite, tEnd));
+      if (st.adaptivePixels)
+        std::fprintf(stderr,
+                     "render: anti-aliasing to tolerance %g: %llu pixels refined (%llu at the "
+                     "cap of %d spp), estimated RMS error %.2g\n",
+                     st.tolerance, (unsigned long long)stats.refinedPixels,
+                     (unsigned long long)stats.cappedPixels, st.maxSpp, stats.pixelErrorRms);
     }
   } catch (const std::exception& e) {
     return cli::printError("render", e);

@@ -9,6 +9,7 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace render {
@@ -91,25 +92,29 @@ struct FloatChannel {
     }
     const int cx = floorInt(ix), cy = floorInt(iy), cz = floorInt(iz);
     const float u = float(ix - cx), v = float(iy - cy), t = float(iz - cz);
+    float d[8];
+    corners(cx, cy, cz, d);
+    return lerp8(d, u, v, t);
+  }
+  // The 8 voxels of the cell at c: d[(i<<2)|(j<<1)|k] = value at c + (i, j, k); from the
+  // dense table (one load per block), else the block cache.
+  __attribute__((always_inline)) void corners(int cx, int cy, int cz, float d[8]) const {
     const int ox = cx & 7, oy = cy & 7, oz = cz & 7;
-    if (table) {  // the dense table: one load per block
-      float d[8];  // d[(i<<2)|(j<<1)|k] = value at c + (i, j, k)
-      const float* P[8];
-      if (table->stencil(cx >> 3, cy >> 3, cz >> 3, ox == 7, oy == 7, oz == 7, P)) {
-        const int x0 = ox << 6, x1 = ((ox + 1) & 7) << 6, y0 = oy << 3, y1 = ((oy + 1) & 7) << 3,
-                  z0 = oz, z1 = (oz + 1) & 7;
-        d[0] = P[0][x0 | y0 | z0];
-        d[1] = P[1][x0 | y0 | z1];
-        d[2] = P[2][x0 | y1 | z0];
-        d[3] = P[3][x0 | y1 | z1];
-        d[4] = P[4][x1 | y0 | z0];
-        d[5] = P[5][x1 | y0 | z1];
-        d[6] = P[6][x1 | y1 | z0];
-        d[7] = P[7][x1 | y1 | z1];
-        return lerp8(d, u, v, t);
-      }
+    const float* P[8];
+    if (table && table->stencil(cx >> 3, cy >> 3, cz >> 3, ox == 7, oy == 7, oz == 7, P)) {
+      const int x0 = ox << 6, x1 = ((ox + 1) & 7) << 6, y0 = oy << 3, y1 = ((oy + 1) & 7) << 3,
+                z0 = oz, z1 = (oz + 1) & 7;
+      d[0] = P[0][x0 | y0 | z0];
+      d[1] = P[1][x0 | y0 | z1];
+      d[2] = P[2][x0 | y1 | z0];
+      d[3] = P[3][x0 | y1 | z1];
+      d[4] = P[4][x1 | y0 | z0];
+      d[5] = P[5][x1 | y0 | z1];
+      d[6] = P[6][x1 | y1 | z0];
+      d[7] = P[7][x1 | y1 | z1];
+      return;
     }
-    return atCached(openvdb::Coord(cx, cy, cz), u, v, t);
+    cornersCached(openvdb::Coord(cx, cy, cz), d);
   }
   __attribute__((noinline)) float atNonLinear(float x, float y, float z) const {
     return s.wsSample(world(x, y, z));
@@ -120,8 +125,7 @@ struct FloatChannel {
     return i - (v < double(i));
   }
   // Outside the table (or without one): the block cache.
-  __attribute__((noinline)) float atCached(const openvdb::Coord& c, float u, float v, float t) const {
-    float d[8];  // d[(i<<2)|(j<<1)|k] = value at c + (i, j, k)
+  __attribute__((noinline)) void cornersCached(const openvdb::Coord& c, float d[8]) const {
     const int ox = c.x() & 7, oy = c.y() & 7, oz = c.z() & 7;
     if (ox < 7 && oy < 7 && oz < 7) {
       const Block& bl = block(c);
@@ -131,7 +135,7 @@ struct FloatChannel {
         d[0] = b[o];      d[1] = b[o + 1];      d[2] = b[o + 8];      d[3] = b[o + 9];
         d[4] = b[o + 64]; d[5] = b[o + 65];     d[6] = b[o + 72];     d[7] = b[o + 73];
       } else {
-        return bl.value;  // inside a tile: constant
+        std::fill(d, d + 8, bl.value);  // inside a tile: constant
       }
     } else {
       // The stencil straddles blocks: look each block up once (up to 8).
@@ -149,7 +153,6 @@ struct FloatChannel {
         d[q] = bl.buf ? bl.buf[(vx << 6) | (vy << 3) | vz] : bl.value;
       }
     }
-    return lerp8(d, u, v, t);
   }
   static __attribute__((always_inline)) float lerp8(const float* d, float u, float v, float t) {
     float a00 = d[0] + (d[1] - d[0]) * t, a01 = d[2] + (d[3] - d[2]) * t;

@@ -6,6 +6,8 @@
 #include "grid_channel.h"
 #include "grid_source_impl.h"
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 
 namespace render {
@@ -15,7 +17,10 @@ namespace {
 class GridSampler : public FieldSampler {
  public:
   GridSampler(const GridSource::Impl& m, RayClass cls)
-      : m_(m), density_(*m.density, m.origin, m.densityTable.get()) {
+      : m_(m),
+        density_(*m.density, m.origin, m.densityTable.get()),
+        ranges_(m.views[int(cls)] ? m.viewRanges[int(cls)].get() : m.densityRanges.get()),
+        rangeAcc_((m.views[int(cls)] ? m.views[int(cls)] : m.density)->tree()) {
     if (m.views[int(cls)])
       view_ = std::make_unique<FloatChannel>(*m.views[int(cls)], m.origin,
                                              m.viewTable[int(cls)].get());
@@ -125,6 +130,30 @@ class GridSampler : public FieldSampler {
 
   double maxOpacity(const Aabb&) override { return 1.0; }  // fillOccupancy serves
 
+  bool blockTauRange(int bx, int by, int bz, float& lo, float& hi) override {
+    if (!ranges_) return false;
+    const BlockRanges::Range r = ranges_->rangeAt(bx, by, bz, rangeAcc_);
+    const float k = m_.tauScale();  // densityToTau is monotone in the density
+    lo = fileio::densityToTau(r.lo, k);
+    hi = fileio::densityToTau(r.hi, k);
+    return true;
+  }
+  bool cellTauRange(int cx, int cy, int cz, float& lo, float& hi) override {
+    if (!ranges_) return false;
+    const FloatChannel& d = view_ ? *view_ : density_;
+    float v[8];
+    d.corners(cx, cy, cz, v);
+    float a = v[0], b = v[0];
+    for (int q = 1; q < 8; ++q) {
+      a = std::min(a, v[q]);
+      b = std::max(b, v[q]);
+    }
+    const float k = m_.tauScale();
+    lo = fileio::densityToTau(a, k);
+    hi = fileio::densityToTau(b, k);
+    return true;
+  }
+
  private:
   openvdb::Vec3s colorVoxel(const openvdb::Coord& c) const {
     if (colorTable_)
@@ -151,6 +180,8 @@ class GridSampler : public FieldSampler {
   std::unique_ptr<FloatChannel> attr_[kNumAttr];
   std::unique_ptr<FloatChannel> geometry_;
   std::unique_ptr<FieldSampler> fallback_;
+  const BlockRanges* ranges_;  // of the grid opacity comes from, when it has a lattice
+  openvdb::tree::ValueAccessor<const openvdb::FloatTree> rangeAcc_;
 };
 
 }  // namespace

@@ -58,6 +58,13 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
     if (m.views[v]) build.run([&m, v] { m.viewTable[v] = std::make_unique<FloatTable>(m.views[v]->tree()); });
   if (m.color)
     build.run([&m] { m.colorTable = std::make_unique<BlockTable<openvdb::Vec3STree>>(m.color->tree()); });
+  const bool lattice = m.density->transform().isLinear() && !m.levelSet;
+  if (lattice) {
+    build.run([&m] { m.densityRanges = std::make_unique<BlockRanges>(m.density->tree()); });
+    for (int v = 0; v < field::kNumRayClasses; ++v)
+      if (m.views[v])
+        build.run([&m, v] { m.viewRanges[v] = std::make_unique<BlockRanges>(m.views[v]->tree()); });
+  }
   if (m.density->transform().isLinear())
     build.run([&m] {
       m.dda = std::make_unique<TreeDda>(*m.density, [&m](float v) { return m.visible(v); });
@@ -97,6 +104,23 @@ std::unique_ptr<SpanWalker> GridSource::makeSpanWalker() const {
 double GridSource::occupiedFraction() const {
   return impl_->dda ? impl_->dda->occupiedFraction() : 1.0;
 }
+bool GridSource::cellLattice(CellLattice& out) const {
+  const Impl& m = *impl_;
+  if (!m.densityRanges) return false;
+  const openvdb::math::Transform& xf = m.density->transform();
+  // index = worldToIndex(origin + local): affine, read off at the origin and unit steps.
+  const openvdb::Vec3d o(m.origin.x, m.origin.y, m.origin.z);
+  const openvdb::Vec3d i0 = xf.worldToIndex(o);
+  for (int c = 0; c < 3; ++c) {
+    openvdb::Vec3d e(0.0);
+    e[c] = 1.0;
+    const openvdb::Vec3d ic = xf.worldToIndex(o + e) - i0;
+    for (int r = 0; r < 3; ++r) out.A[r][c] = ic[r];
+  }
+  for (int r = 0; r < 3; ++r) out.b[r] = i0[r];
+  return true;
+}
+
 bool GridSource::isLevelSet() const { return impl_->levelSet; }
 bool GridSource::writtenByFieldvol() const { return impl_->ours; }
 double GridSource::voxelSize() const { return impl_->voxel; }

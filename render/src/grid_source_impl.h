@@ -4,6 +4,7 @@
 // and the empty-space skipping built over them, and the opacity mapping of a sample.
 #pragma once
 #include "fileio/grid_contract.h"
+#include "grid_block_ranges.h"
 #include "grid_block_table.h"
 #include "render/grid_source.h"
 #include "tree_dda.h"
@@ -45,6 +46,8 @@ struct GridSource::Impl {
   std::unique_ptr<FloatTable> densityTable, geometryTable, attrTable[kNumAttr];
   std::unique_ptr<FloatTable> viewTable[field::kNumRayClasses];
   std::unique_ptr<BlockTable<openvdb::Vec3STree>> colorTable;
+  // Value ranges per 8^3 block of the density and view grids (fog with a cell lattice).
+  std::unique_ptr<BlockRanges> densityRanges, viewRanges[field::kNumRayClasses];
 
   // What one Delta step of a sampled density does: sigma * Delta in our files (the grid
   // contract's mapping), (absorb + scatter) * density per voxel in third-party fog.

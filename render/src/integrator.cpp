@@ -37,6 +37,13 @@ Marcher::Marcher(const FieldSource& src, const OccupancyGrid& occ, const Integra
   reflectOffset_ = 2 * std::max(step_, src.defaultStep());
   cacheSpread_ = float(s.shadowCacheSpread);
   for (const LightDesc& L : s.lights) toLight_.push_back(-glm::normalize(vec3(L.direction)));
+  const bool adaptive = s.stepping == Stepping::Adaptive && s.mode == RenderMode::Dvr;
+  cells_ = adaptive && src.cellLattice(lattice_);
+  if (adaptive && !cells_ && !occ.bounds().empty()) {
+    float lo, hi;
+    intervals_ = src.makeSampler()->tauRange(occ.bounds(), lo, hi);
+    tolTau_ = s.tolerance > 0 ? s.tolerance : 1.0 / 255;
+  }
   if (s.shadows && s.shadowCache && !occ.bounds().empty()) {
     double spacing = s.shadowCacheSpacing > 0 ? s.shadowCacheSpacing : shadowStep_;
     for (size_t l = 0; l < s.lights.size(); ++l)

@@ -36,22 +36,31 @@ float Marcher::shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromS
       if (!std::isinf(tau)) break;
     }
     if (k == kSurfaceExit) return 0.f;
-    tStart = std::max(tStart, k * step_);
+    // The adaptive schedules sample the ray's first piece anywhere in it (the fixed
+    // lattice at its midpoint, half a step out): they start where the probe left matter.
+    tStart = std::max(tStart, (cells_ || intervals_) ? (k + 0.5) * step_ : k * step_);
   }
-  Spans sp;
-  sp.begin(c.shadowWalk.get(), ray, tStart, t1);
-  // Midpoint rule: sample k stands for [t0 + k h, t0 + (k + 1) h] (starting a whole
-  // step out would drop the first half step of optical depth next to the point).
-  double t = tStart + 0.5 * shadowStep_;
+  // The fixed lattice by the midpoint rule: sample k stands for [t0 + k h, t0 + (k + 1) h]
+  // (starting a whole step out would drop the first half step of optical depth next to
+  // the point); or the cell walk, exact for the trilinear model.
+  FieldSampler* S = c.view[int(RayClass::Shadow)];
+  SampleSchedule sched;
+  beginSamples(sched, c.shadowWalk.get(), S, ray, tStart + 0.5 * shadowStep_, tStart, t1, false,
+               shadowStep_, shadowRatio_);
   int batch = 8;  // grows: dense media end a shadow ray after a few samples
-  while (t < t1 && T > 1e-3f) {
-    int m = gather(sp, ray, t, t1, shadowStep_, batch, c.sx, c.sy, c.sz, nullptr);
+  while (T > 1e-3f) {
+    int m = sched.next(batch, c.sx, c.sy, c.sz, c.st, c.srat, c.sseq);
     if (!m) break;
-    c.view[int(RayClass::Shadow)]->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
+    S->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
     c.n.shadow += m;
     float tau = 0.f;
-    for (int i = 0; i < m; ++i) tau += c.sop[i];
-    T *= std::exp(-tau * shadowRatio_);  // one exp per batch
+    if (cells_ || intervals_) {
+      for (int i = 0; i < m; ++i) tau += c.sop[i] * c.srat[i];
+      T *= std::exp(-tau);  // one exp per batch
+    } else {
+      for (int i = 0; i < m; ++i) tau += c.sop[i];
+      T *= std::exp(-tau * shadowRatio_);
+    }
     batch = std::min(K, batch * 2);
   }
   return T;
@@ -117,7 +126,7 @@ void Marcher::shade(Context& c, int m, const dvec3& viewDir) const {
           T = surface ? shadow(c, p, L, true)
               : caches_.empty()
                   ? shadow(c, p, L)
-                  : caches_[li]->lookup(p, cacheSpread_, [&](const dvec3& v) { return shadow(c, v, L); });
+                  : caches_[li]->lookup(p, c.refining ? 1.f : cacheSpread_, [&](const dvec3& v) { return shadow(c, v, L); });
           const float recv = std::min(std::max(c.recv[q], 0.f), 1.f);
           if (recv < 1.f) T = 1.f - recv * (1.f - T);  // receives_shadows
         }

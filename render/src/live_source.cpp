@@ -7,6 +7,7 @@
 #include "field/tape.h"
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_map>
 #include <stdexcept>
 #include <vector>
@@ -71,6 +72,7 @@ class LiveSampler : public FieldSampler {
       geometryValue_ = std::make_unique<field::BatchEvaluator>(c_->geometry.tape);
     }
     interval_ = std::make_unique<field::IntervalEvaluator>(c_->anyOpacity);
+    if (!op_.constant) ownInterval_ = std::make_unique<field::IntervalEvaluator>(op_.program);
     scratch_.resize(field::BatchEvaluator::kLanes);
   }
 
@@ -106,6 +108,16 @@ class LiveSampler : public FieldSampler {
     }
   }
 
+  bool tauRange(const Aabb& b, float& lo, float& hi) override {
+    field::Interval r(op_.value);
+    if (!op_.constant) r = ownInterval_->eval({b.lo.x, b.hi.x}, {b.lo.y, b.hi.y}, {b.lo.z, b.hi.z});
+    const double olo = std::clamp(r.lo, 0.0, 1.0), ohi = std::clamp(r.hi, 0.0, 1.0);
+    if (!(olo <= ohi)) return false;  // (NaN bounds: unknown)
+    lo = float(-std::log1p(-olo));     // tau = -ln(1 - O), monotone; O = 1 gives inf
+    hi = float(-std::log1p(-ohi));
+    return true;
+  }
+
   // Bounds every class's opacity: one occupancy grid serves every class of rays.
   double maxOpacity(const Aabb& b) override {
     if (c_->anyOpacity.isConstant()) return std::clamp<double>(c_->anyOpacity.constantValue(), 0, 1);
@@ -123,6 +135,7 @@ class LiveSampler : public FieldSampler {
   std::unique_ptr<field::GradientEvaluator> gradient_;
   std::unique_ptr<field::BatchEvaluator> geometryValue_;
   std::unique_ptr<field::IntervalEvaluator> interval_;
+  std::unique_ptr<field::IntervalEvaluator> ownInterval_;  // this class's opacity
   std::vector<float> scratch_;
 };
 

@@ -11,6 +11,7 @@
 #include "light_cache.h"
 #include "render/integrator.h"
 #include "render/occupancy.h"
+#include "sample_schedule.h"
 
 #include <algorithm>
 #include <cmath>
@@ -73,9 +74,12 @@ struct Context {
   std::vector<std::unique_ptr<SpanWalker>> nested;
   std::function<std::unique_ptr<SpanWalker>()> makeWalker;
   float x[K], y[K], z[K], t[K], op[K], w[K];
+  float rat[K];  // per sample: the length it stands for / Delta (sample_schedule.h)
+  int seq[K];    // per sample: consecutive exactly where the pieces adjoin
   float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
   float refl[K], refr[K], ior[K], recv[K];
-  float sx[K], sy[K], sz[K], sop[K];
+  float sx[K], sy[K], sz[K], sop[K], st[K], srat[K];
+  int sseq[K];
   int idx[K];
   // Listed samples that are opaque (alpha 1: a hard surface, such as a level set's
   // inside): lit from where their shadow ray leaves the matter they lie in.
@@ -83,6 +87,10 @@ struct Context {
   float lum[K];  // the illumination L at shaded samples (render/npr.h)
   std::unique_ptr<field::BatchEvaluator> npr[4];  // opacity, red, green, blue
   Counters n;
+  // Rendering the extra samples of adaptive anti-aliasing: the light cache interpolates
+  // everywhere (the pixel's first sample took the exact shadow rays its spread asked for;
+  // the extra samples resolve geometry within the pixel and are averaged).
+  bool refining = false;
   ShadingBlock block() {
     std::fill(recv, recv + K, 1.f);  // sources without receives_shadows leave it
     return {r, g, b, ka, kd, ks, shin, gx, gy, gz, refl, refr, ior, recv};
@@ -99,6 +107,21 @@ class Marcher {
   Marcher(const FieldSource& src, const OccupancyGrid& occ, const IntegratorSettings& s);
 
   double step() const { return step_; }
+  bool cells() const { return cells_; }
+  bool intervals() const { return intervals_; }
+
+  // A ray's samples (sample_schedule.h) over [tStart, tFar]: the cell walk from tStart
+  // where the marcher has one, else the fixed lattice from its first sample tFixed (a
+  // jitter, half a step) in the walker's spans from tStart.
+  void beginSamples(SampleSchedule& q, SpanWalker* w, FieldSampler* S, const Ray& ray,
+                    double tFixed, double tStart, double tFar, bool primary, double step,
+                    float ratio) const {
+    if (cells_) q.beginCells(w, ray, tStart, tFar, lattice_, S, delta_, primary, origin_);
+    else if (intervals_)  // shadow rays: 4 times the tolerance, pieces down to a quarter
+      q.beginIntervals(w, ray, tStart, tFar, step, S, delta_, primary ? tolTau_ : 4 * tolTau_,
+                       primary ? 4 : 2, origin_);
+    else q.beginFixed(w, ray, tFixed, tStart, tFar, step, ratio, origin_);
+  }
 
   // lighting.cpp
   // Transmittance from p towards the light through the whole source. `fromSurface`: p
@@ -199,6 +222,13 @@ class Marcher {
   float cacheSpread_ = 0.3f;
   std::vector<vec3> toLight_;  // per light: the unit direction towards a directional one
   std::vector<std::unique_ptr<LightCache>> caches_;
+  // The cell walk (sample_schedule.h) for dvr's primary rays and every shadow ray where
+  // the source has a lattice;
+  bool cells_ = false;
+  CellLattice lattice_{};
+  // The interval bisection (sample_schedule.h) where the source bounds tau over boxes.
+  bool intervals_ = false;
+  double tolTau_ = 0;
 };
 
 }  // namespace detail

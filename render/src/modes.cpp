@@ -11,13 +11,13 @@ namespace detail {
 
 void Marcher::dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, float jitter,
                      float* out, float& depth) const {
-  double t = tNear + jitter * step_;
   float A = 0.f, C[3] = {0, 0, 0};
   int batch = 8;
-  Spans sp;
-  sp.begin(c.walk.get(), ray, tNear, tFar);
-  while (t < tFar && A < termAlpha_) {
-    int m = gather(c, sp, ray, t, tFar, batch);
+  SampleSchedule sched;
+  beginSamples(sched, c.walk.get(), c.sampler.get(), ray, tNear + jitter * step_, tNear, tFar, true,
+               step_, ratio_);
+  while (A < termAlpha_) {
+    int m = sched.next(batch, c.x, c.y, c.z, c.t, c.rat, c.seq);
     batch = std::min(K, batch * 2);
     if (!m) break;
     c.sampler->opticalDepth(c.x, c.y, c.z, c.op, m);
@@ -44,7 +44,7 @@ void Marcher::dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, floa
     for (int k = 0; k < 4; ++k) c.npr[k]->evalWithVars(px, py, pz, vars, res[k], size_t(cnt));
     for (int q = 0; q < cnt && A < termAlpha_; ++q) {
       float o = std::min(std::max(res[0][q], 0.f), 1.f);
-      float a = o >= 1.f ? 1.f : -std::expm1(std::log1p(-o) * ratio_);
+      float a = o >= 1.f ? 1.f : -std::expm1(std::log1p(-o) * c.rat[c.idx[q]]);
       if (!(a > 0.f)) continue;
       float w = (1.f - A) * a;
       if (depth == INFINITY && A + w > 0.5f) depth = c.t[c.idx[q]];

@@ -4,6 +4,7 @@
 // rays under the ray-tree depth control.
 #include "marcher.h"
 
+#include <climits>
 #include <limits>
 #include <new>
 #include <type_traits>
@@ -14,24 +15,25 @@ namespace detail {
 void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter, int level,
                     int nest, float pathW, bool refract, bool startsInside, float* out,
                     float* depth, bool leavesShell) const {
-  double t = tNear + jitter * step_;
+  const double t = tNear + jitter * step_;
   // A reflected ray starts a little out from where it was reflected; matter right at
   // its start (contiguous from it, at most kShellSkip steps) is the reflecting
   // object's own shell, which the incoming ray has already composited: skipped, or a
   // mirror whose opacity ramp is thicker than the offset would see itself.
   double skipUntil = leavesShell ? tNear + kShellSkip * step_ : -INFINITY;
-  double lastSkipped = tNear - step_;
+  int lastSkipped = -1;  // seq of the last shell sample skipped
   float T = 1.f, C[3] = {0, 0, 0}, bgSec = 0.f;
   const float Tend = float(1.0 - termAlpha_);
   int batch = 8;  // grows to K: opaque matter ends a ray after a few samples
   SpanWalker* walker = c.walker(nest);
-  Spans sp;
-  sp.begin(walker, ray, tNear, tFar);
+  SampleSchedule sched;
+  beginSamples(sched, walker, c.view[int(level > 0 ? RayClass::Secondary : RayClass::Primary)],
+               ray, t, tNear, tFar, true, step_, ratio_);
   c.n.maxLevel = std::max(c.n.maxLevel, level);
   // The medium: index of the last sample's matter, and the last sample itself.
   float curIor = 1.f;
   bool inside = false, first = startsInside;
-  double prevT = -INFINITY;
+  int prevSeq = INT_MIN;
   dvec3 prevP(0), prevN(0);
   bool prevHasN = false;
   float prevRefr = 0.f;
@@ -149,8 +151,8 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
   };
   for (;;) {
     int m = 0;
-    if (t < tFar && T > Tend) {
-      m = gather(c, sp, ray, t, tFar, batch);
+    if (T > Tend) {
+      m = sched.next(batch, c.x, c.y, c.z, c.t, c.rat, c.seq);
       batch = std::min(K, batch * 2);
     }
     if (!m) {
@@ -169,10 +171,10 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
       // Alphas first (front to back), so only samples before termination are shaded.
       float Tsim = T;
       for (int i = 0; i < m && Tsim > Tend; ++i) {
-        float a = alphaOf(c.op[i], ratio_);
+        float a = alphaOf(c.op[i], c.rat[i]);
         if (skipUntil > -INFINITY) {
-          if (a > 0.f && c.t[i] < skipUntil && c.t[i] - lastSkipped < 1.5 * step_) {
-            lastSkipped = c.t[i];
+          if (a > 0.f && c.t[i] < skipUntil && c.seq[i] == lastSkipped + 1) {
+            lastSkipped = c.seq[i];
             continue;
           }
           skipUntil = -INFINITY;
@@ -199,7 +201,7 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
     for (int q = 0; q < cnt && T > Tend; ++q) {
       const int i = c.idx[q];
       const double ts = c.t[i];
-      if (!(ts - prevT < 1.5 * step_)) {  // a gap: the previous run of matter ended
+      if (c.seq[i] != prevSeq + 1) {  // a gap: the previous run of matter ended
         if (exitEvent()) {
           restart = true;
           break;
@@ -236,7 +238,7 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
         for (int k = 0; k < 3; ++k) C[k] += w * col[k];
       }
       T *= 1.f - c.w[q];
-      prevT = ts;
+      prevSeq = c.seq[i];
       prevP = p;
       prevN = N;
       prevHasN = hasN;
@@ -274,9 +276,10 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
       break;
     tNear = std::max(t0, 0.0);
     tFar = t1;
-    sp.begin(walker, ray, tNear, tFar);
-    t = tNear + step_;
-    prevT = tNear;
+    // (the fixed lattice: its first sample a step out stands for the ray from half a step)
+    if (cells_ || intervals_) tNear += 0.5 * step_;
+    beginSamples(sched, walker, sampler(), ray, tNear + step_, tNear, tFar, true, step_, ratio_);
+    prevSeq = -1;
     batch = 8;
   }
   out[0] = C[0];

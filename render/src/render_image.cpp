@@ -62,63 +62,144 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
                        float(settings.background.z)};
   std::atomic<int> rowsDone{0};
   const int spp = std::max(1, settings.spp);
-  const int sq = int(std::ceil(std::sqrt(double(spp))));
+  const bool adaptive = settings.adaptivePixels && settings.tolerance > 0;
+  const int passes = adaptive ? 2 : 1;
   int fx0, fy0, fx1, fy1;
   camera.footprint(occ->bounds(), fx0, fy0, fx1, fy1);
+  auto rowDone = [&] {
+    const int done = ++rowsDone;
+    if (settings.progress) settings.progress(double(done) / (double(passes) * settings.height));
+  };
+  // The mean of `count` samples of pixel (x, y) in n x n strata, each jittered by a hash
+  // of (pixel, sample number, seed), so every run and thread count gives the same image
+  // (`centre`: one sample at the centre); `first` numbers the samples (each refinement
+  // level its own). The first sample along each ray is jittered the same way (the fixed
+  // lattice only).
+  auto pixelMean = [&](Context& c, int x, int y, int n, int count, int first, bool centre,
+                       float* mean, float* depth) {
+    const uint32_t pix = uint32_t(y) * uint32_t(settings.width) + uint32_t(x);
+    float acc[4] = {0, 0, 0, 0};
+    for (int s = 0; s < count; ++s) {
+      const uint32_t id = uint32_t(first + s);
+      float jx = 0.5f, jy = 0.5f;
+      if (!centre) {
+        jx = (float(s % n) + uniform(pix, id, settings.seed)) / n;
+        jy = (float((s / n) % n) + uniform(pix, id, settings.seed + 7)) / n;
+      }
+      const float jt = settings.jitter ? uniform(pix, id, settings.seed + 13) : 0.5f;
+      Ray ray = camera.ray(x + jx, y + jy);
+      float out[4] = {0, 0, 0, 0};
+      float d = INFINITY;
+      double t0, t1;
+      ++c.n.rays;
+      if (!occ->bounds().empty() && intersect(ray, occ->bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1)) {
+        switch (settings.mode) {
+          case RenderMode::Dvr: marcher.dvr(c, ray, t0, t1, jt, out, d, t0 <= 0.0); break;
+          case RenderMode::Mip: marcher.mip(c, ray, t0, t1, jt, out, d); break;
+          case RenderMode::Iso: marcher.iso(c, ray, t0, t1, jt, out, d); break;
+        }
+      }
+      for (int k = 0; k < 4; ++k) acc[k] += out[k];
+      if (depth) *depth = std::min(*depth, d);
+    }
+    for (int k = 0; k < 4; ++k) mean[k] = acc[k] / count;
+  };
+  const int sq = int(std::ceil(std::sqrt(double(spp))));
+  const tbb::blocked_range2d<int> tiles(0, settings.height, 8, 0, settings.width, 8);
+  // Pass 1: every pixel, `spp` samples (one at the centre, or in sq x sq strata).
   arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, settings.height, 8, 0, settings.width, 8),
-        [&](const tbb::blocked_range2d<int>& r) {
-          Context& c = contexts.local();
-          for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
-            for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
-              float acc[4] = {0, 0, 0, 0};
-              float depth = INFINITY;
-              uint32_t pix = uint32_t(y) * uint32_t(settings.width) + uint32_t(x);
-              // Outside the bounds' footprint no ray meets them.
-              const bool inFootprint = x >= fx0 && x < fx1 && y >= fy0 && y < fy1;
-              if (!inFootprint) c.n.rays += uint64_t(spp);
-              for (int s = 0; inFootprint && s < spp; ++s) {
-                // Stratified sub-pixel position, jittered first sample along the ray.
-                float jx = 0.5f, jy = 0.5f;
-                if (spp > 1) {
-                  jx = (float(s % sq) + uniform(pix, s, settings.seed)) / sq;
-                  jy = (float((s / sq) % sq) + uniform(pix, s, settings.seed + 7)) / sq;
-                }
-                float jt = uniform(pix, s, settings.seed + 13);
-                Ray ray = camera.ray(x + jx, y + jy);
-                float out[4] = {0, 0, 0, 0};
-                float d = INFINITY;
-                double t0, t1;
-                ++c.n.rays;
-                if (!occ->bounds().empty() && intersect(ray, occ->bounds(), 0.0, std::numeric_limits<double>::infinity(), t0, t1)) {
-                  switch (settings.mode) {
-                    case RenderMode::Dvr: marcher.dvr(c, ray, t0, t1, jt, out, d, t0 <= 0.0); break;
-                    case RenderMode::Mip: marcher.mip(c, ray, t0, t1, jt, out, d); break;
-                    case RenderMode::Iso: marcher.iso(c, ray, t0, t1, jt, out, d); break;
-                  }
-                }
-                for (int k = 0; k < 4; ++k) acc[k] += out[k];
-                depth = std::min(depth, d);
-              }
-              float* p = img.px(x, y);
-              for (int k = 0; k < 4; ++k) p[k] = acc[k] / spp;
-              if (composite) {  // the background under the remaining transmittance
-                const float T = 1.f - p[3];
-                p[0] += bg[0] * T;
-                p[1] += bg[1] * T;
-                p[2] += bg[2] * T;
-                p[3] = 1.f;
-              }
-              if (settings.depth) img.depth[pix] = depth;
-            }
-            if (r.cols().end() == settings.width) {
-              int done = ++rowsDone;
-              if (settings.progress) settings.progress(double(done) / settings.height);
-            }
+    tbb::parallel_for(tiles, [&](const tbb::blocked_range2d<int>& r) {
+      Context& c = contexts.local();
+      for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
+        for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
+          float* p = img.px(x, y);
+          float depth = INFINITY;
+          // Outside the bounds' footprint no ray meets them.
+          if (x >= fx0 && x < fx1 && y >= fy0 && y < fy1) {
+            pixelMean(c, x, y, sq, spp, 0, spp == 1, p, &depth);
+          } else {
+            c.n.rays += uint64_t(spp);
+            p[0] = p[1] = p[2] = p[3] = 0.f;
           }
-        });
+          if (settings.depth) img.depth[size_t(y) * settings.width + x] = depth;
+        }
+        if (r.cols().end() == settings.width) rowDone();
+      }
+    });
   });
+  // Pass 2 (adaptive anti-aliasing): a pixel that differs from the mean of its two
+  // neighbours along some direction by more than the tolerance (any channel of
+  // premultiplied RGBA: silhouettes, hard shadow edges, checkerboards; not a smooth
+  // gradient) gets 2^2, then 4^2, 8^2 ... stratified samples until
+  // two successive levels agree within the tolerance or the level reaches maxSpp; the
+  // pixel is the last level's mean. Decided on pass 1's image, written to a copy.
+  std::atomic<uint64_t> refined{0}, capped{0};
+  std::vector<double> sqErr(size_t(settings.height), 0.0);
+  if (adaptive) {
+    const std::vector<float> first(img.rgba.begin(), img.rgba.end());
+    const float tol = float(settings.tolerance);
+    const int W = settings.width, H = settings.height;
+    auto at = [&](int x, int y) { return &first[(size_t(y) * W + x) * 4]; };
+    const int maxN = std::max(2, int(std::floor(std::sqrt(double(std::max(4, settings.maxSpp))))));
+    arena.execute([&] {
+      tbb::parallel_for(tiles, [&](const tbb::blocked_range2d<int>& r) {
+        Context& c = contexts.local();
+        for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
+          double rowErr = 0;
+          for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
+            if (!(x >= fx0 && x < fx1 && y >= fy0 && y < fy1)) continue;
+            // The second difference across the pixel along x, y and both diagonals: 0 for
+            // a smooth (linear) gradient, large at an edge or a feature below a pixel.
+            const float* p0 = at(std::min(std::max(x, 0), W - 1), y);
+            float contrast = 0.f;
+            static const int kDir[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
+            for (const auto& dxy : kDir) {
+              const float* a = at(std::min(std::max(x - dxy[0], 0), W - 1),
+                                  std::min(std::max(y - dxy[1], 0), H - 1));
+              const float* b = at(std::min(std::max(x + dxy[0], 0), W - 1),
+                                  std::min(std::max(y + dxy[1], 0), H - 1));
+              for (int k = 0; k < 4; ++k)
+                contrast = std::max(contrast, std::fabs(p0[k] - 0.5f * (a[k] + b[k])));
+            }
+            if (!(contrast > tol)) continue;
+            c.refining = true;
+            float prev[4] = {p0[0], p0[1], p0[2], p0[3]}, cur[4];
+            int used = spp;
+            float diff = 0.f;
+            for (int n = std::max(2, 2 * sq); n <= std::max(maxN, 2 * sq); n *= 2) {
+              pixelMean(c, x, y, n, n * n, used, false, cur, nullptr);
+              used += n * n;
+              diff = 0.f;
+              for (int k = 0; k < 4; ++k) diff = std::max(diff, std::fabs(cur[k] - prev[k]));
+              std::copy(cur, cur + 4, prev);
+              if (diff <= tol) break;
+              if (2 * n > maxN) {
+                ++capped;
+                break;
+              }
+            }
+            ++refined;
+            c.refining = false;
+            rowErr += double(diff) * diff;
+            std::copy(cur, cur + 4, img.px(x, y));
+          }
+          sqErr[size_t(y)] += rowErr;
+          if (r.cols().end() == settings.width) rowDone();
+        }
+      });
+    });
+  }
+  if (composite) {  // the background under the remaining transmittance
+    for (int y = 0; y < settings.height; ++y)
+      for (int x = 0; x < settings.width; ++x) {
+        float* p = img.px(x, y);
+        const float T = 1.f - p[3];
+        p[0] += bg[0] * T;
+        p[1] += bg[1] * T;
+        p[2] += bg[2] * T;
+        p[3] = 1.f;
+      }
+  }
   if (stats) {
     *stats = RenderStats();
     for (const Context& c : contexts) {
@@ -130,6 +211,13 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
       stats->bends += c.n.bends;
       stats->maxLevel = std::max(stats->maxLevel, c.n.maxLevel);
     }
+    stats->cellWalk = marcher.cells();
+    stats->intervalBisection = marcher.intervals();
+    stats->refinedPixels = refined;
+    stats->cappedPixels = capped;
+    double e = 0;
+    for (double v : sqErr) e += v;
+    stats->pixelErrorRms = std::sqrt(e / (double(settings.width) * settings.height));
     stats->occupiedFraction = ownWalker ? source.occupiedFraction() : occ->fractionOccupied();
     stats->seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

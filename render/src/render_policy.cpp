@@ -19,6 +19,9 @@ InputKind inputKind(const std::string& input, const std::string& volume) {
 void applyStepPolicy(InputKind kind, const InputScales& scales, const StepRequest& request,
                      IntegratorSettings& settings) {
   const bool gridFile = kind == InputKind::GridFile;
+  settings.stepping = request.fixedSteps || request.step > 0 || request.stepVoxels > 0
+                          ? Stepping::Fixed
+                          : Stepping::Adaptive;
   settings.step = request.step > 0 ? request.step : scales.sceneStep;
   if (request.shadowStepFactor > 0) settings.shadowStepFactor = request.shadowStepFactor;
   if (request.stepVoxels < 0) throw std::runtime_error("--step-voxels must be positive");
@@ -40,6 +43,11 @@ void applyStepPolicy(InputKind kind, const InputScales& scales, const StepReques
   // The light cache's exact-ray fallback: a third-party fog has no hard surfaces (fog
   // sphere: RMSE 0.0092 -> 0.0085 for +40% time, so off by default; the Blender smoke:
   // 0.0122 -> 0.0075 with --shadow-spread 0.3).
+  // The cell walk on a grid file: the light cache one voxel apart (fog sphere, 512^2:
+  // RMSE 0.0192 -> 0.0064 against exact shadow rays' 0.0033, for 1.9x the shadow
+  // samples; bench/render_vs_vdb_render.sh's reference).
+  if (gridFile && settings.stepping == Stepping::Adaptive && scales.voxelSize > 0)
+    settings.shadowCacheSpacing = scales.voxelSize;
   settings.shadowCacheSpread = request.shadowSpread >= 0 ? request.shadowSpread
                                : gridFile                ? 1.0
                                                          : 0.3;

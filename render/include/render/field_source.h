@@ -60,6 +60,31 @@ class FieldSampler {
                       size_t n) = 0;
   // Conservative upper bound of the opacity over a box (used for empty-space skipping).
   virtual double maxOpacity(const Aabb& box) = 0;
+  // Conservative bounds [lo, hi] of the optical depth per Delta over a box in the
+  // samplers' local frame (live fields: the interval evaluator on this class's opacity).
+  // false: not known (the integrator then marches the fixed lattice).
+  virtual bool tauRange(const Aabb& /*localBox*/, float& /*lo*/, float& /*hi*/) { return false; }
+  // Sources with a cell lattice (FieldSource::cellLattice): the range [lo, hi] of the
+  // optical depth per Delta that samples inside the cells of lattice block (bx, by, bz)
+  // (index coordinates [8 b, 8 b + 8) per axis) can take. false: not known.
+  virtual bool blockTauRange(int /*bx*/, int /*by*/, int /*bz*/, float& /*lo*/, float& /*hi*/) {
+    return false;
+  }
+  // The same for one cell (cx, cy, cz) (index coordinates [c, c + 1]): the range of its
+  // eight corner values, which bounds the trilinear interpolant inside it.
+  virtual bool cellTauRange(int /*cx*/, int /*cy*/, int /*cz*/, float& /*lo*/, float& /*hi*/) {
+    return false;
+  }
+};
+
+// The lattice on which a source's optical depth is the trilinear interpolant of values at
+// integer index coordinates (grids: the voxel centres): index = A * local + b, with local
+// the samplers' coordinates (relative to FieldSource::origin()). Inside one unit cell the
+// optical depth along a ray is a cubic in the ray parameter, so two-point Gauss-Legendre
+// integrates it exactly; the integrator's cell walk does that (sample_schedule.h).
+struct CellLattice {
+  double A[3][3];  // A[r][c]: index axis r from local axis c
+  double b[3];
 };
 
 // Per-thread, per-ray empty-space skipping: the intervals of a ray outside which the
@@ -110,6 +135,9 @@ class FieldSource {
   // hierarchical DDA over the tree's active topology). nullptr (the default): the
   // integrator walks its uniform occupancy grid (maxOpacity / fillOccupancy).
   virtual std::unique_ptr<SpanWalker> makeSpanWalker() const { return nullptr; }
+  // The lattice of cellLattice above; false (the default): the optical depth is not
+  // trilinear on a lattice (live fields, level sets, non-linear transforms).
+  virtual bool cellLattice(CellLattice& /*out*/) const { return false; }
   // Fraction of the bounds the source's own walker may visit (statistics only).
   virtual double occupiedFraction() const { return 1.0; }
   virtual bool fillOccupancy(const dvec3& /*origin*/, const dvec3& /*cell*/,

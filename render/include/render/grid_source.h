@@ -61,6 +61,8 @@ class GridSource : public FieldSource {
   RayTreeLimits rayTree() const override;  // the fallback's (the live scene's)
   std::unique_ptr<SpanWalker> makeSpanWalker() const override;
   double occupiedFraction() const override;
+  // Fog grids with an affine transform (not level sets): the density's index lattice.
+  bool cellLattice(CellLattice& out) const override;
   bool fillOccupancy(const dvec3& origin, const dvec3& cell, const int* n,
                      unsigned char* occ) const override;
 

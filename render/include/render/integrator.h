@@ -31,10 +31,23 @@ struct LightDesc {
 
 enum class RenderMode { Dvr, Mip, Iso };
 
+// How dvr places its samples along a ray. Adaptive: the cell walk on sources with a
+// cell lattice (grids: transmittance exact for the trilinear model, no step parameter),
+// the fixed lattice elsewhere; Fixed: always the lattice of `step` (with the jittered
+// first sample), as `render --step` asks.
+enum class Stepping { Adaptive, Fixed };
+
 struct IntegratorSettings {
   int width = 512, height = 512;
-  int spp = 1;
+  int spp = 1;  // every pixel: one sample at its centre, or spp stratified samples
+  // The error allowed per pixel and channel of premultiplied RGBA: the interval
+  // bisection's budget per piece of a ray (live fields), and with adaptivePixels the
+  // refinement's stopping rule (render_image.cpp).
+  double tolerance = 1.0 / 255;
+  bool adaptivePixels = false;  // adaptive anti-aliasing (render --anti-alias)
+  int maxSpp = 64;  // the refinement's cap per pixel
   double step = 0;          // world units; 0: the source's default step
+  Stepping stepping = Stepping::Adaptive;
   RenderMode mode = RenderMode::Dvr;
   std::vector<double> isoLevels;
   float isoAlpha = 0.5f;    // opacity of each iso-surface
@@ -70,6 +83,10 @@ struct IntegratorSettings {
   // The scene's tuple transfer function (render/npr.h), applied after lighting in dvr
   // mode on both paths; nullptr: none.
   std::shared_ptr<const NprProgram> npr;
+  // The fixed lattice's first sample along each ray: jittered by a hash of (pixel,
+  // sample, seed) (the stochastic sampler: noise instead of banding), or, by default,
+  // half a step in (deterministic).
+  bool jitter = false;
   uint32_t seed = 1;
   int threads = 0;          // 0: all cores
   std::function<void(double)> progress;  // fraction done, from any thread
@@ -85,6 +102,13 @@ struct RenderStats {
   uint64_t bends = 0;            // refraction / total-internal-reflection events
   int maxLevel = 0;              // deepest ray-tree level reached
   double occupiedFraction = 0;   // of the empty-space grid
+  bool cellWalk = false;         // dvr sampled by the cell walk (else the fixed lattice)
+  bool intervalBisection = false;  // ... or by the interval bisection (live fields)
+  uint64_t refinedPixels = 0;    // adaptive anti-aliasing: pixels given more samples
+  uint64_t cappedPixels = 0;     // ... of which reached maxSpp before the tolerance
+  // The estimated RMS error of the image from the anti-aliasing (over all pixels: the
+  // last level's change at refined pixels, 0 elsewhere).
+  double pixelErrorRms = 0;
 };
 
 fileio::Image renderImage(const FieldSource& source, const Camera& camera,

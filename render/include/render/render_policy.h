@@ -35,9 +35,13 @@ struct StepRequest {
   double stepVoxels = 0;        // voxels of the grids (--step-voxels); wins over step
   double shadowStepFactor = 0;  // shadow step / step (--shadow-step)
   double shadowSpread = -1;     // the light cache's exact-ray threshold (--shadow-spread)
+  bool fixedSteps = false;      // the fixed lattice even where the cell walk applies
 };
 
-// Sets settings.step, shadowStepFactor and shadowCacheSpread. The step: stepVoxels
+// Sets settings.stepping, step, shadowStepFactor and shadowCacheSpread. Stepping is
+// Adaptive (the cell walk where the source has a lattice) unless a step is asked for
+// (step, stepVoxels) or fixedSteps; the step is then the lattice's, else the nominal
+// step (offsets of secondary rays, the light cache's spacing). The step: stepVoxels
 // voxels, else the requested step, else the scene's step, else Delta; a grid file
 // marches 2 voxels with shadow rays at the same step (factor 1) unless told otherwise.
 // The spread: 0.3 for scenes, 1 (never an exact ray) for a grid file. Throws
