@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
   bool quiet = false, noShadows = false, depth = false, flat = false, exactShadows = false;
   bool fixedSteps = false, antiAlias = false, jitter = false;
   double tolerance = 1.0 / 255;
-  int maxSpp = 64;
+  int maxSpp = 256;
   double shadowStep = 0;
   double shadowSpread = -1;  // -1: the default for the input
   app.add_option("input", input, "Scene file (.cvg) or grid file (.vdb)")->required();
@@ -111,9 +111,9 @@ int main(int argc, char** argv) {
                  "Error allowed per pixel and channel of premultiplied RGBA (default 1/255): "
                  "the live fields' interval bisection budget, and --anti-alias's stopping rule");
   app.add_flag("--anti-alias", antiAlias,
-               "Adaptive anti-aliasing: pixels at edges and sub-pixel features get 4, 16, 64 "
+               "Adaptive anti-aliasing: pixels at edges and sub-pixel features get 4, 16, 64, 256 "
                "stratified samples until two levels agree within --tolerance");
-  app.add_option("--max-spp", maxSpp, "--anti-alias: the cap of samples per pixel (default 64)");
+  app.add_option("--max-spp", maxSpp, "--anti-alias: the cap of samples per pixel (default 256)");
   app.add_flag("--jitter", jitter,
                "The stochastic sampler: the fixed lattice's first sample along each ray "
                "jittered per pixel sample (noise instead of banding; the default until the cell "

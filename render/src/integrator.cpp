@@ -68,6 +68,43 @@ bool refractDirection(const dvec3& d, const dvec3& n, double n1, double n2, dvec
   return true;
 }
 
+double adaptiveOpticalDepth(const FieldSource& source, const dvec3& from, const dvec3& to,
+                            double step, double tolerance, bool primary, uint64_t* samples) {
+  const bool ownWalker = source.makeSpanWalker() != nullptr;
+  const std::unique_ptr<OccupancyGrid> grid =
+      ownWalker ? std::make_unique<OccupancyGrid>(source, OccupancyGrid::BoundsOnly())
+                : std::make_unique<OccupancyGrid>(source);
+  const OccupancyGrid& occ = *grid;
+  IntegratorSettings s;
+  s.step = step;
+  s.tolerance = tolerance;
+  s.shadows = false;
+  const detail::Marcher marcher(source, occ, s);
+  if (!marcher.cells() && !marcher.intervals()) return NAN;
+  std::unique_ptr<SpanWalker> walker = ownWalker ? source.makeSpanWalker()
+                                                 : std::make_unique<OccupancyWalker>(occ);
+  std::unique_ptr<FieldSampler> S = source.makeSampler(primary ? RayClass::Primary : RayClass::Shadow);
+  const double len = glm::length(to - from);
+  if (!(len > 0)) return 0;
+  const Ray ray{from, (to - from) / len};
+  double t0, t1;
+  if (!intersect(ray, occ.bounds(), 0.0, len, t0, t1)) return 0;
+  detail::SampleSchedule q;
+  const double h = primary ? marcher.step() : marcher.step() * std::max(1.0, s.shadowStepFactor);
+  marcher.beginSamples(q, walker.get(), S.get(), ray, t0, t0, t1, primary, h, 0.f);
+  float x[detail::K], y[detail::K], z[detail::K], t[detail::K], r[detail::K], tau[detail::K];
+  int seq[detail::K];
+  double depth = 0;
+  uint64_t n = 0;
+  for (int m; (m = q.next(detail::K, x, y, z, t, r, seq)) > 0;) {
+    S->opticalDepth(x, y, z, tau, size_t(m));
+    for (int i = 0; i < m; ++i) depth += double(tau[i]) * r[i];
+    n += uint64_t(m);
+  }
+  if (samples) *samples = n;
+  return depth;
+}
+
 double transmittance(const FieldSource& source, const dvec3& from, const dvec3& to,
                      double step) {
   auto s = source.makeSampler();

@@ -79,12 +79,22 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
                        float* mean, float* depth) {
     const uint32_t pix = uint32_t(y) * uint32_t(settings.width) + uint32_t(x);
     float acc[4] = {0, 0, 0, 0};
+    // Refinement levels (first > 0) shift their strata by a random offset (toroidally):
+    // successive levels' strata do not line up, so an edge along the pixel grid cannot
+    // give two levels the same wrong coverage.
+    float ox = 0.f, oy = 0.f;
+    if (first > 0) {
+      ox = uniform(pix, uint32_t(first), settings.seed + 29);
+      oy = uniform(pix, uint32_t(first), settings.seed + 31);
+    }
     for (int s = 0; s < count; ++s) {
       const uint32_t id = uint32_t(first + s);
       float jx = 0.5f, jy = 0.5f;
       if (!centre) {
-        jx = (float(s % n) + uniform(pix, id, settings.seed)) / n;
-        jy = (float((s / n) % n) + uniform(pix, id, settings.seed + 7)) / n;
+        jx = (float(s % n) + uniform(pix, id, settings.seed)) / n + ox;
+        jy = (float((s / n) % n) + uniform(pix, id, settings.seed + 7)) / n + oy;
+        jx -= std::floor(jx);
+        jy -= std::floor(jy);
       }
       const float jt = settings.jitter ? uniform(pix, id, settings.seed + 13) : 0.5f;
       Ray ray = camera.ray(x + jx, y + jy);
@@ -130,9 +140,10 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
   // Pass 2 (adaptive anti-aliasing): a pixel that differs from the mean of its two
   // neighbours along some direction by more than the tolerance (any channel of
   // premultiplied RGBA: silhouettes, hard shadow edges, checkerboards; not a smooth
-  // gradient) gets 2^2, then 4^2, 8^2 ... stratified samples until
-  // two successive levels agree within the tolerance or the level reaches maxSpp; the
-  // pixel is the last level's mean. Decided on pass 1's image, written to a copy.
+  // gradient), and every pixel next to one, gets 2^2, then 4^2, 8^2 ... stratified
+  // samples until two successive levels (from 4^2 on) agree within half the tolerance or the
+  // level reaches maxSpp; the pixel is the last level's mean. Decided on pass 1's image,
+  // written to a copy.
   std::atomic<uint64_t> refined{0}, capped{0};
   std::vector<double> sqErr(size_t(settings.height), 0.0);
   if (adaptive) {
@@ -141,6 +152,38 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
     const int W = settings.width, H = settings.height;
     auto at = [&](int x, int y) { return &first[(size_t(y) * W + x) * 4]; };
     const int maxN = std::max(2, int(std::floor(std::sqrt(double(std::max(4, settings.maxSpp))))));
+    // The second difference across each pixel along x, y and both diagonals: 0 for a
+    // smooth (linear) gradient, large at an edge or a feature below a pixel.
+    std::vector<unsigned char> edge(size_t(W) * H, 0), flag(size_t(W) * H, 0);
+    arena.execute([&] {
+      tbb::parallel_for(0, H, [&](int y) {
+        for (int x = 0; x < W; ++x) {
+          const float* p0 = at(x, y);
+          float contrast = 0.f;
+          static const int kDir[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
+          for (const auto& dxy : kDir) {
+            const float* a = at(std::min(std::max(x - dxy[0], 0), W - 1),
+                                std::min(std::max(y - dxy[1], 0), H - 1));
+            const float* b = at(std::min(std::max(x + dxy[0], 0), W - 1),
+                                std::min(std::max(y + dxy[1], 0), H - 1));
+            for (int k = 0; k < 4; ++k)
+              contrast = std::max(contrast, std::fabs(p0[k] - 0.5f * (a[k] + b[k])));
+          }
+          edge[size_t(y) * W + x] = contrast > tol;
+        }
+      });
+      tbb::parallel_for(0, H, [&](int y) {  // dilated by one pixel
+        for (int x = 0; x < W; ++x) {
+          bool f = false;
+          for (int dy = -1; dy <= 1 && !f; ++dy)
+            for (int dx = -1; dx <= 1 && !f; ++dx) {
+              const int nx = x + dx, ny = y + dy;
+              f = nx >= 0 && ny >= 0 && nx < W && ny < H && edge[size_t(ny) * W + nx];
+            }
+          flag[size_t(y) * W + x] = f;
+        }
+      });
+    });
     arena.execute([&] {
       tbb::parallel_for(tiles, [&](const tbb::blocked_range2d<int>& r) {
         Context& c = contexts.local();
@@ -148,20 +191,8 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
           double rowErr = 0;
           for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
             if (!(x >= fx0 && x < fx1 && y >= fy0 && y < fy1)) continue;
-            // The second difference across the pixel along x, y and both diagonals: 0 for
-            // a smooth (linear) gradient, large at an edge or a feature below a pixel.
-            const float* p0 = at(std::min(std::max(x, 0), W - 1), y);
-            float contrast = 0.f;
-            static const int kDir[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
-            for (const auto& dxy : kDir) {
-              const float* a = at(std::min(std::max(x - dxy[0], 0), W - 1),
-                                  std::min(std::max(y - dxy[1], 0), H - 1));
-              const float* b = at(std::min(std::max(x + dxy[0], 0), W - 1),
-                                  std::min(std::max(y + dxy[1], 0), H - 1));
-              for (int k = 0; k < 4; ++k)
-                contrast = std::max(contrast, std::fabs(p0[k] - 0.5f * (a[k] + b[k])));
-            }
-            if (!(contrast > tol)) continue;
+            if (!flag[size_t(y) * W + x]) continue;
+            const float* p0 = at(x, y);
             c.refining = true;
             float prev[4] = {p0[0], p0[1], p0[2], p0[3]}, cur[4];
             int used = spp;
@@ -172,7 +203,7 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
               diff = 0.f;
               for (int k = 0; k < 4; ++k) diff = std::max(diff, std::fabs(cur[k] - prev[k]));
               std::copy(cur, cur + 4, prev);
-              if (diff <= tol) break;
+              if (diff <= 0.5f * tol && n > std::max(2, 2 * sq)) break;
               if (2 * n > maxN) {
                 ++capped;
                 break;

@@ -244,44 +244,46 @@ class SampleSchedule {
         lo_ = 0.f;
         hi_ = INFINITY;
       }
-  }
-  const double limit = spanEnd_;
-  if (!(hi_ > 0.f)) {  // nothing visible in the block: skip it
-    t_ = std::max(std::min(exitOf(B, 8), limit), t_ + eps_);
-    seq_ += 2;
-    return;
-  }
-  const bool constant = lo_ == hi_;
-  if (constant && !primary_) {  // one sample for the block's whole chord: exact
-    const double e = std::max(std::min(exitOf(B, 8), limit), t_ + eps_);
-    queue(t_, e, false, 1);
+    }
+    const double limit = spanEnd_;
+    if (!(hi_ > 0.f)) {  // nothing visible in the block: skip it
+      t_ = std::max(std::min(exitOf(B, 8), limit), t_ + eps_);
+      seq_ += 2;
+      return;
+    }
+    const bool constant = lo_ == hi_;
+    if (constant && !primary_) {  // one sample for the block's whole chord: exact
+      const double e = std::max(std::min(exitOf(B, 8), limit), t_ + eps_);
+      queue(t_, e, false, 1);
+      t_ = e;
+      return;
+    }
+    const double e = std::max(std::min(exitOf(c, 1), limit), t_ + eps_);
+    float clo = lo_, chi = hi_;  // the cell's own range (its corners), where known
+    if (!constant && !S_->cellTauRange(c[0], c[1], c[2], clo, chi)) {
+      clo = lo_;
+      chi = hi_;
+    }
+    if (!(chi > 0.f)) {  // an empty cell
+      t_ = e;
+      seq_ += 2;
+      return;
+    }
+    if (clo == chi) {  // constant: one sample, exact; primary: where its light comes from
+      if (primary_)
+        queueConstant(t_, e, chi);
+      else
+        queue(t_, e, false, 1);
+      t_ = e;
+      return;
+    }
+    int parts = 1;
+    if (primary_) {
+      const double tau = double(chi) * (e - t_) * invDelta_;
+      parts = int(std::min(kMaxParts, std::max(1.0, std::ceil(tau / kTauMax))));
+    }
+    queue(t_, e, true, parts);
     t_ = e;
-    return;
-  }
-  const double e = std::max(std::min(exitOf(c, 1), limit), t_ + eps_);
-  float clo = lo_, chi = hi_;  // the cell's own range (its corners), where known
-  if (!constant && !S_->cellTauRange(c[0], c[1], c[2], clo, chi)) {
-    clo = lo_;
-    chi = hi_;
-  }
-  if (!(chi > 0.f)) {  // an empty cell
-    t_ = e;
-    seq_ += 2;
-    return;
-  }
-  if (clo == chi) {  // constant: one sample, exact; primary: where its light comes from
-    if (primary_) queueConstant(t_, e, chi);
-    else queue(t_, e, false, 1);
-    t_ = e;
-    return;
-  }
-  int parts = 1;
-  if (primary_) {
-    const double tau = double(chi) * (e - t_) * invDelta_;
-    parts = int(std::min(kMaxParts, std::max(1.0, std::ceil(tau / kTauMax))));
-  }
-  queue(t_, e, true, parts);
-  t_ = e;
   }
 
   // The lattice piece holding t_, clipped to the span, bisected.

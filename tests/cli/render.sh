@@ -87,5 +87,22 @@ expect_error "bad iso level" "not a number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png
 printf 'object a { opacity = 1 +* 2 }\n' > "$TMP/bad.cvg"
 expect_error "malformed scene" "bad.cvg:1:[0-9]+: error" "$TMP/b.png" "$TMP/bad.cvg" -o "$TMP/b.png"
 
+# The adaptive stepping's and the anti-aliasing's options (issue 14)
+for tol in 0 -1 nan inf; do
+  expect_error "--tolerance $tol" "--tolerance must be a positive number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --tolerance "$tol"
+done
+expect_error "--tolerance 1e-9" "below 1e-6" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --tolerance 1e-9
+expect_error "--tolerance with --step" "give one or the other" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --tolerance 0.01 --step 0.01
+expect_error "--tolerance with --fixed-steps" "give one or the other" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --tolerance 0.01 --fixed-steps
+expect_error "--max-spp 2" "--max-spp must be in" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --anti-alias --max-spp 2
+expect_error "--max-spp without --anti-alias" "give --anti-alias too" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --max-spp 16
+expect_error "--spp 0" "--spp must be at least 1" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --spp 0
+# The summary names the stepping; --anti-alias reports its refinement; two runs are
+# bit-identical, with any thread count.
+"$BIN" "$SCENE" -o "$TMP/aa1.exr" --res 48x48 --anti-alias --threads 1 2>"$TMP/aa.log" || fail "--anti-alias failed"
+grep -q "interval bisection" "$TMP/aa.log" || fail "the summary does not name the interval bisection"
+grep -q "pixels refined" "$TMP/aa.log" || fail "--anti-alias: no refinement summary"
+"$BIN" "$SCENE" -o "$TMP/aa2.exr" --res 48x48 --anti-alias --threads 2 -q || fail "--anti-alias (2 threads) failed"
+cmp -s "$TMP/aa1.exr" "$TMP/aa2.exr" || fail "--anti-alias: 1 and 2 threads differ"
 if [ $fails -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
 echo "all render CLI checks passed"

@@ -45,7 +45,7 @@ struct IntegratorSettings {
   // refinement's stopping rule (render_image.cpp).
   double tolerance = 1.0 / 255;
   bool adaptivePixels = false;  // adaptive anti-aliasing (render --anti-alias)
-  int maxSpp = 64;  // the refinement's cap per pixel
+  int maxSpp = 256;  // the refinement's cap per pixel
   double step = 0;          // world units; 0: the source's default step
   Stepping stepping = Stepping::Adaptive;
   RenderMode mode = RenderMode::Dvr;
@@ -120,6 +120,15 @@ dvec3 reflectDirection(const dvec3& d, const dvec3& n);
 // index n2, a boundary with unit normal n (either orientation). Returns false on total
 // internal reflection, with `out` the mirror direction.
 bool refractDirection(const dvec3& d, const dvec3& n, double n1, double n2, dvec3& out);
+
+// The optical depth -ln T along the straight segment from -> to as dvr's adaptive
+// stepping integrates it (for tests): the cell walk on a grid's lattice, the interval
+// bisection of `step` within `tolerance` on live fields; `primary` as for primary rays
+// (else shadow rays); `samples` (optional) receives the number of samples. NaN when the
+// source has neither (the fixed lattice).
+double adaptiveOpticalDepth(const FieldSource& source, const dvec3& from, const dvec3& to,
+                            double step, double tolerance, bool primary,
+                            uint64_t* samples = nullptr);
 
 // Transmittance along a straight segment through the source (for tests): the product
 // of (1 - O') over samples at `step`.

@@ -1,0 +1,173 @@
+// The cell walk on grids (render/src/sample_schedule.h) against truth: the optical
+// depth of random trilinear grids along random rays against a high-order quadrature of
+// the same sampler (cubic and rotated, non-cubic voxels), a homogeneous block against
+// its closed form, a render that no step parameter changes, and the same image for any
+// thread count with the adaptive anti-aliasing.
+#include "render/camera.h"
+#include "render/grid_source.h"
+#include "render/integrator.h"
+#include "support/vdb_support.h"
+
+#include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+
+#include <cmath>
+#include <memory>
+#include <random>
+
+using namespace render;
+
+namespace {
+
+// A fog grid of random densities in [0, 2] over n^3 voxels, with `xf`.
+openvdb::FloatGrid::Ptr randomGrid(int n, openvdb::math::Transform::Ptr xf, unsigned seed) {
+  auto g = openvdb::FloatGrid::create(0.f);
+  g->setTransform(xf);
+  g->setGridClass(openvdb::GRID_FOG_VOLUME);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(0.f, 2.f);
+  auto acc = g->getAccessor();
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k) acc.setValue(openvdb::Coord(i, j, k), u(rng));
+  return g;
+}
+
+// The optical depth integral(tau(t)) dt / Delta from a to b by composite 3-point
+// Gauss-Legendre over `pieces` equal pieces, sampling the source's own sampler (each
+// piece far smaller than a cell: the kinks of the trilinear model at cell faces cost
+// at most a piece's share).
+double referenceDepth(const FieldSource& src, const dvec3& a, const dvec3& b, int pieces) {
+  auto S = src.makeSampler();
+  const double len = glm::length(b - a), h = len / pieces;
+  const double g = std::sqrt(0.6), w[3] = {5.0 / 9, 8.0 / 9, 5.0 / 9}, x[3] = {-g, 0, g};
+  double sum = 0;
+  for (int p = 0; p < pieces; ++p)
+    for (int q = 0; q < 3; ++q) {
+      const double t = (p + 0.5 + 0.5 * x[q]) * h;
+      const dvec3 pt = a + (b - a) * (t / len) - src.origin();
+      float fx = float(pt.x), fy = float(pt.y), fz = float(pt.z), tau;
+      S->opticalDepth(&fx, &fy, &fz, &tau, 1);
+      sum += 0.5 * h * w[q] * tau;
+    }
+  return sum / src.samplingDistance();
+}
+
+void expectExactAlongRandomRays(const FieldSource& src, const Aabb& box, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  auto inBox = [&] {
+    return box.lo + dvec3(u(rng), u(rng), u(rng)) * box.size();
+  };
+  double worst = 0;
+  for (int r = 0; r < 60; ++r) {
+    // From inside or outside the grid to a point inside: grazing and steep rays alike.
+    dvec3 a = inBox(), b = inBox();
+    if (r % 3 == 0) a = box.center() + 1.5 * (a - box.center());
+    uint64_t n = 0;
+    const double got = adaptiveOpticalDepth(src, a, b, 0, 1.0 / 255, true, &n);
+    const double ref = referenceDepth(src, a, b, 20000);
+    ASSERT_TRUE(std::isfinite(got));
+    if (ref == 0) {  // (a segment in the apron beyond the outermost voxel centres)
+      EXPECT_EQ(got, 0);
+      continue;
+    }
+    worst = std::max(worst, std::abs(got - ref) / ref);
+    // Shadow rays: the same exact depth.
+    const double shadow = adaptiveOpticalDepth(src, a, b, 0, 1.0 / 255, false);
+    EXPECT_NEAR(shadow, ref, 2e-6 * ref);
+  }
+  std::printf("cell walk vs 3-point Gauss-Legendre x 20000: worst relative error %.2e\n", worst);
+  EXPECT_LT(worst, 2e-6);
+}
+
+}  // namespace
+
+TEST(CellWalk, OpticalDepthIsExactForTheTrilinearModel) {
+  openvdb::initialize();
+  auto src = testsupport::gridSourceOf(*randomGrid(12, openvdb::math::Transform::createLinearTransform(0.1), 1));
+  CellLattice lat;
+  ASSERT_TRUE(src->cellLattice(lat));
+  expectExactAlongRandomRays(*src, src->bounds(), 2);
+}
+
+TEST(CellWalk, OpticalDepthIsExactOnRotatedNonCubicVoxels) {
+  openvdb::initialize();
+  openvdb::math::Mat4d m = openvdb::math::Mat4d::identity();
+  m.preScale(openvdb::Vec3d(0.07, 0.1, 0.13));
+  m.postRotate(openvdb::math::Z_AXIS, 0.6);
+  m.postRotate(openvdb::math::X_AXIS, -0.35);
+  m.postTranslate(openvdb::Vec3d(0.3, -0.2, 0.1));
+  auto src = testsupport::gridSourceOf(*randomGrid(12, openvdb::math::Transform::createLinearTransform(m), 3));
+  CellLattice lat;
+  ASSERT_TRUE(src->cellLattice(lat));
+  expectExactAlongRandomRays(*src, src->bounds(), 4);
+}
+
+// A homogeneous block (an active tile and the leaves around it all one density): the
+// optical depth is density * extinction * length / voxel, in one sample per 8^3 block
+// for shadow rays, and dense matter (optical depth 40 per voxel) loses nothing.
+TEST(CellWalk, HomogeneousBlockMatchesItsClosedForm) {
+  openvdb::initialize();
+  auto g = openvdb::FloatGrid::create(0.f);
+  g->setTransform(openvdb::math::Transform::createLinearTransform(0.1));
+  g->setGridClass(openvdb::GRID_FOG_VOLUME);
+  const float density = 25.f;  // x (absorb 0.1 + scatter 1.5) = 40 per voxel
+  g->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(31)), density, true);
+  auto src = testsupport::gridSourceOf(*g);
+  // Along x through the middle, from outside to 1.3 units (13 voxels) in: the ramp in
+  // the first cell (from the background 0 outside voxel 0 to the density) and then the
+  // constant.
+  const dvec3 a(-0.5, 1.55, 1.55), b(1.3, 1.55, 1.55);
+  uint64_t n = 0;
+  const double got = adaptiveOpticalDepth(*src, a, b, 0, 1.0 / 255, false, &n);
+  // Voxel centres at i * 0.1: density 0 at x <= -0.1, linear to `density` at 0, then
+  // constant: 0.5 voxel of ramp at half the density ... per voxel length 0.1.
+  const double k = 1.6 * density;  // tau per voxel
+  const double expect = k * (0.5 * 1.0 + 13.0);
+  EXPECT_NEAR(got, expect, 1e-5 * expect);
+  EXPECT_LT(n, 12u) << "constant blocks are one sample each for shadow rays";
+  const double primary = adaptiveOpticalDepth(*src, a, b, 0, 1.0 / 255, true);
+  EXPECT_NEAR(primary, expect, 1e-5 * expect);
+}
+
+namespace {
+
+fileio::Image renderFog(const FieldSource& src, double step, Stepping stepping, int threads,
+                        bool antiAlias) {
+  IntegratorSettings s;
+  s.width = s.height = 40;
+  s.step = step;
+  s.stepping = stepping;
+  s.shadowCache = false;  // exact shadow rays: the cache's spacing is a step parameter
+  s.threads = threads;
+  s.adaptivePixels = antiAlias;
+  s.lights.push_back(LightDesc{});
+  const Aabb b = src.bounds();
+  Camera cam(b.center() + dvec3(0.4, 0.7, 2.2), b.center(), {0, 1, 0}, 40, s.width, s.height);
+  return renderImage(src, cam, s);
+}
+
+}  // namespace
+
+TEST(CellWalk, GridRenderDoesNotDependOnTheStep) {
+  openvdb::initialize();
+  auto src = testsupport::gridSourceOf(*randomGrid(16, openvdb::math::Transform::createLinearTransform(0.05), 5));
+  fileio::Image a = renderFog(*src, 0.02, Stepping::Adaptive, 2, false);
+  fileio::Image b = renderFog(*src, 0.11, Stepping::Adaptive, 2, false);
+  EXPECT_EQ(a.rgba, b.rgba) << "the cell walk's samples do not depend on the step";
+  // The fixed lattice at the same two steps differs (the test can fail).
+  fileio::Image fa = renderFog(*src, 0.02, Stepping::Fixed, 2, false);
+  fileio::Image fb = renderFog(*src, 0.11, Stepping::Fixed, 2, false);
+  EXPECT_NE(fa.rgba, fb.rgba);
+}
+
+TEST(CellWalk, SameImageForAnyThreadCountWithAntiAliasing) {
+  openvdb::initialize();
+  auto src = testsupport::gridSourceOf(*randomGrid(16, openvdb::math::Transform::createLinearTransform(0.05), 6));
+  fileio::Image one = renderFog(*src, 0, Stepping::Adaptive, 1, true);
+  fileio::Image two = renderFog(*src, 0, Stepping::Adaptive, 2, true);
+  EXPECT_EQ(one.rgba, two.rgba);
+  fileio::Image again = renderFog(*src, 0, Stepping::Adaptive, 2, true);
+  EXPECT_EQ(two.rgba, again.rgba);
+}
