@@ -116,8 +116,8 @@ int main(int argc, char** argv) {
   app.add_option("--max-spp", maxSpp, "--anti-alias: the cap of samples per pixel (default 256)");
   app.add_flag("--jitter", jitter,
                "The stochastic sampler: the fixed lattice's first sample along each ray "
-               "jittered per pixel sample (noise instead of banding; the default until the cell "
-               "walk and adaptive anti-aliasing)");
+               "jittered per pixel sample (noise instead of banding; the default before the adaptive "
+               "stepping)");
   app.add_option("--step", step, "March the fixed lattice of this step in world units instead of the adaptive stepping (the cell walk on grids, interval bisection of the scene's step on live fields)");
   app.add_flag("--fixed-steps", fixedSteps,
                "March the fixed lattice of the default step instead of the adaptive stepping "

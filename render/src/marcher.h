@@ -1,8 +1,9 @@
 // The ray marcher's shared state, private to librender: the per-thread Context (sample
 // batches, samplers, span walkers), the hash that places stratified and jittered
 // samples, and the Marcher class whose members are defined one concern per file:
-// integrator.cpp (set-up from the settings), lighting.cpp (shading, shadow rays, the
-// boundary search), ray_tree.cpp (dvr as a ray tree of reflection and refraction),
+// integrator.cpp (set-up from the settings), sample_schedule.h (where a ray is sampled:
+// the cell walk, interval bisection, the fixed lattice), lighting.cpp (shading, shadow
+// rays, the boundary search), ray_tree.cpp (dvr as a ray tree of reflection and refraction),
 // modes.cpp (dvr with a tuple transfer function, mip, iso) and render_image.cpp (the
 // pixel loop over tiles and threads). gather() is defined here: every mode's inner
 // loop inlines it.

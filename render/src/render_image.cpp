@@ -1,7 +1,11 @@
 // The pixel loop of the ray marcher (marcher.h): the empty-space grid or the source's
-// own span walkers, one Context per thread, 8x8 tiles over a TBB arena, stratified
-// sub-pixel samples with the jittered first sample along each ray, the background
-// composited under the remaining transmittance, and the statistics.
+// own span walkers, one Context per thread, 8x8 tiles over a TBB arena: pass 1 gives
+// every pixel its samples (the centre, or stratified sub-pixel positions; the first
+// sample along each ray jittered only with --jitter), pass 2 the adaptive
+// anti-aliasing (pixels at edges refined until two levels of stratified samples agree
+// within the tolerance), then the background composited under the remaining
+// transmittance, and the statistics. Sample positions are hashes of (pixel, sample,
+// seed): the image does not depend on the thread count.
 #include "marcher.h"
 
 #include <tbb/blocked_range2d.h>

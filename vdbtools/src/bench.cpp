@@ -89,12 +89,16 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 std::string psnrStr(double p) { return std::isfinite(p) ? fmt("%.2f", p) : "inf"; }
+// Step factor 0: the adaptive stepping (render's default: interval bisection on the
+// live fields, the cell walk on the grids).
 std::string stepStr(double factor) {
+  if (factor == 0) return "adaptive";
   if (factor == 1) return "Δ";
   if (factor < 1) return "Δ/" + fmt("%g", 1 / factor);
   return fmt("%g", factor) + "Δ";
 }
 std::string stepAscii(double factor) {
+  if (factor == 0) return "adaptive";
   if (factor == 1) return "D";
   if (factor < 1) return "D/" + fmt("%g", 1 / factor);
   return fmt("%g", factor) + "D";
@@ -148,6 +152,7 @@ BenchResult runBench(const BenchOptions& o) {
   render::IntegratorSettings rs = settingsAt(render::InputKind::Scene, delta * o.referenceStepFactor);
   rs.spp = o.referenceSpp;
   rs.shadowCache = false;
+  rs.jitter = true;  // the jittered lattice: no banding at the reference's step
   log("reference: direct, step " + stepAscii(o.referenceStepFactor) + ", " +
       std::to_string(rs.spp) + " spp, exact shadows");
   auto t0 = Clock::now();
@@ -173,7 +178,9 @@ BenchResult runBench(const BenchOptions& o) {
     r.psnr = d.psnr;
   };
 
-  for (double f : o.directSteps) {
+  std::vector<double> directSteps{0};  // the adaptive row first
+  directSteps.insert(directSteps.end(), o.directSteps.begin(), o.directSteps.end());
+  for (double f : directSteps) {
     BenchRow r;
     r.path = "direct";
     r.stepFactor = f;
@@ -205,7 +212,9 @@ BenchResult runBench(const BenchOptions& o) {
     voxel::Stats vs = voxel::voxelizeScene(scene, vo, vdb);
     double voxSeconds = since(tv);
     try {
-      for (double f : o.indirectSteps) {
+      std::vector<double> indirectSteps{0};
+      indirectSteps.insert(indirectSteps.end(), o.indirectSteps.begin(), o.indirectSteps.end());
+      for (double f : indirectSteps) {
         BenchRow r;
         r.path = "indirect";
         r.resolution = res;
@@ -245,9 +254,11 @@ BenchResult runBench(const BenchOptions& o) {
   for (const auto& kv : o.sets) md << " --set " << kv;
   md << "\n\n";
   md << o.width << "x" << o.height << ", " << o.spp << " spp, Δ = " << fmt("%g", delta)
-     << ". Reference: the direct path at step " << stepStr(o.referenceStepFactor) << ", "
+     << ". Reference: the direct path on the jittered lattice at step " << stepStr(o.referenceStepFactor) << ", "
      << o.referenceSpp << " spp, exact shadow rays (" << fmt("%.2f", result.rows[0].renderSeconds)
-     << " s). RMSE/PSNR of the premultiplied RGB against it. Render s of the indirect path "
+     << " s). Step \"adaptive\": render's default (interval bisection on the live fields, the "
+        "cell walk on the grids); the other rows march the fixed lattice without jitter. "
+        "RMSE/PSNR of the premultiplied RGB against it. Render s of the indirect path "
         "includes loading the grids; voxelise s includes writing them; memory is the "
         "grids' in-memory size.\n\n";
   md << "| path | resolution | step | voxelise s | render s | RMSE | PSNR | memory |\n";

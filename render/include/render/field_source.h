@@ -120,8 +120,9 @@ class FieldSource {
   virtual dvec3 origin() const { return dvec3(0); }
   // The global sampling distance Delta the opacity is defined for.
   virtual double samplingDistance() const = 0;
-  // A sensible default ray-marching step (Delta for live fields, one voxel for grids:
-  // with the jittered first sample that is below the error of trilinear reconstruction).
+  // A sensible default ray-marching step (Delta for live fields, one voxel for grids):
+  // the fixed lattice's step, the interval bisection's first pieces, the offsets of
+  // secondary rays.
   virtual double defaultStep() const = 0;
   // The finest useful size of an empty-space cell (voxel-node size for grids).
   virtual double minCellSize() const { return 0.0; }

@@ -1,8 +1,11 @@
 // The one ray marcher for the direct and the indirect path.
 //
 // Front-to-back emission-absorption compositing with the paper's opacity correction for
-// the actual step (O' = 1 - (1 - O)^(step/Delta), computed stably), a jittered first
-// sample per pixel sample, early ray termination, empty-space skipping over an
+// each sample's length (O' = 1 - (1 - O)^(length/Delta), computed stably), samples placed
+// by the adaptive, deterministic schedules (the cell walk on grids, interval bisection
+// on live fields; render/src/sample_schedule.h) or the fixed lattice (optionally with
+// a jittered first sample), optional adaptive anti-aliasing to a tolerance, early ray
+// termination, empty-space skipping over an
 // occupancy grid, Phong shading from the object's fields with normals from the gradient
 // of its geometry field, and shadows attenuated by every semi-transparent object between
 // the sample and each light. Modes: dvr (default), mip, iso (multiple semi-transparent
