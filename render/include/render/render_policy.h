@@ -1,8 +1,9 @@
 // The rendering policy: what the renderer chooses when a caller leaves a choice open,
 // settled here for the render CLI, `vdbtools bench` and the tests alike. Per input kind
 // (a scene's live fields, a scene with voxelize's grids, a .vdb file on its own): the
-// ray-marching step, the shadow-ray step, the light cache's exact-ray threshold, and the
-// default view (the scene's camera, or a grid file framed automatically).
+// stepping (adaptive, or the fixed lattice when a step is asked for) and its step, the
+// shadow-ray step, the light cache's spacing and exact-ray threshold, and the default
+// view (the scene's camera, or a grid file framed automatically).
 #pragma once
 #include "field/scene.h"
 #include "render/geometry.h"
