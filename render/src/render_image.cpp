@@ -77,8 +77,8 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
   // The mean of `count` samples of pixel (x, y) in n x n strata, each jittered by a hash
   // of (pixel, sample number, seed), so every run and thread count gives the same image
   // (`centre`: one sample at the centre); `first` numbers the samples (each refinement
-  // level its own). The first sample along each ray is jittered the same way (the fixed
-  // lattice only).
+  // level its own). With settings.jitter the first sample along each ray (the fixed
+  // lattice's) is jittered the same way; else it lies half a step in.
   auto pixelMean = [&](Context& c, int x, int y, int n, int count, int first, bool centre,
                        float* mean, float* depth) {
     const uint32_t pix = uint32_t(y) * uint32_t(settings.width) + uint32_t(x);
