@@ -281,8 +281,11 @@ OUT="$TMP/bench"
 run "bench" 0 bench "$SCENE" --out "$OUT" --res 24x24 --spp 1 --reference-spp 2 --resolutions 16,24 --steps 1,2
 for f in report.csv report.md; do [ -s "$OUT/$f" ] || fail "bench: no $f"; done
 grep -q "^path,resolution,step_factor" "$OUT/report.csv" || fail "bench: csv header"
-[ "$(grep -c '^indirect,' "$OUT/report.csv")" -eq 4 ] || fail "bench: expected 4 indirect rows"
-[ "$(grep -c '^direct,' "$OUT/report.csv")" -eq 2 ] || fail "bench: expected 2 direct rows"
+# per path: an adaptive row (step factor 0) and one per --steps value
+[ "$(grep -c '^indirect,' "$OUT/report.csv")" -eq 6 ] || fail "bench: expected 6 indirect rows"
+[ "$(grep -c '^direct,' "$OUT/report.csv")" -eq 3 ] || fail "bench: expected 3 direct rows"
+[ "$(grep -c '^direct,,0,' "$OUT/report.csv")" -eq 1 ] || fail "bench: expected one adaptive direct row"
+grep -q "| direct | - | adaptive |" "$OUT/report.md" || fail "bench: no adaptive row in report.md"
 grep -q "| path | resolution | step | voxelise s | render s | RMSE | PSNR | memory |" "$OUT/report.md" || fail "bench: md table header"
 if command -v gnuplot >/dev/null; then
   [ -s "$OUT/error-vs-time.png" ] || fail "bench: no error-vs-time.png although gnuplot is installed"
