@@ -2,7 +2,9 @@
 // balls and a reflective table, an fBm fog ball): time per frame against the ray-tree
 // depth (max_depth 0 = no secondary rays), with the light-transmittance cache (the
 // default) and with exact shadows (one shadow ray per shaded sample), on the direct
-// path (live fields) and on the indirect path (a 128^3 voxelisation, made in the set-up).
+// path (live fields) and on the indirect path (a 128^3 voxelisation, made in the set-up),
+// with the adaptive stepping (the default: interval bisection on the live fields, the
+// cell walk on the grids) and with the fixed lattice (`fixed` 1: render --fixed-steps).
 //
 // Fixed: 128x128, 1 spp, the scene's step (its sampling distance, 0.01), its lights,
 // background and min_contribution (0.01), 1 render thread (settings.threads = 1; the
@@ -55,7 +57,7 @@ const render::GridSource& grids() {
   return *src;
 }
 
-render::IntegratorSettings settings(int maxDepth, bool exactShadows) {
+render::IntegratorSettings settings(int maxDepth, bool exactShadows, bool fixed) {
   const field::Scene& sc = fig4();
   render::IntegratorSettings s;
   s.width = s.height = kRes;
@@ -66,6 +68,7 @@ render::IntegratorSettings settings(int maxDepth, bool exactShadows) {
   render::applyRayTree(sc, s);
   s.maxDepth = maxDepth;
   s.shadowCache = !exactShadows;
+  s.stepping = fixed ? render::Stepping::Fixed : render::Stepping::Adaptive;
   s.threads = 1;
   return s;
 }
@@ -73,7 +76,8 @@ render::IntegratorSettings settings(int maxDepth, bool exactShadows) {
 void run(benchmark::State& state, const render::FieldSource& src) {
   const int depth = int(state.range(0));
   const bool exact = state.range(1) != 0;
-  const render::IntegratorSettings s = settings(depth, exact);
+  const bool fixed = state.range(2) != 0;
+  const render::IntegratorSettings s = settings(depth, exact, fixed);
   const render::Camera cam = render::cameraFromScene(fig4(), kRes, kRes);
   render::RenderStats st;
   for (auto _ : state) {
@@ -91,7 +95,8 @@ void run(benchmark::State& state, const render::FieldSource& src) {
   state.counters["shadow_samples"] = per(double(st.shadowSamples));
   state.counters["samples"] =
       per(double(st.opacitySamples + st.shadingSamples + st.shadowSamples));
-  state.SetLabel(exact ? "exact shadows" : "light cache");
+  state.SetLabel(std::string(exact ? "exact shadows" : "light cache") +
+                 (fixed ? ", fixed lattice" : ", adaptive"));
 }
 
 void BM_Fig4Direct(benchmark::State& state) { run(state, live()); }
@@ -99,16 +104,17 @@ void BM_Fig4Indirect128(benchmark::State& state) { run(state, grids()); }
 
 }  // namespace
 
-// Args: {max_depth, exact shadows}.
+// Args: {max_depth, exact shadows, fixed lattice}.
 BENCHMARK(BM_Fig4Direct)
-    ->ArgNames({"depth", "exact"})
-    ->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({3, 0})->Args({5, 0})
-    ->Args({0, 1})->Args({3, 1})
+    ->ArgNames({"depth", "exact", "fixed"})
+    ->Args({0, 0, 0})->Args({1, 0, 0})->Args({2, 0, 0})->Args({3, 0, 0})->Args({5, 0, 0})
+    ->Args({0, 1, 0})->Args({3, 1, 0})
+    ->Args({0, 0, 1})->Args({3, 0, 1})->Args({3, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime();
 BENCHMARK(BM_Fig4Indirect128)
-    ->ArgNames({"depth", "exact"})
-    ->Args({0, 0})->Args({3, 0})
+    ->ArgNames({"depth", "exact", "fixed"})
+    ->Args({0, 0, 0})->Args({3, 0, 0})->Args({0, 0, 1})->Args({3, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime();
 

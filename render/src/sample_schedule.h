@@ -299,39 +299,54 @@ class SampleSchedule {
   // when they shrank to at most kSmooth of its parent's: tau is Lipschitz there (no edge
   // inside), and the midpoint rule's error is of second order in the piece's length.
   // Where an edge or a thin shell lies in the piece, the bounds do not shrink and it is
-  // bisected on, down to kMaxDepth.
+  // bisected on, down to maxDepth_: the half away from the feature shrinks, the half
+  // holding it does not. When neither half shrinks, two levels down, the bounds are
+  // loose rather than localising anything (noise: fBm's interval is nearly its whole
+  // range over any box), and both halves are accepted.
+  struct Bound {
+    bool known;
+    float lo, hi;
+  };
+  Bound boundOf(double a, double b) {
+    Aabb box;
+    box.extend(ray_.origin + a * ray_.dir - origin_);
+    box.extend(ray_.origin + b * ray_.dir - origin_);
+    Bound B{false, 0.f, INFINITY};
+    B.known = S_->tauRange(box, B.lo, B.hi);
+    return B;
+  }
+  static bool emptyBound(const Bound& B) { return B.known && !(B.hi > 0.f); }
+  bool fine(const Bound& B, double len, float parentWidth) const {
+    if (!B.known) return false;
+    const float width = B.hi - B.lo;
+    return B.lo == B.hi || double(width) * len * invDelta_ <= tolTau_ ||
+           width <= kSmooth * parentWidth;
+  }
+  void accept(double a, double b) {
+    pend_[np_++] = {0.5 * (a + b), float((b - a) * invDelta_), seq_++};
+  }
   void bisect(double a, double b) {
-    struct Piece {
-      double a, b;
-      int depth;
-      float parentWidth;
-    } stack[kMaxDepth + 2];
-    int n = 0;
-    stack[n++] = {a, b, 0, INFINITY};
-    while (n) {
-      const Piece q = stack[--n];
-      const dvec3 pa = ray_.origin + q.a * ray_.dir - origin_, pb = ray_.origin + q.b * ray_.dir - origin_;
-      Aabb box;
-      box.extend(pa);
-      box.extend(pb);
-      float lo = 0.f, hi = INFINITY;
-      const bool known = S_->tauRange(box, lo, hi);
-      if (known && !(hi > 0.f)) {  // empty
-        seq_ += 2;
-        continue;
-      }
-      const double len = q.b - q.a;
-      const float width = hi - lo;
-      const bool fine = known && (lo == hi || double(width) * len * invDelta_ <= tolTau_ ||
-                                  (q.depth > 0 && width <= kSmooth * q.parentWidth));
-      if (fine || q.depth >= maxDepth_) {
-        pend_[np_++] = {0.5 * (q.a + q.b), float(len * invDelta_), seq_++};
-        continue;
-      }
-      const double mid = 0.5 * (q.a + q.b);
-      const float w = known ? width : INFINITY;
-      stack[n++] = {mid, q.b, q.depth + 1, w};
-      stack[n++] = {q.a, mid, q.depth + 1, w};
+    const Bound B = boundOf(a, b);
+    if (emptyBound(B)) {
+      seq_ += 2;
+      return;
+    }
+    if (fine(B, b - a, NAN) || maxDepth_ == 0) accept(a, b);
+    else refine(a, b, B, 0);
+  }
+  // [a, b] (at `depth`, not accepted): its halves decide.
+  void refine(double a, double b, const Bound& B, int depth) {
+    const double m = 0.5 * (a + b), half = 0.5 * (b - a);
+    const float w = B.known ? B.hi - B.lo : INFINITY;
+    const Bound H[2] = {boundOf(a, m), boundOf(m, b)};
+    bool ok[2];
+    for (int i = 0; i < 2; ++i) ok[i] = emptyBound(H[i]) || fine(H[i], half, w);
+    const bool loose = depth >= 1 && !ok[0] && !ok[1];
+    for (int i = 0; i < 2; ++i) {
+      const double ha = i ? m : a, hb = i ? b : m;
+      if (emptyBound(H[i])) seq_ += 2;
+      else if (ok[i] || loose || depth + 1 >= maxDepth_) accept(ha, hb);
+      else refine(ha, hb, H[i], depth + 1);
     }
   }
 
