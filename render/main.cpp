@@ -185,7 +185,19 @@ int main(int argc, char** argv) {
     if (app.count("--max-spp") && !antiAlias)
       throw std::runtime_error("--max-spp caps --anti-alias: give --anti-alias too");
     st.jitter = jitter;
-    if (step < 0) throw std::runtime_error("--step must be positive");
+    // Option values a render cannot mean (issue 15): refused before any work.
+    if (app.count("--step") && !(step > 0 && std::isfinite(step)))
+      throw std::runtime_error("--step must be a positive number of world units");
+    if (app.count("--step-voxels") && !(stepVoxels > 0 && std::isfinite(stepVoxels)))
+      throw std::runtime_error("--step-voxels must be a positive number of voxels");
+    if (app.count("--shadow-step") && !(shadowStep > 0 && std::isfinite(shadowStep)))
+      throw std::runtime_error("--shadow-step must be a positive multiple of the step");
+    if (app.count("--fov") && !(fov > 0 && fov < 180))
+      throw std::runtime_error("--fov must be between 0 and 180 degrees (exclusive)");
+    if (!(absorb >= 0 && std::isfinite(absorb)) || !(scatter >= 0 && std::isfinite(scatter)))
+      throw std::runtime_error("--absorb and --scatter must be finite and >= 0");
+    if (threads < 0 || threads > 4096)
+      throw std::runtime_error("--threads must be 0 (all cores) or a count up to 4096");
     if (modeS == "dvr") st.mode = render::RenderMode::Dvr;
     else if (modeS == "mip") st.mode = render::RenderMode::Mip;
     else if (modeS.rfind("iso=", 0) == 0) {
@@ -198,7 +210,6 @@ int main(int argc, char** argv) {
     }
     st.shadows = !noShadows;
     st.shadowCache = !exactShadows;
-    if (shadowStep < 0) throw std::runtime_error("--shadow-step must be positive");
     if (app.count("--shadow-spread") && !(shadowSpread >= 0))
       throw std::runtime_error("--shadow-spread must be >= 0");
     st.background = render::toDvec3(scene.render.background);  // black for .vdb input

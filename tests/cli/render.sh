@@ -87,6 +87,21 @@ expect_error "bad iso level" "not a number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png
 printf 'object a { opacity = 1 +* 2 }\n' > "$TMP/bad.cvg"
 expect_error "malformed scene" "bad.cvg:1:[0-9]+: error" "$TMP/b.png" "$TMP/bad.cvg" -o "$TMP/b.png"
 
+# Option values a render cannot mean (issue 15)
+for v in "--step nan" "--step inf" "--step -1" "--step-voxels nan" "--shadow-step 0"; do
+  # shellcheck disable=SC2086
+  expect_error "$v" "must be a positive" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" $v
+done
+for v in -10 0 180 nan; do
+  expect_error "--fov $v" "--fov must be between 0 and 180" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --fov "$v"
+done
+for v in "--absorb -1" "--scatter nan"; do
+  # shellcheck disable=SC2086
+  expect_error "$v" "--absorb and --scatter must be finite" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" $v
+done
+for v in -4 99999; do
+  expect_error "--threads $v" "--threads must be 0" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --threads "$v"
+done
 # The adaptive stepping's and the anti-aliasing's options (issue 14)
 for tol in 0 -1 nan inf; do
   expect_error "--tolerance $tol" "--tolerance must be a positive number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --tolerance "$tol"
