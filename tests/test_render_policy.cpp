@@ -33,6 +33,8 @@ TEST(RenderPolicy, InputKindFollowsTheFileAndTheVolume) {
   EXPECT_EQ(inputKind("a.cvg", ""), InputKind::Scene);
   EXPECT_EQ(inputKind("a.cvg", "g.vdb"), InputKind::SceneGrids);
   EXPECT_EQ(inputKind("dir/smoke.vdb", ""), InputKind::GridFile);
+  EXPECT_EQ(inputKind("dir/SMOKE.VDB", ""), InputKind::GridFile);  // any case
+  EXPECT_EQ(inputKind("a.Vdb", ""), InputKind::GridFile);
   EXPECT_EQ(inputKind("vdb", ""), InputKind::Scene);
 }
 

@@ -4,15 +4,19 @@
 
 #include "render/scene_setup.h"
 
+#include <cctype>
 #include <cmath>
 #include <stdexcept>
 
 namespace render {
 
 InputKind inputKind(const std::string& input, const std::string& volume) {
+  // ".vdb" in any case (a file from a case-insensitive file system: "X.VDB").
   const std::string ext = ".vdb";
-  if (input.size() >= ext.size() && input.compare(input.size() - ext.size(), ext.size(), ext) == 0)
-    return InputKind::GridFile;
+  bool vdb = input.size() >= ext.size();
+  for (size_t i = 0; vdb && i < ext.size(); ++i)
+    vdb = std::tolower(static_cast<unsigned char>(input[input.size() - ext.size() + i])) == ext[i];
+  if (vdb) return InputKind::GridFile;
   return volume.empty() ? InputKind::Scene : InputKind::SceneGrids;
 }
 

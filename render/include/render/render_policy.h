@@ -19,8 +19,8 @@ enum class InputKind {
   GridFile,    // a .vdb file on its own (third-party files)
 };
 
-// The kind of `render INPUT [--volume VOLUME]`: a .vdb input is a grid file, a scene
-// with a volume the indirect path, a scene alone the direct path.
+// The kind of `render INPUT [--volume VOLUME]`: a .vdb input (in any case) is a grid
+// file, a scene with a volume the indirect path, a scene alone the direct path.
 InputKind inputKind(const std::string& input, const std::string& volume);
 
 // What the input offers the defaults: 0 where it has no such thing.
