@@ -165,6 +165,18 @@ int main(int argc, char** argv) {
       st.width = size.width;
       st.height = size.height;
     }
+    {  // the image's memory (float RGBA, and Z) against the machine's, before any work
+      const double bytes = double(st.width) * st.height * (depth ? 20 : 16);
+      const double ram = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
+      if (ram > 0 && bytes > 0.75 * ram) {
+        char msg[256];
+        std::snprintf(msg, sizeof msg,
+                      "--res %dx%d: the image alone needs %.1f GiB, more than 3/4 of this "
+                      "machine's %.1f GiB of memory",
+                      st.width, st.height, bytes / 1073741824.0, ram / 1073741824.0);
+        throw std::runtime_error(msg);
+      }
+    }
     st.spp = spp > 0 ? spp : scene.render.spp;
     if (app.count("--spp") && spp <= 0) throw std::runtime_error("--spp must be at least 1");
     if (!(tolerance > 0) || !std::isfinite(tolerance))
