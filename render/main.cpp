@@ -149,6 +149,8 @@ int main(int argc, char** argv) {
   try {
     fileio::checkImageOutputPath(output);  // refuse a bad output path before any work
     fileio::checkNotAnInput(output, {input, volume});
+    fileio::checkInputFile(input);
+    if (!volume.empty()) fileio::checkInputFile(volume);
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
     const render::InputKind kind = render::inputKind(input, volume);

@@ -21,4 +21,4 @@ target_include_directories(voxel PUBLIC include)
 target_link_libraries(voxel PUBLIC field PRIVATE fileio OpenVDB::openvdb TBB::tbb)
 
 add_executable(voxelize main.cpp)
-target_link_libraries(voxelize PRIVATE voxel cliutil field field_vdb CLI11::CLI11)
+target_link_libraries(voxelize PRIVATE voxel cliutil field field_vdb fileio CLI11::CLI11)

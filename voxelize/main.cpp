@@ -7,6 +7,7 @@
 #include "voxel/voxelizer.h"
 
 #include "field/scene.h"
+#include "fileio/output_path.h"
 
 #include <CLI/CLI.hpp>
 
@@ -133,6 +134,7 @@ int main(int argc, char** argv) {
   try {
     field::ParamOverrides overrides;
     for (auto& s : sets) field::parseOverride(s, overrides);
+    fileio::checkInputFile(scenePath);  // a FIFO or a device would block or never end
     field::Scene scene = field::loadScene(scenePath, overrides);
     voxel::Stats st;
     voxel::ToleranceStats ts;

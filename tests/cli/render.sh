@@ -87,6 +87,12 @@ expect_error "bad iso level" "not a number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png
 printf 'object a { opacity = 1 +* 2 }\n' > "$TMP/bad.cvg"
 expect_error "malformed scene" "bad.cvg:1:[0-9]+: error" "$TMP/b.png" "$TMP/bad.cvg" -o "$TMP/b.png"
 
+# An input that is not a regular file is refused, not read (a FIFO would block)
+mkfifo "$TMP/in.cvg"
+expect_error "FIFO input" "input '.*in.cvg': it is a FIFO" "$TMP/r.png" "$TMP/in.cvg" -o "$TMP/r.png"
+expect_error "directory input" "it is a directory" "$TMP/r.png" "$TMP" -o "$TMP/r.png"
+expect_error "FIFO volume" "it is a FIFO" "$TMP/r.png" "$SCENE" --volume "$TMP/in.cvg" -o "$TMP/r.png"
+rm -f "$TMP/in.cvg"
 # Option values a render cannot mean (issue 15)
 for v in "--step nan" "--step inf" "--step -1" "--step-voxels nan" "--shadow-step 0"; do
   # shellcheck disable=SC2086

@@ -58,6 +58,15 @@ expect_error "--res 0" "$TMP/bad1.vdb" "$SCENE" -o "$TMP/bad1.vdb" --res 0
 expect_error "unknown field" "$TMP/bad2.vdb" "$SCENE" -o "$TMP/bad2.vdb" --res 16 --fields density,nosuch
 grep -q "nosuch" "$TMP/stderr" || fail "unknown field not named"
 expect_error "unwritable output" "$TMP/nodir/x.vdb" "$SCENE" -o "$TMP/nodir/x.vdb" --res 16
+# An input scene that is a FIFO is refused, not read (reading it would block): under a
+# timeout, so that a regression fails instead of hanging the suite.
+mkfifo "$TMP/fifo.cvg"
+if timeout 20 "$BIN" "$TMP/fifo.cvg" -o "$TMP/fifo.vdb" --res 16 >"$TMP/stdout" 2>"$TMP/stderr"; then
+  fail "FIFO input: exit status 0"
+fi
+grep -q "it is a FIFO" "$TMP/stderr" || { fail "FIFO input: no message naming the FIFO"; cat "$TMP/stderr"; }
+[ -e "$TMP/fifo.vdb" ] && fail "FIFO input: output written"
+rm -f "$TMP/fifo.cvg" "$TMP/fifo.vdb"
 expect_error "inverted bounds" "$TMP/bad3.vdb" "$SCENE" -o "$TMP/bad3.vdb" --bounds 1,1,1,0,0,0
 expect_error "non-finite bounds" "$TMP/bad4.vdb" "$SCENE" -o "$TMP/bad4.vdb" --bounds 0,0,0,inf,1,1
 expect_error "malformed bounds" "$TMP/bad5.vdb" "$SCENE" -o "$TMP/bad5.vdb" --bounds 0,0,0,1
