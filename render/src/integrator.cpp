@@ -68,21 +68,33 @@ bool refractDirection(const dvec3& d, const dvec3& n, double n1, double n2, dvec
   return true;
 }
 
+namespace detail {
+
+bool hasOwnWalker(const FieldSource& source) { return source.makeSpanWalker() != nullptr; }
+
+std::unique_ptr<OccupancyGrid> makeOccupancy(const FieldSource& source) {
+  return hasOwnWalker(source) ? std::make_unique<OccupancyGrid>(source, OccupancyGrid::BoundsOnly())
+                              : std::make_unique<OccupancyGrid>(source);
+}
+
+std::unique_ptr<SpanWalker> makeSpanWalker(const FieldSource& source, const OccupancyGrid& occ) {
+  if (std::unique_ptr<SpanWalker> own = source.makeSpanWalker()) return own;
+  return std::make_unique<OccupancyWalker>(occ);
+}
+
+}  // namespace detail
+
 double adaptiveOpticalDepth(const FieldSource& source, const dvec3& from, const dvec3& to,
                             double step, double tolerance, bool primary, uint64_t* samples) {
-  const bool ownWalker = source.makeSpanWalker() != nullptr;
-  const std::unique_ptr<OccupancyGrid> grid =
-      ownWalker ? std::make_unique<OccupancyGrid>(source, OccupancyGrid::BoundsOnly())
-                : std::make_unique<OccupancyGrid>(source);
+  const std::unique_ptr<OccupancyGrid> grid = detail::makeOccupancy(source);
   const OccupancyGrid& occ = *grid;
   IntegratorSettings s;
   s.step = step;
   s.tolerance = tolerance;
   s.shadows = false;
   const detail::Marcher marcher(source, occ, s);
-  if (!marcher.cells() && !marcher.intervals()) return NAN;
-  std::unique_ptr<SpanWalker> walker = ownWalker ? source.makeSpanWalker()
-                                                 : std::make_unique<OccupancyWalker>(occ);
+  if (!marcher.adaptive()) return NAN;
+  std::unique_ptr<SpanWalker> walker = detail::makeSpanWalker(source, occ);
   std::unique_ptr<FieldSampler> S = source.makeSampler(primary ? RayClass::Primary : RayClass::Shadow);
   const double len = glm::length(to - from);
   if (!(len > 0)) return 0;

@@ -38,7 +38,7 @@ float Marcher::shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromS
     if (k == kSurfaceExit) return 0.f;
     // The adaptive schedules sample the ray's first piece anywhere in it (the fixed
     // lattice at its midpoint, half a step out): they start where the probe left matter.
-    tStart = std::max(tStart, (cells_ || intervals_) ? (k + 0.5) * step_ : k * step_);
+    tStart = std::max(tStart, adaptive() ? (k + 0.5) * step_ : k * step_);
   }
   // The fixed lattice by the midpoint rule: sample k stands for [t0 + k h, t0 + (k + 1) h]
   // (starting a whole step out would drop the first half step of optical depth next to
@@ -54,7 +54,7 @@ float Marcher::shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromS
     S->opticalDepth(c.sx, c.sy, c.sz, c.sop, m);
     c.n.shadow += m;
     float tau = 0.f;
-    if (cells_ || intervals_) {
+    if (adaptive()) {
       for (int i = 0; i < m; ++i) tau += c.sop[i] * c.srat[i];
       T *= std::exp(-tau);  // one exp per batch
     } else {

@@ -5,8 +5,7 @@
 // the cell walk, interval bisection, the fixed lattice), lighting.cpp (shading, shadow
 // rays, the boundary search), ray_tree.cpp (dvr as a ray tree of reflection and refraction),
 // modes.cpp (dvr with a tuple transfer function, mip, iso) and render_image.cpp (the
-// pixel loop over tiles and threads). gather() is defined here: every mode's inner
-// loop inlines it.
+// pixel loop over tiles and threads).
 #pragma once
 #include "field/batch_eval.h"
 #include "light_cache.h"
@@ -53,17 +52,6 @@ struct Counters {
   int maxLevel = 0;
 };
 
-// A ray's position among its non-empty spans.
-struct Spans {
-  SpanWalker* walker = nullptr;
-  double end = -INFINITY;  // end of the current span
-  void begin(SpanWalker* w, const Ray& ray, double t0, double t1) {
-    walker = w;
-    end = -INFINITY;
-    w->begin(ray, t0, t1);
-  }
-};
-
 struct Context {
   std::unique_ptr<FieldSampler> sampler;  // what primary rays see
   // Per class of rays (effect flags): the sampler whose opacity that class sees; all
@@ -103,6 +91,13 @@ struct Context {
   }
 };
 
+// Empty-space skipping for `source`: sources with their own span walker (grids: a
+// hierarchical DDA over the tree) need the uniform occupancy grid only for its bounds;
+// the others walk it (integrator.cpp).
+bool hasOwnWalker(const FieldSource& source);
+std::unique_ptr<OccupancyGrid> makeOccupancy(const FieldSource& source);
+std::unique_ptr<SpanWalker> makeSpanWalker(const FieldSource& source, const OccupancyGrid& occ);
+
 class Marcher {
  public:
   Marcher(const FieldSource& src, const OccupancyGrid& occ, const IntegratorSettings& s);
@@ -110,6 +105,7 @@ class Marcher {
   double step() const { return step_; }
   bool cells() const { return cells_; }
   bool intervals() const { return intervals_; }
+  bool adaptive() const { return cells_ || intervals_; }  // not the fixed lattice
 
   // A ray's samples (sample_schedule.h) over [tStart, tFar]: the cell walk from tStart
   // where the marcher has one, else the fixed lattice from its first sample tFixed (a
@@ -141,45 +137,6 @@ class Marcher {
   // Shade the samples listed in c.idx[0..m) (their attributes already in the block
   // arrays at the same list positions); writes RGB into r/g/b.
   void shade(Context& c, int m, const dvec3& viewDir) const;
-
-  // Next batch of up to `batch` sample positions t, t + step, ... before tFar, inside
-  // the ray's non-empty spans only: empty space is jumped over whole steps, so the
-  // samples stay on the ray's lattice. Advances t (to +inf when no span is left).
-  // `ts` (optional) receives the parameters.
-  int gather(Spans& sp, const Ray& ray, double& t, double tFar, double step, int batch,
-             float* xs, float* ys, float* zs, float* ts) const {
-    int m = 0;
-    while (m < batch && t < tFar) {
-      if (t >= sp.end) {
-        double a, b;
-        bool found = false;
-        while (sp.walker->next(a, b))
-          if (b > t) {
-            found = true;
-            break;
-          }
-        if (!found) {
-          t = INFINITY;
-          break;
-        }
-        sp.end = b;
-        if (t < a) t += std::ceil((a - t) / step) * step;
-        continue;
-      }
-      dvec3 p = ray.origin + t * ray.dir;
-      xs[m] = float(p.x - origin_.x);  // the samplers' local frame
-      ys[m] = float(p.y - origin_.y);
-      zs[m] = float(p.z - origin_.z);
-      if (ts) ts[m] = float(t);
-      ++m;
-      t += step;
-    }
-    return m;
-  }
-  int gather(Context& c, Spans& sp, const Ray& ray, double& t, double tFar,
-             int batch = K) const {
-    return gather(sp, ray, t, tFar, step_, batch, c.x, c.y, c.z, c.t);
-  }
 
   // ray_tree.cpp
   // dvr as a ray tree (section 4.3). Front-to-back compositing of one ray; at samples

@@ -60,13 +60,12 @@ void Marcher::dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, floa
 
 void Marcher::mip(Context& c, const Ray& ray, double tNear, double tFar, float jitter,
                   float* out, float& depth) const {
-  double t = tNear + jitter * step_;
-  Spans sp;
-  sp.begin(c.walk.get(), ray, tNear, tFar);
+  SampleSchedule sched;  // the fixed lattice: mip wants the maximum, not an integral
+  sched.beginFixed(c.walk.get(), ray, tNear + jitter * step_, tNear, tFar, step_, ratio_, origin_);
   float best = 0.f;
   float bx = 0, by = 0, bz = 0, bt = 0;
-  while (t < tFar) {
-    int m = gather(c, sp, ray, t, tFar);
+  for (;;) {
+    int m = sched.next(K, c.x, c.y, c.z, c.t, c.rat, c.seq);
     if (!m) break;
     c.sampler->opacity(c.x, c.y, c.z, c.op, m);
     c.n.opacity += m;
@@ -93,15 +92,14 @@ void Marcher::mip(Context& c, const Ray& ray, double tNear, double tFar, float j
 
 void Marcher::iso(Context& c, const Ray& ray, double tNear, double tFar, float jitter,
                   float* out, float& depth) const {
-  double t = tNear + jitter * step_;
-  Spans sp;
-  sp.begin(c.walk.get(), ray, tNear, tFar);
+  SampleSchedule sched;  // the fixed lattice: crossings between consecutive samples
+  sched.beginFixed(c.walk.get(), ray, tNear + jitter * step_, tNear, tFar, step_, ratio_, origin_);
   float A = 0.f, C[3] = {0, 0, 0};
   bool havePrev = false;
   float prevS = 0, prevT = 0;
   float sv[K];
-  while (t < tFar && A < termAlpha_) {
-    int m = gather(c, sp, ray, t, tFar);
+  while (A < termAlpha_) {
+    int m = sched.next(K, c.x, c.y, c.z, c.t, c.rat, c.seq);
     if (!m) break;
     c.sampler->scalar(c.x, c.y, c.z, sv, m);
     c.n.opacity += m;

@@ -277,7 +277,7 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
     tNear = std::max(t0, 0.0);
     tFar = t1;
     // (the fixed lattice: its first sample a step out stands for the ray from half a step)
-    if (cells_ || intervals_) tNear += 0.5 * step_;
+    if (adaptive()) tNear += 0.5 * step_;
     beginSamples(sched, walker, sampler(), ray, tNear + step_, tNear, tFar, true, step_, ratio_);
     prevSeq = -1;
     batch = 8;

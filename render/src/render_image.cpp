@@ -32,17 +32,9 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
   int threads = settings.threads > 0 ? settings.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   std::unique_ptr<OccupancyGrid> occ;
-  // Sources with their own empty-space skipping (grids: a hierarchical DDA over the
-  // tree) need the uniform grid only for its bounds.
-  const bool ownWalker = source.makeSpanWalker() != nullptr;
-  arena.execute([&] {
-    occ = ownWalker ? std::make_unique<OccupancyGrid>(source, OccupancyGrid::BoundsOnly())
-                    : std::make_unique<OccupancyGrid>(source);
-  });
-  auto makeWalker = [&]() -> std::unique_ptr<SpanWalker> {
-    if (ownWalker) return source.makeSpanWalker();
-    return std::make_unique<OccupancyWalker>(*occ);
-  };
+  const bool ownWalker = detail::hasOwnWalker(source);
+  arena.execute([&] { occ = detail::makeOccupancy(source); });  // (built in parallel)
+  auto makeWalker = [&] { return detail::makeSpanWalker(source, *occ); };
   Marcher marcher(source, *occ, settings);
   tbb::enumerable_thread_specific<Context> contexts([&] {
     Context c;

@@ -61,13 +61,8 @@ class SampleSchedule {
                   FieldSampler* S, double delta, bool primary, const dvec3& origin) {
     cells_ = true;
     intervals_ = false;
-    common(w, ray, t, tFar, origin);
-    t_ = t;
-    S_ = S;
-    invDelta_ = 1.0 / delta;
+    beginPieces(w, ray, t, tFar, S, delta, origin);
     primary_ = primary;
-    seq_ = 0;
-    np_ = qp_ = 0;
     haveBlock_ = false;
     const dvec3 lo = ray.origin - origin;  // the ray in index space: io + t id
     for (int r = 0; r < 3; ++r) {
@@ -85,14 +80,10 @@ class SampleSchedule {
     maxDepth_ = std::min(maxDepth, kMaxDepth);
     cells_ = false;
     intervals_ = true;
-    common(w, ray, tStart, tFar, origin);
-    t0_ = t_ = tStart;
+    beginPieces(w, ray, tStart, tFar, S, delta, origin);
+    t0_ = tStart;
     step_ = H;
-    S_ = S;
-    invDelta_ = 1.0 / delta;
     tolTau_ = tolTau;
-    seq_ = 0;
-    np_ = qp_ = 0;
   }
 
   // Up to `batch` samples into the arrays; 0 when the ray has none left.
@@ -110,6 +101,16 @@ class SampleSchedule {
     origin_ = origin;
     spanEnd_ = -INFINITY;
     w->begin(ray, t0, tFar);
+  }
+  // The pieces schedules' common start: from t, sampled by S, nothing queued yet.
+  void beginPieces(SpanWalker* w, const Ray& ray, double t, double tFar, FieldSampler* S,
+                   double delta, const dvec3& origin) {
+    common(w, ray, t, tFar, origin);
+    t_ = t;
+    S_ = S;
+    invDelta_ = 1.0 / delta;
+    seq_ = 0;
+    np_ = qp_ = 0;
   }
   // The next span ending after t: false when there is none.
   bool nextSpan(double t, double& a, double& b) {

@@ -53,6 +53,10 @@ Geometry latticeFor(const double lo[3], const double hi[3], double h);
 ProgPtr compileInFrame(const field::Scene& scene, const Geometry& g,
                        std::unordered_map<field::NodeId, field::NodeId>& memo, field::NodeId node);
 
+// Unless opt.skipWrite: the output path is writable and is not the scene, else a
+// VoxelizeError naming it (before any work).
+void checkOutputPath(const field::Scene& scene, const Options& opt, const std::string& outPath);
+
 // Steps 0-4. The output path is checked (writable, not the scene) unless
 // opt.skipWrite; `suggestResolution`: when over the memory limit, search for a
 // resolution that fits and name it in the MemoryLimitError (several topology passes).

@@ -42,8 +42,6 @@
 #include "reporting.h"
 
 #include "fileio/grid_contract.h"
-#include "fileio/output_path.h"
-#include "fileio/vdb_write.h"
 
 #include <algorithm>
 #include <chrono>
@@ -116,14 +114,7 @@ ToleranceStats voxelizeToTolerance(const field::Scene& scene, const Options& opt
                         std::to_string(topt.maxResolution));
   if (topt.startResolution < 1)
     throw VoxelizeError("the first resolution of --tolerance must be positive");
-  if (!opt.skipWrite) {
-    try {
-      fileio::checkVdbWritable(outPath);
-      fileio::checkNotAnInput(outPath, {scene.path});
-    } catch (const std::runtime_error& e) {
-      throw VoxelizeError(e.what());
-    }
-  }
+  checkOutputPath(scene, opt, outPath);
   auto log = [&](const std::string& line) {
     if (topt.log) topt.log(line);
   };

@@ -121,6 +121,16 @@ ProgPtr compileInFrame(const field::Scene& scene, const Geometry& g,
   return makeProg(field::Program::compile(dag, node));
 }
 
+void checkOutputPath(const field::Scene& scene, const Options& opt, const std::string& outPath) {
+  if (opt.skipWrite) return;
+  try {
+    fileio::checkVdbWritable(outPath);
+    fileio::checkNotAnInput(outPath, {scene.path});
+  } catch (const std::runtime_error& e) {
+    throw VoxelizeError(e.what());
+  }
+}
+
 BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::string& outPath,
                       bool suggestResolution) {
   BuiltGrids out;
@@ -163,14 +173,7 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
   }
   double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
 
-  if (!opt.skipWrite) {
-    try {
-      fileio::checkVdbWritable(outPath);
-      fileio::checkNotAnInput(outPath, {scene.path});
-    } catch (const std::runtime_error& e) {
-      throw VoxelizeError(e.what());
-    }
-  }
+  checkOutputPath(scene, opt, outPath);
 
   uint64_t limit = memoryLimit(opt);
   double attrLeafBytes = 0;
