@@ -4,6 +4,7 @@ add_library(field STATIC
   src/ops.cpp
   src/dag.cpp
   src/diagnostics.cpp
+  src/nesting.cpp
   src/spatial_object.cpp
   src/cvg.cpp
   src/transform.cpp
@@ -13,6 +14,7 @@ add_library(field STATIC
   src/interval.cpp
   src/interval_eval.cpp
   src/gradient_eval.cpp
+  src/lang/ast.cpp
   src/lang/lexer.cpp
   src/lang/parser.cpp
   src/lang/elaborate.cpp

@@ -6,6 +6,10 @@
 
 namespace field {
 
+namespace {
+constexpr size_t kExcerptWidth = 160;  // columns of a source line shown under a message
+}  // namespace
+
 SourceFile::SourceFile(std::string p, std::string t) : path(std::move(p)), text(std::move(t)) {
   lineStarts.push_back(0);
   for (size_t i = 0; i < text.size(); ++i)
@@ -31,15 +35,26 @@ std::string formatDiagnostic(const SourceLoc& loc, const std::string& message) {
   }
   out << ": error: " << message << '\n';
   if (loc.line > 0) {
+    // A window of the line around the column: a generated scene can be one line of
+    // megabytes. Tabs are kept so the caret lines up.
     std::string text = loc.file->lineText(loc.line);
+    size_t col = loc.column > 0 ? size_t(loc.column - 1) : 0;
+    size_t from = 0;
+    std::string prefix, suffix;
+    if (text.size() > kExcerptWidth) {
+      from = col > kExcerptWidth / 2 ? col - kExcerptWidth / 2 : 0;
+      if (from + kExcerptWidth > text.size()) from = text.size() > kExcerptWidth ? text.size() - kExcerptWidth : 0;
+      if (from > 0) prefix = "...";
+      if (from + kExcerptWidth < text.size()) suffix = "...";
+      text = text.substr(from, kExcerptWidth);
+    }
     char num[32];
     std::snprintf(num, sizeof num, "%5d", loc.line);
-    out << num << " | " << text << '\n';
-    out << "      | ";
+    out << num << " | " << prefix << text << suffix << '\n';
+    out << "      | " << std::string(prefix.size(), ' ');
     if (loc.column > 0) {
-      // keep tabs so the caret lines up with the source line
-      for (int i = 0; i + 1 < loc.column; ++i)
-        out << (static_cast<size_t>(i) < text.size() && text[i] == '\t' ? '\t' : ' ');
+      for (size_t i = from; i < col; ++i)
+        out << (i - from < text.size() && text[i - from] == '\t' ? '\t' : ' ');
       out << '^';
     }
     out << '\n';

@@ -33,6 +33,15 @@ struct Expr {
   std::string op;    // Unary, Binary
   std::vector<ExprPtr> args;
   std::vector<std::string> argNames;  // Call: one per argument, "" when positional
+
+  Expr() = default;
+  Expr(const Expr&) = default;
+  Expr(Expr&&) = default;
+  Expr& operator=(const Expr&) = default;
+  Expr& operator=(Expr&&) = default;
+  // Iterative: a chain of 100 000 operators would overflow the stack if each node's
+  // destructor destroyed its children recursively (ast.cpp).
+  ~Expr();
 };
 
 // `key = value` inside a `{ ... }` block.

@@ -38,7 +38,8 @@ class SceneError : public std::runtime_error {
   std::string message_;
 };
 
-// "path:line:col: error: msg" plus the source line and a caret under the column.
+// "path:line:col: error: msg" plus the source line (160 columns of it around the column
+// when it is longer) and a caret under the column.
 std::string formatDiagnostic(const SourceLoc& loc, const std::string& message);
 
 }  // namespace field

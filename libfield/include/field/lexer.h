@@ -30,8 +30,12 @@ std::string describeToken(const Token& t);
 // The spelling of a token kind, e.g. "')'" or "an identifier".
 std::string tokName(Tok k);
 
+// Names longer than this are refused by the lexer (so are the did-you-mean searches that
+// compare names, which cost the product of the lengths).
+constexpr size_t kMaxIdentifier = 1024;
+
 // Throws SceneError at the offending character on an unexpected character, an
-// unterminated string or a malformed number. The last token is always Tok::End.
+// unterminated string, a malformed number or an over-long name. The last token is always Tok::End.
 std::vector<Token> lex(const std::shared_ptr<const SourceFile>& file);
 
 }  // namespace field

@@ -24,6 +24,35 @@ namespace field {
 
 namespace lang {
 
+// A scene or included file, read whole after the checks that keep a careless path from
+// blocking (a FIFO), never ending (/dev/zero) or exhausting memory: it must be a regular
+// file of at most kMaxSceneBytes. `at` is the include statement (null for the scene).
+std::string readSceneFile(const std::string& path, const SourceLoc* at, const char* what) {
+  auto fail = [&](const std::string& why) -> SceneError {
+    std::string m = std::string("cannot read ") + what + " '" + path + "': " + why;
+    return at ? SceneError(*at, m) : SceneError(m);
+  };
+  std::error_code ec;
+  fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw fail(std::strerror(ENOENT));
+  if (fs::is_directory(st)) throw fail("it is a directory");
+  if (!fs::is_regular_file(st))
+    throw fail("it is not a regular file (a FIFO, a socket or a device node)");
+  auto size = fs::file_size(path, ec);
+  if (!ec && size > kMaxSceneBytes)
+    throw fail("it is " + std::to_string(size >> 20) + " MiB; scene files are at most " +
+               std::to_string(kMaxSceneBytes >> 20) + " MiB");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    int err = errno;
+    throw fail(std::strerror(err ? err : ENOENT));
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw fail("read error");
+  return ss.str();
+}
+
 const char* typeName(Type t) {
   switch (t) {
     case Type::Scalar: return "scalar";
@@ -69,6 +98,8 @@ std::string suggestion(const std::string& name, const std::vector<std::string>& 
   std::string best;
   size_t bestD = 3;
   for (const std::string& c : candidates) {
+    // The distance is at least the difference in length: skip what cannot be close.
+    if ((name.size() > c.size() ? name.size() - c.size() : c.size() - name.size()) > 2) continue;
     size_t d = editDistance(name, c);
     bool close = (d == 1 && name.size() >= 2) || (d == 2 && name.size() >= 5);
     if (d < bestD && close) {
@@ -181,15 +212,10 @@ void Elaborator::include(const Stmt& st, const std::string& fromPath) {
     }
   }
   if (loaded_.count(key)) return;
-  std::ifstream in(shown, std::ios::binary);
-  if (!in) {
-    int err = errno;
-    throw SceneError(st.nameLoc, "cannot read included file '" + shown + "': " +
-                                     std::strerror(err ? err : ENOENT));
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  addFile(shown, ss.str(), &st);
+  if (includeStack_.size() >= kMaxIncludeDepth)
+    throw SceneError(st.nameLoc, "includes nested deeper than " +
+                                     std::to_string(kMaxIncludeDepth) + " files");
+  addFile(shown, readSceneFile(shown, &st.nameLoc, "included file"), &st);
 }
 
 void Elaborator::single(const Stmt*& slot, const Stmt& st, const char* what) {
@@ -241,7 +267,11 @@ void Elaborator::checkOverrides() {
 // Unused fns are still checked for unknown names.
 void Elaborator::checkFnNames(const Stmt& fn) {
   std::set<std::string> locals(fn.fnParams.begin(), fn.fnParams.end());
-  std::function<void(const Expr&)> walk = [&](const Expr& e) {
+  // Pre-order, left to right, with an explicit stack: a body may be a sum of 100 000 terms.
+  std::vector<const Expr*> todo{fn.expr.get()};
+  while (!todo.empty()) {
+    const Expr& e = *todo.back();
+    todo.pop_back();
     if (e.kind == Expr::Kind::Name) {
       if (!locals.count(e.name) && !declIndex_.count(e.name) &&
           !isBuiltin(e.name, Builtin::Kind::Constant))
@@ -250,9 +280,8 @@ void Elaborator::checkFnNames(const Stmt& fn) {
       if (!declIndex_.count(e.name) && !isBuiltin(e.name, Builtin::Kind::Function))
         unknownFunction(e);
     }
-    for (const ExprPtr& a : e.args) walk(*a);
-  };
-  walk(*fn.expr);
+    for (auto it = e.args.rbegin(); it != e.args.rend(); ++it) todo.push_back(it->get());
+  }
 }
 
 // ---------------------------------------------------------------- lazy elaboration
@@ -367,20 +396,16 @@ void Elaborator::buildRoot() {
 
 Scene parseScene(const std::string& path, const std::string& text,
                  const ParamOverrides& overrides) {
-  lang::Elaborator b(overrides);
-  return b.build(path, text);
+  Scene scene;
+  runOnDeepStack([&] {
+    lang::Elaborator b(overrides);
+    scene = b.build(path, text);
+  });
+  return scene;
 }
 
 Scene loadScene(const std::string& path, const ParamOverrides& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    int err = errno;
-    throw SceneError("cannot read scene file '" + path + "': " + std::strerror(err ? err : ENOENT));
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw SceneError("cannot read scene file '" + path + "': read error");
-  return parseScene(path, ss.str(), overrides);
+  return parseScene(path, lang::readSceneFile(path, nullptr, "scene file"), overrides);
 }
 
 void parseOverride(const std::string& arg, ParamOverrides& out) {

@@ -8,12 +8,14 @@
 #include "field/ast.h"
 #include "field/dag.h"
 #include "field/diagnostics.h"
+#include "field/nesting.h"
 #include "field/parser.h"
 #include "field/scene.h"
 #include "field/spatial_object.h"
 #include "field/vec3.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <limits>
@@ -26,6 +28,15 @@
 namespace field::lang {
 
 namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------- files
+
+constexpr std::uintmax_t kMaxSceneBytes = std::uintmax_t(256) << 20;  // one scene or include
+constexpr size_t kMaxIncludeDepth = 100;
+
+// Reads a scene (at = null) or an included file (at = the include's path) whole; a
+// SceneError naming it when it is missing, not a regular file or over kMaxSceneBytes.
+std::string readSceneFile(const std::string& path, const SourceLoc* at, const char* what);
 
 // ---------------------------------------------------------------- values
 
@@ -242,6 +253,7 @@ class Elaborator {
   [[noreturn]] void unknownFunction(const Expr& e);
   Value lookup(const Expr& e, const Scope* sc);
   Value binary(const Expr& e, const Scope* sc);
+  Value applyBinary(const Expr& e, const Value& a, const Value& b);
 
   // calls (builtins.cpp)
   Value call(const Expr& e, const Scope* sc);
@@ -267,6 +279,7 @@ class Elaborator {
   std::vector<Decl> decls_;
   std::vector<size_t> inProgress_;
   std::vector<std::string> fnStack_;
+  int depth_ = 0;  // nesting of eval(), bounded by kMaxElaboration (field/nesting.h)
   const Stmt* sceneStmt_ = nullptr;
   const Stmt* cameraStmt_ = nullptr;
   const Stmt* renderStmt_ = nullptr;

@@ -105,6 +105,7 @@ Value Elaborator::lookup(const Expr& e, const Scope* sc) {
 }
 
 Value Elaborator::eval(const Expr& e, const Scope* sc) {
+  NestingGuard guard(depth_, kMaxElaboration, e.loc, "elaboration");
   switch (e.kind) {
     case Expr::Kind::Number: return Value::scalar(dag_->constant(e.number));
     case Expr::Kind::Name: return lookup(e, sc);
@@ -170,11 +171,27 @@ Value Elaborator::eval(const Expr& e, const Scope* sc) {
   throw SceneError(e.loc, "internal error: unknown expression kind");
 }
 
+// The parser builds a + b + c + ... as a left-deep chain, as long as the sum is: walk its
+// left spine with a loop, so a sum of 100 000 terms costs no stack. Operands are
+// evaluated left to right, as by plain recursion, so the DAG is the same.
 Value Elaborator::binary(const Expr& e, const Scope* sc) {
+  std::vector<const Expr*> spine;
+  const Expr* leftmost = &e;
+  while (leftmost->kind == Expr::Kind::Binary) {
+    spine.push_back(leftmost);
+    leftmost = leftmost->args[0].get();
+  }
+  Value acc = eval(*leftmost, sc);
+  for (auto it = spine.rbegin(); it != spine.rend(); ++it) {
+    Value b = eval(*(*it)->args[1], sc);
+    acc = applyBinary(**it, acc, b);
+  }
+  return acc;
+}
+
+Value Elaborator::applyBinary(const Expr& e, const Value& a, const Value& b) {
   const Expr& le = *e.args[0];
   const Expr& re = *e.args[1];
-  Value a = eval(le, sc);
-  Value b = eval(re, sc);
   const std::string& op = e.op;
   std::string what = "operator '" + op + "'";
   if (op == "+" || op == "-") {

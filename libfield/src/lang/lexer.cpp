@@ -85,6 +85,10 @@ std::vector<Token> lex(const std::shared_ptr<const SourceFile>& file) {
     if (isIdentStart(c)) {
       size_t b = i;
       while (i < s.size() && isIdentChar(s[i])) ++i;
+      if (i - b > kMaxIdentifier)
+        throw SceneError(t.loc, "identifier '" + s.substr(b, 24) + "...' is " +
+                                    std::to_string(i - b) + " characters long (at most " +
+                                    std::to_string(kMaxIdentifier) + ")");
       t.kind = Tok::Ident;
       t.text = s.substr(b, i - b);
       out.push_back(std::move(t));
@@ -108,7 +112,8 @@ std::vector<Token> lex(const std::shared_ptr<const SourceFile>& file) {
       if (i < s.size() && (isIdentChar(s[i]) || s[i] == '.')) ok = false;
       if (!ok) {
         while (i < s.size() && (isIdentChar(s[i]) || s[i] == '.')) ++i;
-        throw SceneError(t.loc, "malformed number '" + s.substr(b, i - b) + "'");
+        std::string text = i - b > 40 ? s.substr(b, 32) + "..." : s.substr(b, i - b);
+        throw SceneError(t.loc, "malformed number '" + text + "'");
       }
       t.kind = Tok::Number;
       t.text = s.substr(b, i - b);

@@ -2,6 +2,7 @@
 #include "field/parser.h"
 
 #include "field/lexer.h"
+#include "field/nesting.h"
 
 #include <set>
 
@@ -38,6 +39,7 @@ class Parser {
  private:
   std::vector<Token> toks_;
   size_t pos_ = 0;
+  int depth_ = 0;  // nesting of ternary() and unary(), bounded by kMaxNesting
 
   const Token& peek(size_t ahead = 0) const {
     size_t i = pos_ + ahead;
@@ -176,7 +178,11 @@ class Parser {
 
   ExprPtr expression() { return ternary(); }
 
+  // Every nesting of the grammar (parentheses, calls, lists, ?: branches) passes through
+  // ternary(); prefix operators and powers recurse through unary() without it. Each of
+  // the three counts one level, so "((x))" is 3 levels and "--x" 3.
   ExprPtr ternary() {
+    NestingGuard guard(depth_, kMaxNesting, peek().loc, "expression");
     ExprPtr c = binary(0);
     if (peek().kind != Tok::Question) return c;
     auto e = make(Expr::Kind::Ternary, c->loc);
@@ -219,6 +225,7 @@ class Parser {
   ExprPtr unary() {
     Tok k = peek().kind;
     if (k == Tok::Minus || k == Tok::Plus || k == Tok::Not) {
+      NestingGuard guard(depth_, kMaxNesting, peek().loc, "expression");
       const Token& op = next();
       auto e = make(Expr::Kind::Unary, op.loc);
       e->opLoc = op.loc;
@@ -232,6 +239,7 @@ class Parser {
   ExprPtr power() {
     ExprPtr base = postfix();
     if (peek().kind != Tok::Caret) return base;
+    NestingGuard guard(depth_, kMaxNesting, peek().loc, "expression");
     auto e = make(Expr::Kind::Binary, base->loc);
     e->opLoc = next().loc;
     e->op = "^";
