@@ -1,6 +1,7 @@
 #include "field/dag.h"
 #include "field/noise.h"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -296,29 +297,75 @@ NodeId Dag::substitute(NodeId root, NodeId nx, NodeId ny, NodeId nz,
   return memo.at(root);
 }
 
+// A depth-first post-order that visits, at every node, the operand needing more
+// registers first (Sethi-Ullman numbers, computed as if the DAG were a tree; ties keep
+// the operands' order). Plain left-first order is not enough for CVG: a union's attribute
+// is select(max-so-far >= O_n, A-so-far, A_n), and visiting the condition first computes
+// the whole running max of a 100 000-object union, keeping every object's opacity alive
+// for the attribute chain (more registers than a tape has); visiting the needier
+// attribute chain first keeps a handful alive.
 std::vector<NodeId> Dag::topoOrder(const std::vector<NodeId>& roots) const {
-  std::vector<NodeId> order;
-  std::vector<uint8_t> state(nodes_.size(), 0);  // 0 new, 1 open, 2 done
-  std::vector<std::pair<NodeId, int>> stack;
+  // Reachable nodes, then their needs bottom-up: every node is created after its
+  // operands, so increasing id is a topological order.
+  std::vector<uint8_t> state(nodes_.size(), 0);  // 0 new, 1 reached / open, 2 done
+  std::vector<NodeId> reach, stack;
   for (NodeId r : roots) {
     if (r == kNoNode || state[r]) continue;
-    stack.push_back({r, 0});
     state[r] = 1;
+    stack.push_back(r);
     while (!stack.empty()) {
-      auto& [id, i] = stack.back();
+      NodeId id = stack.back();
+      stack.pop_back();
+      reach.push_back(id);
       const Node& n = nodes_[id];
-      int k = arity(n.op);
-      if (i < k) {
+      for (int i = 0, k = arity(n.op); i < k; ++i) {
         NodeId ch = i == 0 ? n.a : (i == 1 ? n.b : n.c);
-        ++i;
         if (!state[ch]) {
           state[ch] = 1;
-          stack.push_back({ch, 0});
+          stack.push_back(ch);
+        }
+      }
+    }
+  }
+  std::sort(reach.begin(), reach.end());
+  std::vector<uint32_t> need(nodes_.size(), 0);
+  auto operands = [&](NodeId id, NodeId ch[3]) {
+    const Node& n = nodes_[id];
+    int k = arity(n.op);
+    ch[0] = n.a, ch[1] = n.b, ch[2] = n.c;
+    // decreasing need, stable
+    for (int i = 1; i < k; ++i)
+      for (int j = i; j > 0 && need[ch[j]] > need[ch[j - 1]]; --j) std::swap(ch[j], ch[j - 1]);
+    return k;
+  };
+  for (NodeId id : reach) {
+    NodeId ch[3];
+    int k = operands(id, ch);
+    uint32_t r = 1;
+    for (int i = 0; i < k; ++i) r = std::max(r, need[ch[i]] + uint32_t(i));
+    need[id] = r;
+  }
+  // The post-order, iteratively.
+  std::vector<NodeId> order;
+  order.reserve(reach.size());
+  std::vector<std::pair<NodeId, int>> open;
+  for (NodeId r : roots) {
+    if (r == kNoNode || state[r] == 2) continue;
+    open.push_back({r, 0});
+    while (!open.empty()) {
+      auto [id, i] = open.back();
+      NodeId ch[3];
+      int k = operands(id, ch);
+      if (i < k) {
+        ++open.back().second;
+        if (state[ch[i]] != 2 && state[ch[i]] != 3) {
+          state[ch[i]] = 3;  // open
+          open.push_back({ch[i], 0});
         }
       } else {
         state[id] = 2;
         order.push_back(id);
-        stack.pop_back();
+        open.pop_back();
       }
     }
   }

@@ -73,7 +73,9 @@ class Dag {
   NodeId substitute(NodeId root, NodeId nx, NodeId ny, NodeId nz,
                     std::unordered_map<NodeId, NodeId>& memo);
 
-  // Nodes reachable from `roots`, in topological order (operands before users).
+  // Nodes reachable from `roots`, in topological order (operands before users): a
+  // depth-first post-order taking the operand that needs more registers first, so a
+  // tape compiled in this order keeps few values alive.
   std::vector<NodeId> topoOrder(const std::vector<NodeId>& roots) const;
 
   // Evaluate one node at one point in double precision by walking the DAG: the scalar
