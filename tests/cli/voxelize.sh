@@ -171,5 +171,31 @@ expect_error "--tolerance --max-res 0" "$TMP/badt.vdb" "$TMP/blob.cvg" -o "$TMP/
 grep -q -- "--max-res must be a positive" "$TMP/stderr" || fail "--max-res 0: message"
 expect_error "--tolerance unwritable" "$TMP/nodir/t.vdb" "$TMP/blob.cvg" -o "$TMP/nodir/t.vdb" --tolerance 0.01
 
+# Scenes a generator writes (issue 15): under a timeout, with peak memory measured. Deep
+# nesting is refused at its place with exit 1 and no output; a long sum of blobs and a
+# union of many objects voxelise.
+peak_kb() { /usr/bin/time -f "%M" -o "$TMP/time" "$@"; local rc=$?; PEAK=$(tail -1 "$TMP/time"); return $rc; }
+{ printf 'object a { opacity = '; printf '(%.0s' $(seq 20000); printf 'x'; printf ')%.0s' $(seq 20000); printf ' }\n'; } > "$TMP/deep.cvg"
+if peak_kb timeout 60 "$BIN" "$TMP/deep.cvg" -o "$TMP/deep.vdb" --res 16 >"$TMP/stdout" 2>"$TMP/stderr"; then fail "20000 nested parentheses: exit 0"; fi
+grep -q "deep.cvg:1:10022: error: expression nested deeper than 10000 levels" "$TMP/stderr" || { fail "deep nesting: message"; head -c 400 "$TMP/stderr"; }
+[ -e "$TMP/deep.vdb" ] && fail "deep nesting: output written"
+[ "$(wc -c < "$TMP/stderr")" -lt 1000 ] || fail "deep nesting: the message quotes the whole line"
+[ "${PEAK:-0}" -lt 400000 ] || fail "deep nesting: peak memory ${PEAK} KB"
+printf 'include "/dev/zero"\nobject a { opacity = 1 }\n' > "$TMP/zero.cvg"
+if peak_kb timeout 20 "$BIN" "$TMP/zero.cvg" -o "$TMP/zero.vdb" --res 16 >"$TMP/stdout" 2>"$TMP/stderr"; then fail "include /dev/zero: exit 0"; fi
+grep -q "zero.cvg:1:9: error: cannot read included file '/dev/zero': it is not a regular file" "$TMP/stderr" || { fail "include /dev/zero: message"; cat "$TMP/stderr"; }
+[ "${PEAK:-0}" -lt 200000 ] || fail "include /dev/zero: peak memory ${PEAK} KB"
+{
+  echo 'fn C(r) = r < 1 ? (-4*r^6 + 17*r^4 - 22*r^2 + 9) / 9 : 0'
+  printf 'object blobs { opacity = clamp(0'
+  for i in $(seq 0 19999); do printf ' + C(length(p - vec3(%d.5e-4, %d.1e-4, 0.%d)) / 0.05)' $((i % 1000)) $((i % 777)) $((i % 9)); done
+  echo ' - 0.3, 0, 1) }'
+  for i in $(seq 0 19999); do echo "object o$i { opacity = length(p - vec3(0.$((i % 97)), -0.$((i % 89)), 0.$((i % 83)))) < 0.02 ? 1 : 0 }"; done
+} > "$TMP/many.cvg"
+if ! peak_kb timeout 120 "$BIN" "$TMP/many.cvg" -o "$TMP/many.vdb" --res 16 -q 2>"$TMP/stderr"; then
+  fail "20000 summed blobs and 20000 unioned objects: voxelize failed"; head -c 400 "$TMP/stderr"
+fi
+[ -s "$TMP/many.vdb" ] || fail "many objects: no output"
+
 if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
 echo "all voxelize CLI checks passed"
