@@ -1,5 +1,6 @@
 # fileio: the file-I/O layer at the bottom of the tree. Image codecs (OpenEXR, libpng),
-# the structural .vdb check, reading and atomically writing .vdb files (OpenVDB), the
+# the structural .vdb check and the trial read in a child process, reading and
+# atomically writing .vdb files (OpenVDB), the
 # checks on grids read from files, and the grid contract between voxelize and the
 # renderer. Links no other fieldvol library: libfield's field_vdb, libvoxel, librender
 # and vdbtools link down to it.
@@ -13,6 +14,7 @@ add_library(fileio STATIC
   src/page_buffer.cpp
   src/vdb_file_check.cpp
   src/vdb_read.cpp
+  src/vdb_trial_read.cpp
   src/vdb_checks.cpp
   src/vdb_write.cpp
 )

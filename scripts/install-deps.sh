@@ -23,6 +23,7 @@ packages=(
 if [ "${1:-}" = "--test" ]; then
   packages+=(blender)              # the Blender import/render test
   packages+=(povray)               # POV-Ray 3.7: the peer renderer of tests/cli/povray.sh (Figure 5(b))
+  packages+=(python3)              # the corrupt-file sweep (tests/cli/corrupt_vdb.sh) and JSON checks
 fi
 export DEBIAN_FRONTEND=noninteractive
 missing=()

@@ -50,6 +50,72 @@ class Reader {
   uint64_t size_ = 0;
 };
 
+// Bytes of one value of a tree type "Tree_<value>_5_4_3[_HalfFloat]"; 0 when unknown.
+size_t valueBytes(const std::string& treeType) {
+  static const struct { const char* name; size_t bytes; } kTypes[] = {
+      {"float", 4}, {"double", 8}, {"int32", 4}, {"int64", 8}, {"bool", 1}, {"mask", 1},
+      {"vec3s", 12}, {"vec3d", 24}, {"vec3i", 12}, {"ptdataidx32", 4}, {"ptdataidx64", 8},
+      {"int8", 1}, {"int16", 2}, {"uint32", 4}, {"string", 0}};
+  if (treeType.rfind("Tree_", 0) != 0) return 0;
+  size_t end = treeType.find('_', 5);
+  std::string v = treeType.substr(5, end == std::string::npos ? std::string::npos : end - 5);
+  for (const auto& t : kTypes)
+    if (v == t.name) return t.bytes;
+  return 0;
+}
+
+// A grid's head, at gridPos (format 223 and later): its compression flags, its metadata,
+// its transform, and the root node's tile and child counts, all before its data at
+// blockPos. A corrupt length here makes OpenVDB read gigabytes into a string, and a
+// corrupt count makes it loop for seconds reading past the end of the file.
+void checkGridHead(Reader& r, const std::string& grid, const std::string& type,
+                   bool instance, uint64_t gridPos, uint64_t blockPos) {
+  r.seek(gridPos);
+  auto within = [&](const char* what) {
+    if (r.pos() > blockPos) r.fail("grid '" + grid + "': its " + what + " runs into its data");
+  };
+  r.get<uint32_t>("a grid's compression flags");
+  int32_t count = r.get<int32_t>("a grid's metadata");
+  if (count < 0 || count > 100000)
+    r.fail("grid '" + grid + "': implausible metadata count " + std::to_string(count));
+  for (int32_t i = 0; i < count; ++i) {
+    r.string("grid metadata name");
+    r.string("grid metadata type name");
+    uint32_t n = r.get<uint32_t>("grid metadata");
+    r.skip(n, "grid metadata");
+    within("metadata");
+  }
+  std::string map = r.string("transform type");
+  within("transform");
+  // The bytes each map type writes (openvdb/math/Maps.h); the frustum map nests another
+  // map and is not walked further.
+  static const struct { const char* name; uint64_t bytes; } kMaps[] = {
+      {"AffineMap", 128}, {"UnitaryMap", 128}, {"ScaleMap", 120}, {"UniformScaleMap", 120},
+      {"TranslationMap", 24}, {"ScaleTranslateMap", 144}, {"UniformScaleTranslateMap", 144},
+      {"NonlinearFrustumMap", 0}};
+  uint64_t mapBytes = 0;
+  bool known = false;
+  for (const auto& m : kMaps)
+    if (map == m.name) known = true, mapBytes = m.bytes;
+  if (!known) {
+    if (map.size() > 40) map = map.substr(0, 40) + "...";
+    r.fail("grid '" + grid + "': unknown transform type '" + map + "'");
+  }
+  size_t vb = valueBytes(type);
+  if (instance || mapBytes == 0 || vb == 0) return;
+  r.skip(mapBytes, "a grid's transform");
+  r.get<int32_t>("a grid's buffer count");
+  r.skip(vb, "a grid's background value");
+  uint32_t tiles = r.get<uint32_t>("the root node"), children = r.get<uint32_t>("the root node");
+  within("root node");
+  // each tile: origin, value, active flag; each child: origin and at least its two masks
+  uint64_t need = uint64_t(tiles) * (12 + vb + 1) + uint64_t(children) * (12 + 2 * 4096);
+  if (need > blockPos - r.pos())
+    r.fail("grid '" + grid + "': its root node declares " + std::to_string(tiles) + " tiles and " +
+           std::to_string(children) + " children, more than its " +
+           std::to_string(blockPos - r.pos()) + " bytes of topology can hold");
+}
+
 }  // namespace
 
 void checkVdbFile(const std::string& path) {
@@ -77,8 +143,8 @@ void checkVdbFile(const std::string& path) {
   if (!hasOffsets) return;  // a stream without offsets: nothing more to walk cheaply
   for (int32_t g = 0; g < grids; ++g) {
     std::string name = r.string("grid name");
-    r.string("grid type name");
-    r.string("instance parent name");
+    std::string type = r.string("grid type name");
+    std::string parent = r.string("instance parent name");
     int64_t gridPos = r.get<int64_t>("a grid descriptor");
     int64_t blockPos = r.get<int64_t>("a grid descriptor");
     int64_t endPos = r.get<int64_t>("a grid descriptor");
@@ -88,7 +154,8 @@ void checkVdbFile(const std::string& path) {
     if (endPos > size)
       r.fail("grid '" + name + "' ends at byte " + std::to_string(endPos) + " but the file has " +
              std::to_string(size) + " bytes: truncated");
-    r.seek(static_cast<uint64_t>(endPos));
+    if (version >= 223) checkGridHead(r, name, type, !parent.empty(), uint64_t(gridPos), uint64_t(blockPos));
+    r.seek(static_cast<uint64_t>(endPos));  // the next descriptor follows this grid
   }
 }
 

@@ -1,8 +1,12 @@
-// readVdbFile (vdb_read.h): the structural check, then OpenVDB's reader, its errors
-// turned into messages that name the file.
+// readVdbFile (vdb_read.h): the structural check, the trial read in a child process
+// (vdb_trial_read.h), then OpenVDB's reader, its errors turned into messages that name
+// the file. The file is mapped, not copied: OpenVDB would otherwise copy every file under
+// 500 MB to $TMPDIR first (setCopyMaxBytes), dying when $TMPDIR is full or `ulimit -f`
+// is low, and leaving openvdb_temp_* files behind when killed.
 #include "fileio/vdb_read.h"
 
 #include "fileio/vdb_file_check.h"
+#include "fileio/vdb_trial_read.h"
 
 #include <mutex>
 #include <stdexcept>
@@ -13,9 +17,11 @@ VdbContents readVdbFile(const std::string& path) {
   static std::once_flag once;
   std::call_once(once, [] { openvdb::initialize(); });
   checkVdbFile(path);
+  trialReadVdbFile(path);
   VdbContents c;
   try {
     openvdb::io::File file(path);
+    file.setCopyMaxBytes(0);
     file.open();  // delay-loaded: the readers' finite checks load the leaves in parallel
     c.grids = file.getGrids();
     c.metadata = file.getMetadata();

@@ -1,5 +1,6 @@
-// Reading a whole .vdb file with the structural check first (vdb_file_check.h) and
-// OpenVDB's errors turned into messages that name the file. OpenVDB types: include
+// Reading a whole .vdb file with the structural check (vdb_file_check.h) and the trial
+// read in a child process (vdb_trial_read.h) first, and OpenVDB's errors turned into
+// messages that name the file. OpenVDB types: include
 // only from translation units that already use OpenVDB.
 #pragma once
 #include <openvdb/openvdb.h>
