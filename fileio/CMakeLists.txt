@@ -12,6 +12,7 @@ add_library(fileio STATIC
   src/image.cpp
   src/output_path.cpp
   src/page_buffer.cpp
+  src/temp_file_guard.cpp
   src/vdb_file_check.cpp
   src/vdb_read.cpp
   src/vdb_trial_read.cpp

@@ -1,8 +1,9 @@
 // The image codecs (image.h): EXR through OpenEXR, PNG through libpng, written to a
-// temporary file and renamed.
+// temporary file (removed on a fatal signal: temp_file_guard.h) and renamed.
 #include "fileio/image.h"
 
 #include "fileio/output_path.h"
+#include "fileio/temp_file_guard.h"
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -176,6 +177,7 @@ void writeImage(const Image& img, const std::string& path) {
   checkImageOutputPath(path);
   bool exr = endsWith(path, ".exr");
   std::string tmp = tempPathFor(path);
+  TempFileGuard guard(tmp);
   try {
     if (exr) writeExr(img, tmp);
     else writePng(img, tmp);

@@ -3,10 +3,9 @@
 #include "fileio/vdb_write.h"
 
 #include "fileio/output_path.h"
+#include "fileio/temp_file_guard.h"
 
-#include <atomic>
 #include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -23,49 +22,6 @@ namespace fileio {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The temporary file being written, for the signal handler (one write at a time).
-char gTempPath[4096];
-std::atomic<bool> gTempActive{false};
-
-extern "C" void onSignal(int sig) {
-  if (gTempActive.load()) ::unlink(gTempPath);
-  std::signal(sig, SIG_DFL);
-  std::raise(sig);
-}
-
-// While alive: SIGINT/SIGTERM remove the temporary file (then act as usual); SIGXFSZ
-// is ignored, so exceeding the file size limit is a write error, not a silent death
-// that leaves the temporary file behind.
-class SignalGuard {
- public:
-  explicit SignalGuard(const std::string& path) {
-    std::snprintf(gTempPath, sizeof gTempPath, "%s", path.c_str());
-    gTempActive = true;
-    struct sigaction sa;
-    std::memset(&sa, 0, sizeof sa);
-    sa.sa_handler = onSignal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &oldInt_);
-    sigaction(SIGTERM, &sa, &oldTerm_);
-    struct sigaction ign;
-    std::memset(&ign, 0, sizeof ign);
-    ign.sa_handler = SIG_IGN;
-    sigemptyset(&ign.sa_mask);
-    sigaction(SIGXFSZ, &ign, &oldXfsz_);
-  }
-  ~SignalGuard() {
-    sigaction(SIGINT, &oldInt_, nullptr);
-    sigaction(SIGTERM, &oldTerm_, nullptr);
-    sigaction(SIGXFSZ, &oldXfsz_, nullptr);
-    gTempActive = false;
-  }
-  SignalGuard(const SignalGuard&) = delete;
-  SignalGuard& operator=(const SignalGuard&) = delete;
-
- private:
-  struct sigaction oldInt_, oldTerm_, oldXfsz_;
-};
 
 std::string tempTemplate(const std::string& outPath) {
   fs::path p(outPath);
@@ -118,7 +74,7 @@ void writeVdbAtomically(const openvdb::GridPtrVec& grids, const openvdb::MetaMap
                         const std::string& outPath, std::optional<uint32_t> compression) {
   std::string tmp;
   int fd = createTemp(outPath, tmp);
-  SignalGuard guard(tmp);
+  TempFileGuard guard(tmp);
   // mkstemp creates the file 0600; give the result the usual 0666 & ~umask, as any
   // file the user writes (Blender on another account must be able to read it).
   mode_t mask = ::umask(0);

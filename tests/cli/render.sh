@@ -125,5 +125,37 @@ grep -q "interval bisection" "$TMP/aa.log" || fail "the summary does not name th
 grep -q "pixels refined" "$TMP/aa.log" || fail "--anti-alias: no refinement summary"
 "$BIN" "$SCENE" -o "$TMP/aa2.exr" --res 48x48 --anti-alias --threads 2 -q || fail "--anti-alias (2 threads) failed"
 cmp -s "$TMP/aa1.exr" "$TMP/aa2.exr" || fail "--anti-alias: 1 and 2 threads differ"
+# Killed while writing (issue 15): SIGINT, TERM, HUP and QUIT remove the temporary image
+# and the process dies of the signal; over `ulimit -f` the write fails with a message.
+# The scene's matter is a speck, so the 4000x4000 EXR takes about a second to write and
+# the temporary file is seen. Job control on: a background job of a script would
+# otherwise start with SIGINT and SIGQUIT ignored (and ignored signals stay ignored).
+printf 'object o { opacity = length(p) < 0.01 ? 0.3 : 0 }\ncamera { eye = (0,0,3) look_at = (0,0,0) fov = 40 }\nrender { sampling_distance = 0.05 bounds = (-0.01,-0.01,-0.01,0.01,0.01,0.01) }\n' > "$TMP/speck.cvg"
+mkdir -p "$TMP/sig"
+for sig in INT TERM HUP QUIT; do
+  (
+    set -m
+    "$BIN" "$TMP/speck.cvg" -o "$TMP/sig/big.exr" --res 4000x4000 -q 2>/dev/null &
+    pid=$!
+    seen=0
+    for _ in $(seq 1000); do
+      if ls -a "$TMP/sig" | grep -q '\.tmp'; then seen=1; break; fi
+      sleep 0.01
+    done
+    kill -s "$sig" "$pid" 2>/dev/null
+    wait "$pid"
+    rc=$?
+    [ "$seen" = 1 ] || echo "FAIL: SIG$sig: the temporary image never appeared"
+    [ "$rc" -eq $((128 + $(kill -l "$sig"))) ] || echo "FAIL: SIG$sig: exit status $rc"
+  ) >"$TMP/sigout" 2>&1
+  if grep -q FAIL "$TMP/sigout"; then fail "$(grep FAIL "$TMP/sigout")"; fi
+  if ls -a "$TMP/sig" | grep -q '\.tmp'; then fail "SIG$sig: the temporary image was left"; fi
+  [ -e "$TMP/sig/big.exr" ] && fail "SIG$sig: an output image was written"
+  rm -f "$TMP/sig/"* "$TMP/sig/".*.tmp* 2>/dev/null
+done
+if (ulimit -f 100; "$BIN" "$TMP/speck.cvg" -o "$TMP/sig/big.exr" --res 2000x2000 -q 2>"$TMP/stderr"); then fail "ulimit -f: exit 0"; fi
+grep -q "cannot write '.*big.exr'.*File too large" "$TMP/stderr" || { fail "ulimit -f: message"; cat "$TMP/stderr"; }
+if ls -a "$TMP/sig" | grep -q '\.tmp'; then fail "ulimit -f: the temporary image was left"; fi
+
 if [ $fails -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
 echo "all render CLI checks passed"

@@ -107,7 +107,7 @@ std::vector<std::string> availableFields(const field::Scene& scene);
 bool deriveBounds(const field::Scene& scene, double lo[3], double hi[3]);
 
 // Voxelise `scene` and write `outPath` atomically (temporary file in the same directory,
-// then rename; on error or SIGINT/SIGTERM the temporary file is removed). Throws
+// then rename; on error or SIGINT/TERM/HUP/QUIT the temporary file is removed). Throws
 // VoxelizeError (bad input) or field::SceneError; never leaves `outPath` half-written.
 Stats voxelizeScene(const field::Scene& scene, const Options& options,
                     const std::string& outPath);
