@@ -20,6 +20,9 @@ expect_error() {
   if ls -a "$(dirname "$out")" 2>/dev/null | grep -q '\.tmp\.'; then fail "$name: temp file left"; fi
 }
 
+# peak_kb CMD...: runs CMD, its peak resident memory (KB) in $PEAK
+peak_kb() { /usr/bin/time -f "%M" -o "$TMP/time" "$@"; local rc=$?; PEAK=$(tail -1 "$TMP/time"); return $rc; }
+
 # --help
 "$BIN" --help >"$TMP/help" 2>&1 || fail "--help exits non-zero"
 grep -q -- "--res" "$TMP/help" || fail "--help does not mention --res"
@@ -72,6 +75,14 @@ expect_error "non-finite bounds" "$TMP/bad4.vdb" "$SCENE" -o "$TMP/bad4.vdb" --b
 expect_error "malformed bounds" "$TMP/bad5.vdb" "$SCENE" -o "$TMP/bad5.vdb" --bounds 0,0,0,1
 expect_error "memory limit" "$TMP/bad6.vdb" "$SCENE" -o "$TMP/bad6.vdb" --res 4096 --max-memory 16M
 grep -q "fits" "$TMP/stderr" || fail "memory refusal gives no resolution that fits"
+# An absurd resolution is refused from coarse passes, in seconds, with a verified fit
+# (issue 15: --res 100000 used to run for 15 s and 1 GB before its memory check).
+SECONDS=0
+if peak_kb timeout 60 "$BIN" "$SCENE" -o "$TMP/huge.vdb" --res 100000 --max-memory 2G >"$TMP/stdout" 2>"$TMP/stderr"; then fail "--res 100000: exit 0"; fi
+grep -q "needs at least .* (extrapolated from passes at --res 128 and 256), over the memory limit of 2.0 GiB (--max-memory); a resolution that fits: --res [0-9]" "$TMP/stderr" || { fail "--res 100000: message"; cat "$TMP/stderr"; }
+[ "$SECONDS" -le 10 ] || fail "--res 100000: refused after $SECONDS s"
+[ "${PEAK:-0}" -lt 1000000 ] || fail "--res 100000: peak memory ${PEAK} KB"
+[ -e "$TMP/huge.vdb" ] && fail "--res 100000: output written"
 expect_error "unknown --set" "$TMP/bad7.vdb" "$SCENE" -o "$TMP/bad7.vdb" --set nosuch=1
 printf 'field F = 1 +\nobject o { opacity = F }\nscene = o\n' >"$TMP/broken.cvg"
 expect_error "malformed scene" "$TMP/bad8.vdb" "$TMP/broken.cvg" -o "$TMP/bad8.vdb"
@@ -174,7 +185,6 @@ expect_error "--tolerance unwritable" "$TMP/nodir/t.vdb" "$TMP/blob.cvg" -o "$TM
 # Scenes a generator writes (issue 15): under a timeout, with peak memory measured. Deep
 # nesting is refused at its place with exit 1 and no output; a long sum of blobs and a
 # union of many objects voxelise.
-peak_kb() { /usr/bin/time -f "%M" -o "$TMP/time" "$@"; local rc=$?; PEAK=$(tail -1 "$TMP/time"); return $rc; }
 { printf 'object a { opacity = '; printf '(%.0s' $(seq 20000); printf 'x'; printf ')%.0s' $(seq 20000); printf ' }\n'; } > "$TMP/deep.cvg"
 if peak_kb timeout 60 "$BIN" "$TMP/deep.cvg" -o "$TMP/deep.vdb" --res 16 >"$TMP/stdout" 2>"$TMP/stderr"; then fail "20000 nested parentheses: exit 0"; fi
 grep -q "deep.cvg:1:10022: error: expression nested deeper than 10000 levels" "$TMP/stderr" || { fail "deep nesting: message"; head -c 400 "$TMP/stderr"; }

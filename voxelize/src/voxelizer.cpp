@@ -232,6 +232,50 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
       return c;
     };
     uint64_t maxLeaves = uint64_t(double(limit) / perLeaf);
+    const double res = extent / h;
+    // A resolution that fits (verified by running the topology), searched down from
+    // `start`, shrinking by at least 30% a step; "" when none is found.
+    auto findFit = [&](double start, double est) {
+      std::string suggestion;
+      double r = start;
+      for (int iter = 0; iter < 24 && suggestion.empty() && suggestResolution; ++iter) {
+        r = std::floor(r * std::min(0.7, 0.9 * std::cbrt(double(limit) / est)));
+        if (r < 1) break;
+        Geometry g2 = geometryFor(extent / r);
+        bool ab2 = false;
+        uint64_t l2 = 0;
+        dc = runTopology(g2, maxLeaves, ab2, l2);
+        est = std::max(double(l2) * perLeaf, 1.0);
+        if (!ab2)
+          suggestion = "--res " + std::to_string(int(r)) + " (voxel size " +
+                       fmtDouble(extent / r) + ", about " + fmtBytes(est) + ")";
+      }
+      return suggestion;
+    };
+    // Step 2a, for a fine lattice: two coarse passes (--res 128 and 256) measure how the
+    // leaf count grows, and extrapolate it with an exponent clamped to [1, 2] (a curve
+    // grows as res, a surface as res^2, a volume as res^3: a lower bound for all but
+    // sub-voxel points). When even that is over the limit, refuse now, before the fine
+    // pass would spend minutes reaching the limit.
+    constexpr double kCoarse = 256;
+    if (!empty && res > 4 * kCoarse) {
+      bool ab1 = false, ab2 = false;
+      uint64_t l1 = 0, l2 = 0;
+      runTopology(geometryFor(extent / (kCoarse / 2)), maxLeaves, ab1, l1);
+      runTopology(geometryFor(extent / kCoarse), maxLeaves, ab2, l2);
+      double k = l1 > 0 && l2 > 0 ? std::log2(double(l2) / double(l1)) : 1;
+      k = std::clamp(k, 1.0, 2.0);
+      double lower = double(std::max<uint64_t>(l2, 1)) * std::pow(res / kCoarse, k) * perLeaf;
+      if (lower > double(limit)) {
+        double start = kCoarse * std::pow(double(limit) / (double(std::max<uint64_t>(l2, 1)) * perLeaf), 1 / k);
+        std::string suggestion = findFit(std::max(start / 0.7, 1.0), double(limit));
+        throw MemoryLimitError(
+            "voxelising at voxel size " + fmtDouble(h) + " (--res " + fmtDouble(std::round(res)) +
+            ") needs at least " + fmtBytes(lower) + " (extrapolated from passes at --res 128 and 256), over the memory limit of " +
+            fmtBytes(double(limit)) + " (--max-memory)" +
+            (suggestion.empty() ? std::string() : "; a resolution that fits: " + suggestion));
+      }
+    }
     bool aborted = false;
     uint64_t leaves = 0;
     if (opt.progress) opt.progress("topology", 0.0);
@@ -239,23 +283,8 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
     if (opt.progress) opt.progress("topology", 1.0);
     st.estimatedBytes = uint64_t(double(leaves) * perLeaf);
     if (aborted) {
-      // Find a resolution that fits (verified), scaling as the volume would.
-      double est = double(leaves) * perLeaf;
-      double res = extent / h;
-      std::string suggestion;
-      // `est` is only a lower bound while the recursion aborts: shrink by at least 30%.
-      for (int iter = 0; iter < 24 && suggestion.empty() && suggestResolution; ++iter) {
-        res = std::floor(res * std::min(0.7, 0.9 * std::cbrt(double(limit) / est)));
-        if (res < 1) break;
-        Geometry g2 = geometryFor(extent / res);
-        bool ab2 = false;
-        uint64_t l2 = 0;
-        dc = runTopology(g2, maxLeaves, ab2, l2);
-        est = std::max(double(l2) * perLeaf, 1.0);
-        if (!ab2)
-          suggestion = "--res " + std::to_string(int(res)) + " (voxel size " +
-                       fmtDouble(extent / res) + ", about " + fmtBytes(est) + ")";
-      }
+      // `est` is only a lower bound while the recursion aborts: findFit shrinks by 30%+.
+      std::string suggestion = findFit(res, double(leaves) * perLeaf);
       throw MemoryLimitError("voxelising at voxel size " + fmtDouble(h) + " needs more than " +
                           fmtBytes(double(leaves) * perLeaf) + ", over the memory limit of " +
                           fmtBytes(double(limit)) + " (--max-memory)" +
