@@ -91,6 +91,7 @@ int main(int argc, char** argv) {
   int spp = 0, threads = 0;
   double step = 0, fov = 0;
   bool quiet = false, noShadows = false, depth = false, flat = false, exactShadows = false;
+  bool strict = false;
   bool fixedSteps = false, antiAlias = false, jitter = false;
   double tolerance = 1.0 / 255;
   int maxSpp = 256;
@@ -132,6 +133,9 @@ int main(int argc, char** argv) {
                  "or pos=x,y,z[,...]");
   app.add_option("--mode", modeS, "dvr (default), mip, or iso=L1,L2,... (iso-surfaces of the geometry field)");
   app.add_flag("--no-shadows", noShadows, "Do not attenuate lights by the volume");
+  app.add_flag("--strict", strict,
+               "Refuse a .vdb grid holding NaN or inf values (default: read them as 0, i.e. "
+               "empty, with a warning giving their count and the first voxel)");
   app.add_flag("--exact-shadows", exactShadows,
                "One shadow ray per shaded sample instead of the cached light transmittance");
   app.add_option("--shadow-spread", shadowSpread,
@@ -246,7 +250,10 @@ int main(int argc, char** argv) {
       go.gridName = gridName;
       go.absorb = absorb;
       go.scatter = scatter;
+      go.strict = strict;
       grids = std::make_unique<render::GridSource>(vdbInput ? input : volume, go);
+      for (const std::string& w : grids->warnings())
+        std::fprintf(stderr, "render: warning: %s\n", w.c_str());
       if (!vdbInput && !grids->writtenByFieldvol())
         throw std::runtime_error("--volume '" + volume +
                                  "': the file was not written by voxelize (no sampling distance "

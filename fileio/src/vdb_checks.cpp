@@ -61,7 +61,61 @@ void checkFiniteT(const GridT& grid, const std::string& path, const char* refusa
     if (!finiteValue(*it)) fail(it.getCoord(), *it);
 }
 
+template <class GridT>
+NonFinite zeroNonFiniteT(GridT& grid) {
+  using TreeT = typename GridT::TreeType;
+  using ValueT = typename GridT::ValueType;
+  const ValueT zero = openvdb::zeroVal<ValueT>();
+  std::vector<typename TreeT::LeafNodeType*> leaves;
+  leaves.reserve(grid.tree().leafCount());
+  grid.tree().getNodes(leaves);
+  std::vector<uint64_t> counts(leaves.size(), 0);
+  std::vector<openvdb::Index> firstOffset(leaves.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 64),
+                    [&](const tbb::blocked_range<size_t>& r) {
+                      for (size_t l = r.begin(); l < r.end(); ++l) {
+                        auto* buf = leaves[l]->buffer().data();
+                        for (openvdb::Index i = 0; i < TreeT::LeafNodeType::SIZE; ++i)
+                          if (!finiteValue(buf[i])) {
+                            buf[i] = zero;
+                            if (counts[l]++ == 0) firstOffset[l] = i;
+                          }
+                      }
+                    });
+  NonFinite out;
+  for (size_t l = 0; l < leaves.size(); ++l)
+    if (counts[l]) {
+      if (out.count == 0) out.first = leaves[l]->offsetToGlobalCoord(firstOffset[l]);
+      out.count += counts[l];
+    }
+  // Tiles (above the leaves), active or not.
+  for (auto it = grid.tree().beginValueAll(); it; ++it) {
+    if (it.getDepth() == TreeT::ValueAllIter::LEAF_DEPTH) continue;
+    if (!finiteValue(*it)) {
+      if (out.count == 0) out.first = it.getCoord();
+      it.setValue(zero);
+      ++out.count;
+    }
+  }
+  if (!finiteValue(grid.tree().background())) {
+    grid.tree().root().setBackground(zero, /*updateChildNodes=*/true);
+    ++out.count;
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string NonFinite::describe(const std::string& path, const std::string& grid) const {
+  std::ostringstream s;
+  s << "'" << path << "': grid '" << grid << "' holds " << count << " non-finite value"
+    << (count == 1 ? "" : "s") << " (NaN or inf; the first at voxel ("
+    << first.x() << ", " << first.y() << ", " << first.z() << ")), read as 0";
+  return s.str();
+}
+
+NonFinite zeroNonFinite(openvdb::FloatGrid& grid) { return zeroNonFiniteT(grid); }
+NonFinite zeroNonFinite(openvdb::Vec3SGrid& grid) { return zeroNonFiniteT(grid); }
 
 bool isPointsGrid(const openvdb::GridBase& g) {
   return g.valueType().find("ptdata") != std::string::npos ||

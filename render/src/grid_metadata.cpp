@@ -93,12 +93,12 @@ void interpretGrids(GridSource::Impl& m, const openvdb::GridPtrVec& grids,
         m.views[c] = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
     }
     for (const auto& v : m.views)
-      if (v) fileio::checkFinite(*v, m.path, kRefuseToRender);
-    // Attribute grids feed the image too: the same refusal as for the density.
-    if (m.color) fileio::checkFinite(*m.color, m.path, kRefuseToRender);
-    if (m.geometry) fileio::checkFinite(*m.geometry, m.path, kRefuseToRender);
+      if (v) admitFinite(m, *v);
+    // Attribute grids feed the image too: the same treatment as the density.
+    if (m.color) admitFinite(m, *m.color);
+    if (m.geometry) admitFinite(m, *m.geometry);
     for (const auto& a : m.attr)
-      if (a) fileio::checkFinite(*a, m.path, kRefuseToRender);
+      if (a) admitFinite(m, *a);
   } else {
     m.delta = m.voxel;
     m.extinction = std::max(0.0, opt.absorb + opt.scatter);

@@ -22,6 +22,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
   m.path = path;
   m.fallback = opt.fallback;
   m.fallbackGeometry = opt.fallback && opt.fallbackSetsGeometry;
+  m.strict = opt.strict;
   fileio::VdbContents contents = fileio::readVdbFile(path);
   openvdb::GridPtrVecPtr grids = contents.grids;
   openvdb::MetaMap::Ptr fileMeta = contents.metadata;
@@ -29,7 +30,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
   m.infos = describeGrids(*grids);
   m.density = chooseDensityGrid(*grids, opt.gridName, path);
   m.levelSet = m.density->getGridClass() == openvdb::GRID_LEVEL_SET;
-  fileio::checkFinite(*m.density, path, kRefuseToRender);
+  admitFinite(m, *m.density);
   openvdb::Vec3d vs = m.density->transform().voxelSize();
   m.voxel = std::min(vs[0], std::min(vs[1], vs[2]));
   interpretGrids(m, *grids, fileMeta, opt);
@@ -45,7 +46,7 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
       m.box.extend({w.x(), w.y(), w.z()});
     }
   }
-  // Dense block tables for the samplers (after checkFinite: the leaves are loaded) and
+  // Dense block tables for the samplers (after admitFinite: the leaves are loaded) and
   // the empty-space skipping (the space where a sample may read a visible voxel: any
   // non-zero opacity; for level sets the whole band; or a visible tile), built
   // concurrently.
@@ -125,6 +126,7 @@ bool GridSource::isLevelSet() const { return impl_->levelSet; }
 bool GridSource::writtenByFieldvol() const { return impl_->ours; }
 double GridSource::voxelSize() const { return impl_->voxel; }
 const std::vector<GridInfo>& GridSource::grids() const { return impl_->infos; }
+const std::vector<std::string>& GridSource::warnings() const { return impl_->warnings; }
 
 bool GridSource::fillOccupancy(const dvec3& origin, const dvec3& cell, const int* n,
                                unsigned char* occ) const {

@@ -4,6 +4,7 @@
 // and the empty-space skipping built over them, and the opacity mapping of a sample.
 #pragma once
 #include "fileio/grid_contract.h"
+#include "fileio/vdb_checks.h"
 #include "grid_block_ranges.h"
 #include "grid_block_table.h"
 #include "render/grid_source.h"
@@ -40,6 +41,8 @@ struct GridSource::Impl {
   Aabb box;
   dvec3 origin{0, 0, 0};  // of the samplers' local frame
   std::vector<GridInfo> infos;
+  bool strict = false;                // non-finite values refused, not read as 0
+  std::vector<std::string> warnings;  // for the CLI: non-finite values read as 0
   const FieldSource* fallback = nullptr;
   std::unique_ptr<TreeDda> dda;  // empty-space skipping (linear transforms)
   // Dense block tables (nullptr or empty: the accessors serve).
@@ -80,7 +83,20 @@ openvdb::FloatGrid::Ptr chooseDensityGrid(const openvdb::GridPtrVec& grids,
 void interpretGrids(GridSource::Impl& m, const openvdb::GridPtrVec& grids,
                     const openvdb::MetaMap::Ptr& fileMeta, const GridSourceOptions& opt);
 // The refusal ending checkFinite's message for the grids a render reads.
-inline constexpr const char* kRefuseToRender = "refusing to render it";
+inline constexpr const char* kRefuseToRender = "refusing to render it (--strict)";
+
+// A grid the render reads, made finite: with m.strict refused at its first NaN or inf
+// (checkFinite), otherwise every NaN or inf read as 0 (empty, for a density) with one
+// warning in m.warnings giving the count and the first voxel.
+template <class GridT>
+void admitFinite(GridSource::Impl& m, GridT& grid) {
+  if (m.strict) {
+    fileio::checkFinite(grid, m.path, kRefuseToRender);
+    return;
+  }
+  fileio::NonFinite nf = fileio::zeroNonFinite(grid);
+  if (nf.count) m.warnings.push_back(nf.describe(m.path, grid.getName()) + "; --strict refuses such a file");
+}
 
 // grid_sampler.cpp: a sampler of the grids for one class of rays.
 std::unique_ptr<FieldSampler> makeGridSampler(const GridSource::Impl& m, RayClass cls);

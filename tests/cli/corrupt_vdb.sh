@@ -4,7 +4,8 @@
 # grids, full and half floats) and over the third-party files in ../shared/data/vdb when
 # they are beside the project. Every variant goes to `vdbtools info`, some to `render`,
 # `vdbtools convert` and a scene's volume("..."); each must exit 0 or 1 (never a signal
-# or a timeout) within 2 s, name the file when it fails, leave no output and no temp file,
+# or a timeout) within 2 s (10 s for a sanitizer build), name the file when it fails,
+# leave no output and no temp file,
 # and leave nothing in $TMPDIR (OpenVDB's delayed-load copies).
 #   bash corrupt_vdb.sh BIN_DIR SOURCE_DIR     (VARIANTS=N to change the count, 240)
 set -u
@@ -18,6 +19,9 @@ mkdir -p "$TMP/tmpdir"
 export TMPDIR="$TMP/tmpdir"
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+# 2 s per run; 10 s for a sanitizer build (ASan's start-up and checks cost several times)
+LIMIT_MS=2000
+if ldd "$BIN/vdbtools" 2>/dev/null | grep -q libasan; then LIMIT_MS=10000; fi
 
 "$BIN/voxelize" -q "$SRC/data/scenes/fig1a.cvg" -o "$TMP/fig1a.vdb" --res 24 || fail "voxelize fig1a"
 "$BIN/voxelize" -q "$SRC/data/scenes/smoke.cvg" -o "$TMP/smoke_half.vdb" --res 20 --half || fail "voxelize smoke --half"
@@ -63,7 +67,7 @@ run() {
     grep -q "v[0-9][0-9][0-9].vdb" "$TMP/stderr" || { fail "$name: the message does not name the file"; head -c 300 "$TMP/stderr"; echo; }
     if [ -n "$out" ] && [ -e "$out" ]; then fail "$name: output left behind"; fi
   fi
-  if [ $(((t1 - t0) / 1000000)) -gt 2000 ]; then slow=$((slow + 1)); fail "$name: took $(((t1 - t0) / 1000000)) ms"; fi
+  if [ $(((t1 - t0) / 1000000)) -gt "$LIMIT_MS" ]; then slow=$((slow + 1)); fail "$name: took $(((t1 - t0) / 1000000)) ms"; fi
   [ -n "$out" ] && rm -f "$out"
   return 0
 }
@@ -86,7 +90,7 @@ grep -q "v900.vdb': not a valid OpenVDB file (grid 'density': its root node decl
 
 ls -a "$TMP" | grep -q '\.tmp' && fail "a temp file was left in the output directory"
 [ -z "$(ls -A "$TMP/tmpdir")" ] || { fail "files left in \$TMPDIR: $(ls "$TMP/tmpdir" | head -3)"; }
-echo "corrupt .vdb sweep: $total runs over $(ls "$TMP"/v*.vdb | wc -l) variants of ${#sources[@]} files: $refused refused, $crashes crashes, $slow over 2 s"
+echo "corrupt .vdb sweep: $total runs over $(ls "$TMP"/v*.vdb | wc -l) variants of ${#sources[@]} files: $refused refused, $crashes crashes, $slow over $LIMIT_MS ms"
 
 if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
 echo "all corrupt .vdb checks passed"

@@ -119,9 +119,12 @@ render { sampling_distance = 0.01  bounds = (-0.3, -0.3, -0.3, 0.3, 0.3, 0.3) }
 }
 
 // (b) Risk: a third-party .vdb with NaN or Inf voxels renders NaN pixels (or silently
-// black/white ones). Bound: GridSource refuses it with a message that names the file,
-// the grid and the voxel; `vdbtools info` counts the non-finite values exactly; `diff`
-// counts them instead of folding NaN into its statistics.
+// black/white ones), or is refused although vdb_render and Blender show it. Bound:
+// GridSource reads them as 0 (empty) with one warning naming the file, the grid, the
+// count and the first voxel, and renders exactly what the same grid with zeros there
+// renders; with `strict` it refuses the file with a message naming the file, the grid
+// and the voxel; `vdbtools info` counts the non-finite values exactly; `diff` counts
+// them instead of folding NaN into its statistics.
 TEST(StabilityVdb, NonFiniteVoxelsInAThirdPartyFileAreReported) {
   openvdb::initialize();
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -135,6 +138,7 @@ TEST(StabilityVdb, NonFiniteVoxelsInAThirdPartyFileAreReported) {
                         Case{"inf", openvdb::Coord(-7, 2, 0), inf},
                         Case{"ninf", openvdb::Coord(1, -9, 6), -inf}}) {
     TempFile file(std::string("stab_nonfinite_") + c.tag + ".vdb");
+    TempFile zeroed(std::string("stab_nonfinite_zeroed_") + c.tag + ".vdb");
     const std::string& path = file.path;
     {
       auto g = openvdb::FloatGrid::create(0.f);
@@ -148,9 +152,36 @@ TEST(StabilityVdb, NonFiniteVoxelsInAThirdPartyFileAreReported) {
       acc.setValue(c.bad, c.value);
       acc.setValue(openvdb::Coord(9, 9, 9), c.value);  // a second one
       openvdb::io::File(path).write({g});
+      acc.setValue(c.bad, 0.f);
+      acc.setValue(openvdb::Coord(9, 9, 9), 0.f);
+      openvdb::io::File(zeroed.path).write({g});
+    }
+    {
+      render::GridSource gs(path, {});
+      ASSERT_EQ(gs.warnings().size(), 1u) << c.tag;
+      const std::string& w = gs.warnings()[0];
+      EXPECT_NE(w.find(path), std::string::npos) << w;
+      EXPECT_NE(w.find("grid 'smoke' holds 2 non-finite values"), std::string::npos) << w;
+      bool first = w.find("(" + std::to_string(c.bad.x()) + ", " + std::to_string(c.bad.y()) +
+                          ", " + std::to_string(c.bad.z()) + ")") != std::string::npos ||
+                   w.find("(9, 9, 9)") != std::string::npos;
+      EXPECT_TRUE(first) << w;
+      render::GridSource ref(zeroed.path, {});
+      EXPECT_TRUE(ref.warnings().empty());
+      // rays through both bad voxels and beside them: the same transmittance, finite
+      for (const auto& ray : {std::pair<openvdb::Vec3d, openvdb::Vec3d>{{-2, 0.9, 0.9}, {2, 0.9, 0.9}},
+                              {{c.bad.x() * 0.1, c.bad.y() * 0.1, -2.0}, {c.bad.x() * 0.1, c.bad.y() * 0.1, 2.0}},
+                              {{-2, -2, -2}, {2, 2, 2}}}) {
+        render::dvec3 a{ray.first.x(), ray.first.y(), ray.first.z()}, b{ray.second.x(), ray.second.y(), ray.second.z()};
+        double T = render::transmittance(gs, a, b, 0.01), Tref = render::transmittance(ref, a, b, 0.01);
+        EXPECT_TRUE(std::isfinite(T)) << c.tag;
+        EXPECT_EQ(T, Tref) << c.tag;
+      }
     }
     try {
-      render::GridSource gs(path, {});
+      render::GridSourceOptions strict;
+      strict.strict = true;
+      render::GridSource gs(path, strict);
       ADD_FAILURE() << c.tag << ": GridSource accepted a grid with non-finite values";
     } catch (const std::runtime_error& e) {
       std::string msg = e.what();

@@ -1,10 +1,12 @@
 // Checks on grids read from a file, shared by every reader (the renderer's GridSource,
-// `vdbtools diff`): points grids recognised, grid lists for messages, and the refusal of
-// NaN / inf values naming the file, the grid and the first bad voxel. OpenVDB types:
+// `vdbtools diff`): points grids recognised, grid lists for messages, and NaN / inf
+// values, either refused (naming the file, the grid and the first bad voxel) or replaced
+// by zero with a count for the reader's warning. OpenVDB types:
 // include only from translation units that already use OpenVDB.
 #pragma once
 #include <openvdb/openvdb.h>
 
+#include <cstdint>
 #include <string>
 
 namespace fileio {
@@ -21,5 +23,16 @@ std::string gridList(const openvdb::GridPtrVec& grids);
 // through a value iterator that stops above the leaves.
 void checkFinite(const openvdb::FloatGrid& grid, const std::string& path, const char* refusal);
 void checkFinite(const openvdb::Vec3SGrid& grid, const std::string& path, const char* refusal);
+
+// Replaces every non-finite value, active or not (an inactive NaN in a leaf still reaches
+// trilinear interpolation), in leaves, tiles and the background, by zero. Returns how
+// many there were and the first (lowest leaf, then lowest offset), for a warning.
+struct NonFinite {
+  uint64_t count = 0;
+  openvdb::Coord first;
+  std::string describe(const std::string& path, const std::string& grid) const;
+};
+NonFinite zeroNonFinite(openvdb::FloatGrid& grid);
+NonFinite zeroNonFinite(openvdb::Vec3SGrid& grid);
 
 }  // namespace fileio

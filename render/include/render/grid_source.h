@@ -37,13 +37,16 @@ struct GridSourceOptions {
   // The fallback sets its own geometry field: when the file has no `geometry` grid,
   // normals come from the fallback instead of the density grid's gradient.
   bool fallbackSetsGeometry = false;
+  // NaN / inf values: refused (true), or read as 0 with a warning (warnings()).
+  bool strict = false;
 };
 
 class GridSource : public FieldSource {
  public:
   // Throws std::runtime_error with the file and grid named on every problem: missing
   // or corrupt file, no such grid (the message lists the grids), a points grid, a
-  // non-float density grid, NaN/inf values in the grid.
+  // non-float density grid, NaN/inf values in the grid with options.strict (without it
+  // they are read as 0 and reported by warnings()).
   GridSource(const std::string& path, const GridSourceOptions& options);
   ~GridSource() override;
 
@@ -70,6 +73,8 @@ class GridSource : public FieldSource {
   bool writtenByFieldvol() const;  // has our metadata (Delta, opacity mapping)
   double voxelSize() const;        // smallest voxel dimension
   const std::vector<GridInfo>& grids() const;
+  // One line per grid in which NaN or inf values were read as 0.
+  const std::vector<std::string>& warnings() const;
 
   struct Impl;
 
