@@ -258,6 +258,9 @@ int main(int argc, char** argv) {
         throw std::runtime_error("--volume '" + volume +
                                  "': the file was not written by voxelize (no sampling distance "
                                  "in its metadata); render it on its own instead");
+      if (!vdbInput)
+        for (const std::string& w : render::indirectWarnings(scene, *grids, volume, !sets.empty()))
+          std::fprintf(stderr, "render: warning: %s\n", w.c_str());
     }
     const render::FieldSource& source =
         grids ? static_cast<const render::FieldSource&>(*grids) : *live;

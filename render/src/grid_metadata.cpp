@@ -80,6 +80,17 @@ void interpretGrids(GridSource::Impl& m, const openvdb::GridPtrVec& grids,
   if (deltaMeta && deltaMeta->value() > 0 && !m.levelSet) {
     m.ours = true;
     m.delta = deltaMeta->value();
+    // Which scene, with which params, the grids were voxelised from.
+    const openvdb::MetaMap& prov = fileMeta ? *fileMeta : static_cast<const openvdb::MetaMap&>(*m.density);
+    if (auto sc = prov.getMetadata<openvdb::StringMetadata>(fileio::kMetaScene)) {
+      m.provenance.known = true;
+      m.provenance.scene = sc->value();
+      const std::string prefix = fileio::kMetaParamPrefix;
+      for (auto it = prov.beginMeta(); it != prov.endMeta(); ++it)
+        if (it->first.rfind(prefix, 0) == 0)
+          if (auto d = openvdb::DoubleMetadata::Ptr(std::dynamic_pointer_cast<openvdb::DoubleMetadata>(it->second)))
+            m.provenance.params[it->first.substr(prefix.size())] = d->value();
+    }
     for (const auto& g : grids) {
       if (g->getName() == fileio::kColorGrid && g->isType<openvdb::Vec3SGrid>())
         m.color = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g);

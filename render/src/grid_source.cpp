@@ -127,6 +127,7 @@ bool GridSource::writtenByFieldvol() const { return impl_->ours; }
 double GridSource::voxelSize() const { return impl_->voxel; }
 const std::vector<GridInfo>& GridSource::grids() const { return impl_->infos; }
 const std::vector<std::string>& GridSource::warnings() const { return impl_->warnings; }
+const GridProvenance& GridSource::provenance() const { return impl_->provenance; }
 
 bool GridSource::fillOccupancy(const dvec3& origin, const dvec3& cell, const int* n,
                                unsigned char* occ) const {

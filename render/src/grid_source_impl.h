@@ -41,6 +41,7 @@ struct GridSource::Impl {
   Aabb box;
   dvec3 origin{0, 0, 0};  // of the samplers' local frame
   std::vector<GridInfo> infos;
+  GridProvenance provenance;          // our files: the scene and params voxelised
   bool strict = false;                // non-finite values refused, not read as 0
   std::vector<std::string> warnings;  // for the CLI: non-finite values read as 0
   const FieldSource* fallback = nullptr;

@@ -32,7 +32,14 @@ done
 "$BIN" "$SCENE" -o "$TMP/direct.png" --res 64x64 -q || fail "direct render failed"
 [ -s "$TMP/direct.png" ] || fail "no direct image"
 "$VOX" -q "$SCENE" -o "$TMP/fig1a.vdb" --res 64 || fail "voxelize failed"
-"$BIN" "$SCENE" --volume "$TMP/fig1a.vdb" -o "$TMP/indirect.exr" --res 64x64 --depth -q || fail "indirect render failed"
+"$BIN" "$SCENE" --volume "$TMP/fig1a.vdb" -o "$TMP/indirect.exr" --res 64x64 --depth -q 2>"$TMP/stderr" || fail "indirect render failed"
+grep -q "warning" "$TMP/stderr" && { fail "indirect render of its own scene: a warning"; cat "$TMP/stderr"; }
+# No silent ignores (issue 15): --set with --volume, other params, another scene
+"$BIN" "$SCENE" --volume "$TMP/fig1a.vdb" -o "$TMP/w.png" --res 8x8 -q --set a=0.3 2>"$TMP/stderr" || fail "--set with --volume failed"
+grep -q "warning: --volume '.*fig1a.vdb' was voxelised with other param values (a = 0.25 there, 0.3 here)" "$TMP/stderr" || { fail "--set with --volume: no param warning"; cat "$TMP/stderr"; }
+grep -q "warning: --set with --volume '.*' applies to the live parts only" "$TMP/stderr" || { fail "--set with --volume: no --set warning"; cat "$TMP/stderr"; }
+"$BIN" "$SRC/data/scenes/fig1b.cvg" --volume "$TMP/fig1a.vdb" -o "$TMP/w.png" --res 8x8 -q 2>"$TMP/stderr" || fail "--volume of another scene failed"
+grep -q "was voxelised from scene '.*fig1a.cvg', not '.*fig1b.cvg'" "$TMP/stderr" || { fail "--volume of another scene: no warning"; cat "$TMP/stderr"; }
 "$TOOLS" compare "$TMP/direct.png" "$TMP/direct.png" --tolerance 0 >/dev/null || fail "an image differs from itself"
 for mode in mip iso=0.3,0.45; do
   "$BIN" "$SCENE" -o "$TMP/mode.png" --res 32x32 --mode "$mode" -q || fail "--mode $mode failed"

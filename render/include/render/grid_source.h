@@ -17,6 +17,7 @@
 #pragma once
 #include "render/field_source.h"
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -39,6 +40,13 @@ struct GridSourceOptions {
   bool fallbackSetsGeometry = false;
   // NaN / inf values: refused (true), or read as 0 with a warning (warnings()).
   bool strict = false;
+};
+
+// What a file written by voxelize records of its origin (fileio/grid_contract.h).
+struct GridProvenance {
+  bool known = false;
+  std::string scene;                     // the scene path as voxelize was given it
+  std::map<std::string, double> params;  // every param's value
 };
 
 class GridSource : public FieldSource {
@@ -73,6 +81,7 @@ class GridSource : public FieldSource {
   bool writtenByFieldvol() const;  // has our metadata (Delta, opacity mapping)
   double voxelSize() const;        // smallest voxel dimension
   const std::vector<GridInfo>& grids() const;
+  const GridProvenance& provenance() const;
   // One line per grid in which NaN or inf values were read as 0.
   const std::vector<std::string>& warnings() const;
 

@@ -7,6 +7,7 @@
 #include "render/integrator.h"
 #include "render/live_source.h"
 
+#include <string>
 #include <vector>
 
 namespace render {
@@ -28,5 +29,11 @@ void applyRayTree(const field::Scene& scene, IntegratorSettings& settings);
 // Options of the indirect path: grids first, the live scene for every field the file
 // lacks (its geometry too, when the scene sets one).
 GridSourceOptions indirectOptions(const field::Scene& scene, const LiveSource& live);
+
+// What the indirect path should warn about: grids voxelised from another scene (by path)
+// or with other param values than this render's, and `--set` (overridesGiven), which
+// changes the live parts only: the fields the grids hold keep their voxelised values.
+std::vector<std::string> indirectWarnings(const field::Scene& scene, const GridSource& grids,
+                                          const std::string& volumePath, bool overridesGiven);
 
 }  // namespace render
