@@ -51,7 +51,9 @@ TEST(HostileScenes, NestedParenthesesUpToTheBound) {
   SceneError e = expectError("field f = " + repeat("(", n) + "x" + repeat(")", n) + "\n" + kTail);
   EXPECT_EQ(e.location().line, 1);
   EXPECT_EQ(e.location().column, 11 + kMaxNesting) << e.what();  // the "x" inside them
-  EXPECT_NE(e.message().find("expression nested deeper than 10000 levels"), std::string::npos)
+  EXPECT_NE(e.message().find("expression nested deeper than " + std::to_string(kMaxNesting) +
+                             " levels"),
+            std::string::npos)
       << e.message();
 }
 
@@ -67,9 +69,9 @@ TEST(HostileScenes, DeepCallsListsPowersAndPrefixesAreRefusedCleanly) {
     EXPECT_NE(e.message().find("nested deeper than"), std::string::npos) << e.message();
   }
   // below the bound, the same shapes elaborate to the right values
-  n = 5000;
+  n = kMaxNesting / 2;
   Scene s = parseScene("t.cvg", "field a = " + repeat("abs(", n) + "-x" + repeat(")", n) +
-                                    "\nfield b = " + repeat("-", 8000) + "x" +
+                                    "\nfield b = " + repeat("-", 2 * n - 10) + "x" +
                                     "\nfield c = " + repeat("1^", n) + "x\n" + kTail);
   EXPECT_DOUBLE_EQ(fieldAt(s, "a", 2), 2);
   EXPECT_DOUBLE_EQ(fieldAt(s, "b", 2), 2);
@@ -125,11 +127,14 @@ TEST(HostileScenes, ChainedFnsAreBounded) {
     for (int i = 1; i < n; ++i) t += "fn g" + std::to_string(i) + "(a) = g" + std::to_string(i - 1) + "(a)\n";
     return t + "field f = g" + std::to_string(n - 1) + "(x)\n" + kTail;
   };
-  Scene s = parseScene("t.cvg", chain(2000));
+  Scene s = parseScene("t.cvg", chain(kMaxElaboration / 10));
   EXPECT_DOUBLE_EQ(fieldAt(s, "f", 1), 2);
-  SceneError e = expectError(chain(50000));
-  EXPECT_NE(e.message().find("elaboration nested deeper than 20000 levels"), std::string::npos)
-      << e.message();
+  SceneError e = expectError(chain(2 * kMaxElaboration + 10000));
+  // the fixed bound, or (sanitizer builds, whose frames are larger) the stack backstop
+  bool bounded = e.message().find("elaboration nested deeper than " +
+                                  std::to_string(kMaxElaboration) + " levels") != std::string::npos ||
+                 e.message().find("elaboration nested too deeply for the stack") != std::string::npos;
+  EXPECT_TRUE(bounded) << e.message();
   EXPECT_GT(e.location().line, 1);
 }
 

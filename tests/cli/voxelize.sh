@@ -183,11 +183,12 @@ grep -q -- "--max-res must be a positive" "$TMP/stderr" || fail "--max-res 0: me
 expect_error "--tolerance unwritable" "$TMP/nodir/t.vdb" "$TMP/blob.cvg" -o "$TMP/nodir/t.vdb" --tolerance 0.01
 
 # Scenes a generator writes (issue 15): under a timeout, with peak memory measured. Deep
-# nesting is refused at its place with exit 1 and no output; a long sum of blobs and a
+# nesting is refused at its place with exit 1 and no output (the bound is smaller in a
+# sanitizer build, so its number and column are not fixed here); a long sum of blobs and a
 # union of many objects voxelise.
 { printf 'object a { opacity = '; printf '(%.0s' $(seq 20000); printf 'x'; printf ')%.0s' $(seq 20000); printf ' }\n'; } > "$TMP/deep.cvg"
 if peak_kb timeout 60 "$BIN" "$TMP/deep.cvg" -o "$TMP/deep.vdb" --res 16 >"$TMP/stdout" 2>"$TMP/stderr"; then fail "20000 nested parentheses: exit 0"; fi
-grep -q "deep.cvg:1:10022: error: expression nested deeper than 10000 levels" "$TMP/stderr" || { fail "deep nesting: message"; head -c 400 "$TMP/stderr"; }
+grep -q "deep.cvg:1:[0-9]*: error: expression nested deeper than [0-9]* levels" "$TMP/stderr" || { fail "deep nesting: message"; head -c 400 "$TMP/stderr"; }
 [ -e "$TMP/deep.vdb" ] && fail "deep nesting: output written"
 [ "$(wc -c < "$TMP/stderr")" -lt 1000 ] || fail "deep nesting: the message quotes the whole line"
 [ "${PEAK:-0}" -lt 400000 ] || fail "deep nesting: peak memory ${PEAK} KB"

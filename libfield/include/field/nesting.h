@@ -4,8 +4,8 @@
 // stack. Two bounds hold instead, each ending in a SceneError at the offending place:
 //
 //   - a fixed depth, kMaxNesting levels of syntax (parser) and kMaxElaboration levels
-//     of elaboration, the same in every build: "expression nested deeper than 10000
-//     levels";
+//     of elaboration: "expression nested deeper than 10000 levels" (the same in every
+//     build but the sanitizer one, whose frames need smaller bounds);
 //   - a backstop on the stack itself (stackLeft()), for builds whose frames are larger
 //     than measured (sanitizers) or threads with small stacks.
 //
@@ -22,9 +22,18 @@
 
 namespace field {
 
+#if defined(__SANITIZE_ADDRESS__)
+// AddressSanitizer's frames are about ten times larger, and it cannot unwind an exception
+// thrown from more than 64 MiB down a stack (google/sanitizers#189: false reports
+// follow): smaller bounds, and a stack below that size.
+constexpr int kMaxNesting = 2500;
+constexpr int kMaxElaboration = 5000;
+constexpr std::size_t kDeepStackBytes = std::size_t(56) << 20;
+#else
 constexpr int kMaxNesting = 10000;       // syntax: ( [ f( - ^ ?: inside one another
 constexpr int kMaxElaboration = 20000;   // elaboration: nested evals, fn bodies, declarations
 constexpr std::size_t kDeepStackBytes = std::size_t(1) << 30;  // 1 GiB, reserved lazily
+#endif
 constexpr std::size_t kStackReserve = std::size_t(256) << 10;  // kept free for the rest
 
 // Runs fn on a thread with a kDeepStackBytes stack and rethrows whatever it throws. Where
