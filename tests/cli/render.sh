@@ -145,7 +145,7 @@ for sig in INT TERM HUP QUIT; do
     "$BIN" "$TMP/speck.cvg" -o "$TMP/sig/big.exr" --res 4000x4000 -q 2>/dev/null &
     pid=$!
     seen=0
-    for _ in $(seq 1000); do
+    for _ in $(seq 6000); do  # up to a minute (a sanitizer build renders slowly)
       if ls -a "$TMP/sig" | grep -q '\.tmp'; then seen=1; break; fi
       sleep 0.01
     done
