@@ -69,6 +69,9 @@ NonFinite zeroNonFiniteT(GridT& grid) {
   std::vector<typename TreeT::LeafNodeType*> leaves;
   leaves.reserve(grid.tree().leafCount());
   grid.tree().getNodes(leaves);
+  // With a non-finite background, the inactive values that are copies of it are cleared
+  // but not counted (they are one value, reported once).
+  const bool badBackground = !finiteValue(grid.tree().background());
   std::vector<uint64_t> counts(leaves.size(), 0);
   std::vector<openvdb::Index> firstOffset(leaves.size(), 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 64),
@@ -78,6 +81,7 @@ NonFinite zeroNonFiniteT(GridT& grid) {
                         for (openvdb::Index i = 0; i < TreeT::LeafNodeType::SIZE; ++i)
                           if (!finiteValue(buf[i])) {
                             buf[i] = zero;
+                            if (badBackground && !leaves[l]->isValueOn(i)) continue;
                             if (counts[l]++ == 0) firstOffset[l] = i;
                           }
                       }
@@ -88,18 +92,20 @@ NonFinite zeroNonFiniteT(GridT& grid) {
       if (out.count == 0) out.first = leaves[l]->offsetToGlobalCoord(firstOffset[l]);
       out.count += counts[l];
     }
-  // Tiles (above the leaves), active or not.
-  for (auto it = grid.tree().beginValueAll(); it; ++it) {
-    if (it.getDepth() == TreeT::ValueAllIter::LEAF_DEPTH) continue;
+  // Tiles (above the leaves), active or not; the iterator stops above the leaves.
+  auto it = grid.tree().beginValueAll();
+  it.setMaxDepth(TreeT::ValueAllIter::LEAF_DEPTH - 1);
+  for (; it; ++it) {
     if (!finiteValue(*it)) {
-      if (out.count == 0) out.first = it.getCoord();
       it.setValue(zero);
+      if (badBackground && !it.isValueOn()) continue;
+      if (out.count == 0) out.first = it.getCoord();
       ++out.count;
     }
   }
-  if (!finiteValue(grid.tree().background())) {
-    grid.tree().root().setBackground(zero, /*updateChildNodes=*/true);
-    ++out.count;
+  if (badBackground) {
+    grid.tree().root().setBackground(zero, /*updateChildNodes=*/false);  // copies cleared above
+    out.background = true;
   }
   return out;
 }
@@ -108,9 +114,12 @@ NonFinite zeroNonFiniteT(GridT& grid) {
 
 std::string NonFinite::describe(const std::string& path, const std::string& grid) const {
   std::ostringstream s;
-  s << "'" << path << "': grid '" << grid << "' holds " << count << " non-finite value"
-    << (count == 1 ? "" : "s") << " (NaN or inf; the first at voxel ("
-    << first.x() << ", " << first.y() << ", " << first.z() << ")), read as 0";
+  s << "'" << path << "': grid '" << grid << "' holds ";
+  if (count)
+    s << count << " non-finite value" << (count == 1 ? "" : "s") << " (NaN or inf; the first at voxel ("
+      << first.x() << ", " << first.y() << ", " << first.z() << "))" << (background ? " and" : "");
+  if (background) s << " a non-finite background";
+  s << ", read as 0";
   return s.str();
 }
 

@@ -96,7 +96,7 @@ void admitFinite(GridSource::Impl& m, GridT& grid) {
     return;
   }
   fileio::NonFinite nf = fileio::zeroNonFinite(grid);
-  if (nf.count) m.warnings.push_back(nf.describe(m.path, grid.getName()) + "; --strict refuses such a file");
+  if (nf.count || nf.background) m.warnings.push_back(nf.describe(m.path, grid.getName()) + "; --strict refuses such a file");
 }
 
 // grid_sampler.cpp: a sampler of the grids for one class of rays.

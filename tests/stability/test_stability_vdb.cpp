@@ -11,6 +11,7 @@
 #include "vdbtools/grid_diff.h"
 #include "vdbtools/info.h"
 #include "fileio/grid_contract.h"
+#include "fileio/vdb_checks.h"
 #include "voxel/voxelizer.h"
 
 #include <gtest/gtest.h>
@@ -415,4 +416,22 @@ render { sampling_distance = 0.01  bounds = (-0.3, -0.3, -0.3, 0.3, 0.3, 0.3) }
     std::string msg = e.what();
     EXPECT_NE(msg.find("color"), std::string::npos) << msg;
   }
+}
+
+// The same for a NaN tile and a NaN background: zeroNonFinite finds them above the leaves.
+TEST(StabilityVdb, NonFiniteTilesAndBackgroundAreZeroed) {
+  openvdb::initialize();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  auto g = openvdb::FloatGrid::create(nan);
+  g->tree().setValue(openvdb::Coord(1, 2, 3), 0.5f);
+  g->tree().addTile(1, openvdb::Coord(40, 40, 40), nan, true);  // an 8^3 tile
+  fileio::NonFinite nf = fileio::zeroNonFinite(*g);
+  // the active tile; the background once, not its inactive copies
+  EXPECT_EQ(nf.count, 1u);
+  EXPECT_TRUE(nf.background);
+  EXPECT_EQ(nf.first, openvdb::Coord(40, 40, 40));
+  EXPECT_TRUE(std::isfinite(g->tree().background()));
+  EXPECT_EQ(g->tree().getValue(openvdb::Coord(44, 44, 44)), 0.f);
+  EXPECT_EQ(g->tree().getValue(openvdb::Coord(1, 2, 3)), 0.5f);
+  for (auto it = g->tree().cbeginValueAll(); it; ++it) EXPECT_TRUE(std::isfinite(*it));
 }

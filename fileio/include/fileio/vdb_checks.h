@@ -26,9 +26,11 @@ void checkFinite(const openvdb::Vec3SGrid& grid, const std::string& path, const 
 
 // Replaces every non-finite value, active or not (an inactive NaN in a leaf still reaches
 // trilinear interpolation), in leaves, tiles and the background, by zero. Returns how
-// many there were and the first (lowest leaf, then lowest offset), for a warning.
+// many there were (not counting the inactive copies of a non-finite background) and the
+// first (lowest leaf, then lowest offset), for a warning.
 struct NonFinite {
   uint64_t count = 0;
+  bool background = false;  // the background was non-finite
   openvdb::Coord first;
   std::string describe(const std::string& path, const std::string& grid) const;
 };
