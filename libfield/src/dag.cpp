@@ -111,7 +111,10 @@ NodeId Dag::intern(const Node& n) {
   auto it = index_.find(k);
   if (it != index_.end()) return it->second;
   NodeId id = static_cast<NodeId>(nodes_.size());
+  bool varies = n.op == Op::X || n.op == Op::Y || n.op == Op::Z || n.op == Op::Var;
+  for (int i = 0, a = arity(n.op); i < a; ++i) varies = varies || varies_[i == 0 ? n.a : (i == 1 ? n.b : n.c)];
   nodes_.push_back(n);
+  varies_.push_back(varies ? 1 : 0);
   index_.emplace(k, id);
   return id;
 }

@@ -44,6 +44,10 @@ class Dag {
   bool isConst(NodeId id) const { return nodes_[id].op == Op::Const; }
   bool isConst(NodeId id, double v) const { return isConst(id) && nodes_[id].imm == v; }
   double constValue(NodeId id) const { return nodes_[id].imm; }
+  // The node reaches p (X, Y, Z) or a tape input (Var): known at creation, so asking
+  // costs nothing (a constant sub-DAG that did not fold, e.g. a dataset sample at a
+  // fixed point, does not vary).
+  bool variesWithPoint(NodeId id) const { return varies_[id] != 0; }
 
   // generic builder (folds and simplifies); imm/aux only for PowI and Isoband
   NodeId make(Op op, NodeId a, NodeId b = kNoNode, NodeId c = kNoNode, double imm = 0.0,
@@ -97,6 +101,7 @@ class Dag {
   NodeId fold(Op op, NodeId a, NodeId b, NodeId c, double imm, uint32_t aux);
 
   std::vector<Node> nodes_;
+  std::vector<uint8_t> varies_;  // variesWithPoint, per node
   std::unordered_map<Key, NodeId, KeyHash> index_;
   std::vector<std::vector<double>> levelSets_;
   std::vector<DatasetPtr> datasets_;

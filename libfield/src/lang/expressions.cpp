@@ -28,10 +28,7 @@ bool Elaborator::constOf(NodeId n, double& out) const {
     out = dag_->constValue(n);
     return true;
   }
-  for (NodeId id : dag_->topoOrder({n})) {
-    Op op = dag_->node(id).op;
-    if (op == Op::X || op == Op::Y || op == Op::Z || op == Op::Var) return false;
-  }
+  if (dag_->variesWithPoint(n)) return false;
   out = dag_->evalReference(n, 0, 0, 0);
   return true;
 }
