@@ -88,7 +88,7 @@ void interpretGrids(GridSource::Impl& m, const openvdb::GridPtrVec& grids,
       const std::string prefix = fileio::kMetaParamPrefix;
       for (auto it = prov.beginMeta(); it != prov.endMeta(); ++it)
         if (it->first.rfind(prefix, 0) == 0)
-          if (auto d = openvdb::DoubleMetadata::Ptr(std::dynamic_pointer_cast<openvdb::DoubleMetadata>(it->second)))
+          if (auto d = std::dynamic_pointer_cast<openvdb::DoubleMetadata>(it->second))
             m.provenance.params[it->first.substr(prefix.size())] = d->value();
     }
     for (const auto& g : grids) {

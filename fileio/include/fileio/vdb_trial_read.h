@@ -6,16 +6,18 @@
 // then every leaf buffer), under a memory limit and a time limit; the parent reads the
 // file only when the child succeeded, so it runs the same code on the same bytes.
 //
-// Costs one more read of the file (about 2 ms for a 300 KB file; the leaves are read
-// serially in the child). OpenVDB types: none here.
+// Costs one more read of the file, its leaves read serially in the child: `vdbtools info`
+// on a 300 KB file takes 0.05 s with it as without (not measured on large files).
+// OpenVDB types: none here.
 #pragma once
 #include <string>
 
 namespace fileio {
 
 // Throws std::runtime_error naming the file, and the grid being read when it failed:
-// "'F': corrupt OpenVDB file: reading grid 'density' crashed (SIGSEGV)", "... took
-// longer than 12 s", "... needs more than 17.6 GiB", or OpenVDB's own exception text.
+// "'F': corrupt OpenVDB file: reading grid 'density' crashed OpenVDB's reader
+// (SIGSEGV)", "... took longer than 10 s", "... needs more than 1.0 GiB of memory", or
+// OpenVDB's own exception text after "reading grid 'density': ".
 void trialReadVdbFile(const std::string& path);
 
 }  // namespace fileio

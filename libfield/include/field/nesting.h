@@ -10,8 +10,9 @@
 //     than measured (sanitizers) or threads with small stacks.
 //
 // runOnDeepStack runs the scene front end on a thread whose stack (kDeepStackBytes,
-// reserved, touched only as used) holds those depths; parseScene and parseExpression use
-// it. Long flat sequences (a + b + c + ..., 100 000 arguments, 100 000 statements) do
+// reserved, touched only as used) holds those depths; parseScene (and so loadScene) uses
+// it. parseExpression (tests, tools) parses on the caller's stack, where the backstop
+// holds. Long flat sequences (a + b + c + ..., 100 000 arguments, 100 000 statements) do
 // not nest: the parser loops over them and the elaborator walks left-deep operator
 // chains iteratively, so a sum of any number of terms costs no stack.
 #pragma once
