@@ -193,6 +193,49 @@ TEST(SceneDiag, DuplicateKeys) {
   EXPECT_DIAG("object o { opacity = 1 }\ncamera { }\ncamera { }\n", 3, 1, "duplicate 'camera'");
 }
 
+TEST(SceneDiag, UnknownAttributes) {
+  // A misspelt attribute is an error at the key, with the closest known name.
+  EXPECT_DIAG("object o { opacity = 1\n  specualr = 0.5 }\n", 2, 3,
+              "unknown attribute 'specualr' in object 'o'; did you mean 'specular'?");
+  EXPECT_DIAG("object o { opacity = 1  colour = (1, 0, 0) }\n", 1, 25,
+              "unknown attribute 'colour' in object 'o'; did you mean 'color'?");
+  EXPECT_DIAG("object o { opacity = 1  recieves_shadows = 0 }\n", 1, 25,
+              "did you mean 'receives_shadows'?");
+  EXPECT_DIAG("object o { opacity = 1  temperature = 300 }\n", 1, 25,
+              "(a user attribute is declared first: attribute temperature)");
+  // Declared names are known (and suggested), wherever the declaration stands.
+  Scene s = parseScene("t.cvg", "object o { opacity = 1  heat = 2 * x }\nattribute heat\n");
+  ASSERT_EQ(s.objects.at("o").attributes.count("heat"), 1u);
+  EXPECT_DOUBLE_EQ(at(s, s.objects.at("o").attributes.at("heat"), 0.25, 0, 0), 0.5);
+  EXPECT_DIAG("attribute heat\nobject o { opacity = 1  heatt = 1 }\n", 2, 25,
+              "did you mean 'heat'?");
+  EXPECT_DIAG("attribute heat\nattribute heat\n", 2, 11, "attribute 'heat' declared twice (first at");
+  EXPECT_DIAG("attribute red\n", 1, 11, "'red' is a standard attribute");
+  EXPECT_DIAG("attribute visible\n", 1, 11, "'visible' is a standard attribute");
+  EXPECT_DIAG("param attribute = 1\n", 1, 7, "'attribute' is a keyword");
+}
+
+TEST(SceneDiag, ColorIsAVec3) {
+  Scene s = parseScene("t.cvg", "object o { opacity = 1  color = vec3(0.25, x, 0.75) }\n");
+  const SpatialObject& o = s.objects.at("o");
+  ASSERT_TRUE(o.has("red") && o.has("green") && o.has("blue"));
+  EXPECT_DOUBLE_EQ(at(s, o.attributes.at("red"), 0, 0, 0), 0.25);
+  EXPECT_DOUBLE_EQ(at(s, o.attributes.at("green"), 0.5, 0, 0), 0.5);
+  EXPECT_DOUBLE_EQ(at(s, o.attributes.at("blue"), 0, 0, 0), 0.75);
+  EXPECT_EQ(o.attributes.count("color"), 0u) << "color is not stored as an attribute";
+  Scene t = parseScene("t.cvg", "object o { opacity = 1  color = (1, 0, 0.5) }\n");
+  EXPECT_DOUBLE_EQ(at(t, t.objects.at("o").attributes.at("blue"), 0, 0, 0), 0.5);
+  // A scalar colour, a vec3 channel, and a channel set both ways are errors.
+  EXPECT_DIAG("object o { opacity = 1  color = 0.5 }\n", 1, 33,
+              "attribute 'color' must be a vec3 (red, green, blue), found scalar");
+  EXPECT_DIAG("object o { opacity = 1  red = (1, 0, 0) }\n", 1, 31,
+              "found vec3; 'color' takes a vec3 for red, green and blue");
+  EXPECT_DIAG("object o { opacity = 1  green = 1  color = (1, 0, 0) }\n", 1, 36,
+              "attribute 'green' set twice in object 'o' ('color' sets red, green and blue)");
+  EXPECT_DIAG("object o { opacity = 1  color = (1, 0, 0)  blue = 1 }\n", 1, 44,
+              "attribute 'blue' set twice in object 'o' (first at t.cvg:1:25, by 'color')");
+}
+
 TEST(SceneDiag, MissingOpacity) {
   EXPECT_DIAG("param a = 1\nobject   blobs {\n  red = 1\n}\n", 2, 10,
               "object 'blobs' has no 'opacity' attribute");

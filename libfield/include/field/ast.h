@@ -52,10 +52,12 @@ struct BlockEntry {
 };
 
 struct Stmt {
-  enum class Kind { Param, Fn, Field, ObjectBlock, ObjectTerm, Scene, Include, Camera, Light, Render, Npr };
+  enum class Kind { Param, Fn, Field, ObjectBlock, ObjectTerm, Scene, Include, Camera, Light, Render, Npr,
+                    Attribute };
   Kind kind = Kind::Param;
   SourceLoc loc;                     // the statement's keyword
-  std::string name;                  // declared name; Include: the path; Light: the kind
+  std::string name;                  // declared name; Include: the path; Light: the kind;
+                                     // Attribute: the user attribute declared
   SourceLoc nameLoc;                 // the name (Include: the string; Light: the kind)
   std::vector<std::string> fnParams;  // Fn
   std::vector<SourceLoc> fnParamLocs;

@@ -193,6 +193,7 @@ void Elaborator::addFile(const std::string& path, const std::string& text, const
       case Stmt::Kind::Render: single(renderStmt_, st, "render"); break;
       case Stmt::Kind::Npr: single(nprStmt_, st, "npr"); break;
       case Stmt::Kind::Light: lightStmts_.push_back(&st); break;
+      case Stmt::Kind::Attribute: declareAttribute(st); break;
     }
   }
   includeStack_.pop_back();
@@ -223,6 +224,33 @@ void Elaborator::single(const Stmt*& slot, const Stmt& st, const char* what) {
     throw SceneError(st.loc, std::string("duplicate '") + what + "' statement (first at " +
                                  locString(slot->loc) + ")");
   slot = &st;
+}
+
+void Elaborator::declareAttribute(const Stmt& st) {
+  if (st.name == "opacity" || st.name == "color" || isStandardAttribute(st.name) ||
+      isEffectFlag(st.name))
+    throw SceneError(st.nameLoc, "'" + st.name +
+                                     "' is a standard attribute; 'attribute' declares other names");
+  auto [it, fresh] = userAttributes_.emplace(st.name, &st);
+  if (!fresh)
+    throw SceneError(st.nameLoc, "attribute '" + st.name + "' declared twice (first at " +
+                                     locString(it->second->nameLoc) + ")");
+}
+
+void Elaborator::checkAttributeKey(const BlockEntry& e, const Stmt& object) const {
+  if (e.key == "opacity" || e.key == "color" || isStandardAttribute(e.key) ||
+      isEffectFlag(e.key) || userAttributes_.count(e.key))
+    return;
+  std::vector<std::string> known = {"opacity", "color", "visible", "in_reflections",
+                                    "casts_shadows", "refracts"};
+  for (const AttributeInfo& a : standardAttributes()) known.push_back(a.name);
+  for (const auto& [name, st] : userAttributes_) known.push_back(name);
+  std::string hint = suggestion(e.key, known);
+  if (hint.empty() && (e.key == "colour" || e.key == "rgb"))
+    hint = "; did you mean 'color'?";
+  throw SceneError(e.keyLoc, "unknown attribute '" + e.key + "' in object '" + object.name + "'" +
+                                 hint + " (a user attribute is declared first: attribute " +
+                                 e.key + ")");
 }
 
 void Elaborator::declare(const Stmt& st, Decl::Kind kind) {
@@ -347,15 +375,41 @@ Value Elaborator::objectBlock(const Stmt& st) {
   std::map<std::string, const BlockEntry*> seen;
   std::map<std::string, NodeId> flags;
   for (const BlockEntry& e : st.entries) {
-    auto it = seen.find(e.key);
-    if (it != seen.end())
-      throw SceneError(e.keyLoc, "attribute '" + e.key + "' set twice in object '" + st.name +
-                                     "' (first at " + locString(it->second->keyLoc) + ")");
-    seen[e.key] = &e;
+    checkAttributeKey(e, st);
+    // `color` is red, green and blue at once: each is set once, by either spelling.
+    const bool color = e.key == "color";
+    std::vector<std::string> sets = color ? std::vector<std::string>{"red", "green", "blue"}
+                                          : std::vector<std::string>{e.key};
+    for (const std::string& k : sets) {
+      auto it = seen.find(k);
+      if (it == seen.end()) continue;
+      throw SceneError(e.keyLoc, "attribute '" + k + "' set twice in object '" + st.name + "'" +
+                                     (color ? " ('color' sets red, green and blue)" : "") +
+                                     " (first at " + locString(it->second->keyLoc) +
+                                     (it->second->key != k ? ", by 'color'" : "") + ")");
+    }
     Value v = eval(*e.value, nullptr);
+    if (color) {
+      if (v.type != Type::Vec3)
+        throw SceneError(e.value->loc, std::string("attribute 'color' must be a vec3 (red, green, blue), found ") +
+                                           typeName(v.type) +
+                                           "; for a grey give vec3(g, g, g) or set red, green, blue");
+      for (int c = 0; c < 3; ++c) {
+        static const char* kRgb[3] = {"red", "green", "blue"};
+        o.attributes[kRgb[c]] = v.v[c];
+        seen[kRgb[c]] = &e;
+      }
+      continue;
+    }
+    seen[e.key] = &e;
     if (v.type != Type::Scalar)
-      throw SceneError(e.value->loc, "attribute '" + e.key + "' must be a scalar field, found " +
-                                         typeName(v.type));
+      throw SceneError(e.value->loc,
+                       "attribute '" + e.key + "' must be a scalar field, found " +
+                           typeName(v.type) +
+                           (v.type == Type::Vec3 && (e.key == "red" || e.key == "green" ||
+                                                     e.key == "blue")
+                                ? "; 'color' takes a vec3 for red, green and blue"
+                                : ""));
     if (e.key == "opacity") o.opacity = v.s;
     else if (isEffectFlag(e.key)) flags[e.key] = v.s;
     else o.attributes[e.key] = v.s;

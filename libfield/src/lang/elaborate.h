@@ -241,6 +241,11 @@ class Elaborator {
   void include(const Stmt& st, const std::string& fromPath);
   void single(const Stmt*& slot, const Stmt& st, const char* what);
   void declare(const Stmt& st, Decl::Kind kind);
+  void declareAttribute(const Stmt& st);
+  // Object-block keys: opacity, the standard attributes, the effect flags, `color` (a
+  // vec3 for red, green, blue) and the declared user attributes. Throws at the key,
+  // with a did-you-mean, for any other.
+  void checkAttributeKey(const BlockEntry& e, const Stmt& object) const;
   void checkOverrides();
   void checkFnNames(const Stmt& fn);
   const Value& force(size_t idx, const SourceLoc& refLoc);
@@ -285,6 +290,7 @@ class Elaborator {
   const Stmt* renderStmt_ = nullptr;
   const Stmt* nprStmt_ = nullptr;
   std::vector<const Stmt*> lightStmts_;
+  std::map<std::string, const Stmt*> userAttributes_;  // `attribute NAME` statements
   std::map<std::string, std::vector<DatasetPtr>> datasets_;
 };
 

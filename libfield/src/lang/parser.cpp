@@ -12,7 +12,8 @@ namespace {
 
 const std::set<std::string>& keywords() {
   static const std::set<std::string> k = {"param",  "fn",      "field",  "object", "scene",
-                                          "include", "camera", "light", "render", "npr"};
+                                          "include", "camera", "light", "render", "npr",
+                                          "attribute"};
   return k;
 }
 
@@ -78,8 +79,8 @@ class Parser {
       std::string hint;
       if (kw.kind == Tok::Ident && peek(1).kind == Tok::Assign)
         hint = " (declare it with 'param', 'field' or 'object')";
-      throw SceneError(kw.loc, "expected a statement (param, fn, field, object, scene, include, "
-                               "camera, light or render), found " +
+      throw SceneError(kw.loc, "expected a statement (param, fn, field, object, attribute, scene, "
+                               "include, camera, light, render or npr), found " +
                                    describeToken(kw) + hint);
     }
     Stmt st;
@@ -130,6 +131,11 @@ class Parser {
       st.nameLoc = st.loc;
       expect(Tok::Assign);
       st.expr = expression();
+    } else if (k == "attribute") {
+      st.kind = Stmt::Kind::Attribute;
+      const Token& n = declName("attribute");
+      st.name = n.text;
+      st.nameLoc = n.loc;
     } else if (k == "include") {
       st.kind = Stmt::Kind::Include;
       const Token& s = expect(Tok::String, "a file name in double quotes");
