@@ -12,6 +12,7 @@ option(FIELDVOL_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FIELDVOL_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(FIELDVOL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(FIELDVOL_NATIVE_ARCH "Compile for this machine's CPU (-march=native)" OFF)
+option(FIELDVOL_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; with FIELDVOL_SANITIZE)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -24,6 +25,17 @@ endif()
 if(FIELDVOL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # For code that sizes itself to the sanitizer's frames (field/nesting.h) under any
+  # compiler: clang 14 does not define __SANITIZE_ADDRESS__.
+  add_compile_definitions(FIELDVOL_ASAN=1)
+endif()
+if(FIELDVOL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FIELDVOL_FUZZ needs clang (libFuzzer): cmake -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage instrumentation for libFuzzer in every library the targets reach; the
+  # targets themselves link -fsanitize=fuzzer (fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 add_compile_definitions(FIELDVOL_VERSION="${PROJECT_VERSION}")
@@ -46,4 +58,7 @@ if(FIELDVOL_BUILD_TESTS)
 endif()
 if(FIELDVOL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(FIELDVOL_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -1,7 +1,7 @@
 # fileio: the file-I/O layer at the bottom of the tree. Image codecs (OpenEXR, libpng),
 # the structural .vdb check and the trial read in a child process, reading and
 # atomically writing .vdb files (OpenVDB), the
-# checks on grids read from files, and the grid contract between voxelize and the
+# checks on grids read from files, grid selectors (NAME#K), and the grid contract between voxelize and the
 # renderer. Links no other fieldvol library: libfield's field_vdb, libvoxel, librender
 # and vdbtools link down to it.
 find_package(TBB REQUIRED)
@@ -9,6 +9,7 @@ find_package(OpenEXR REQUIRED)
 find_package(PNG REQUIRED)
 add_library(fileio STATIC
   src/grid_contract.cpp
+  src/grid_select.cpp
   src/image.cpp
   src/output_path.cpp
   src/page_buffer.cpp

@@ -131,15 +131,6 @@ bool isPointsGrid(const openvdb::GridBase& g) {
          g.isType<openvdb::points::PointDataGrid>();
 }
 
-std::string gridList(const openvdb::GridPtrVec& grids) {
-  std::ostringstream s;
-  for (size_t i = 0; i < grids.size(); ++i) {
-    if (i) s << ", ";
-    s << "'" << grids[i]->getName() << "' (" << grids[i]->valueType() << ")";
-  }
-  return grids.empty() ? std::string("none") : s.str();
-}
-
 void checkFinite(const openvdb::FloatGrid& grid, const std::string& path, const char* refusal) {
   checkFiniteT(grid, path, refusal);
 }

@@ -25,6 +25,9 @@ VdbContents readVdbFile(const std::string& path) {
     file.open();  // delay-loaded: the readers' finite checks load the leaves in parallel
     c.grids = file.getGrids();
     c.metadata = file.getMetadata();
+    c.fileVersion = file.fileVersion();
+    c.libraryVersion = std::to_string(file.libraryVersion().first) + "." +
+                       std::to_string(file.libraryVersion().second);
     file.close();
   } catch (const std::exception& e) {
     std::string what = e.what();

@@ -12,6 +12,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
+#include <sanitizer/common_interface_defs.h>
+#endif
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -24,12 +28,6 @@
 namespace fileio {
 
 namespace {
-
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kLimitMemory = false;  // ASan reserves terabytes of address space
-#else
-constexpr bool kLimitMemory = true;
-#endif
 
 void writeAll(int fd, const std::string& s) {
   const char* p = s.data();
@@ -45,12 +43,23 @@ void writeAll(int fd, const std::string& s) {
 
 // The child: lines "G name" before each grid, "E message" on an exception.
 [[noreturn]] void child(const std::string& path, int out, unsigned long long memLimit) {
+  // A crash here must end this process and be seen by the parent as a signal, whatever
+  // handlers the process installed (a host application's crash reporter, libFuzzer's,
+  // a sanitizer's), and a sanitizer's report must not run the host's death callback
+  // (libFuzzer's writes the parent's current input as a crash of its own).
+  for (int sig : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL, SIGTRAP})
+    ::signal(sig, SIG_DFL);
+#if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
+  __sanitizer_set_death_callback(nullptr);
+#endif
   int devnull = ::open("/dev/null", O_WRONLY);  // OpenVDB's warnings: the parent prints them
   if (devnull >= 0) {
     ::dup2(devnull, 1);
     ::dup2(devnull, 2);
   }
-  if (kLimitMemory && memLimit > 0) {
+  // The limit counts what the process had mapped at the fork (mapped, in the caller),
+  // so a sanitizer's terabytes of reserved shadow memory do not count against it.
+  if (memLimit > 0) {
     rlimit rl{memLimit, memLimit};
     ::setrlimit(RLIMIT_AS, &rl);
   }

@@ -5,6 +5,7 @@
 // absorb/scatter model.
 #include "grid_source_impl.h"
 
+#include "fileio/grid_select.h"
 #include "fileio/vdb_checks.h"
 
 #include <algorithm>
@@ -32,14 +33,7 @@ openvdb::FloatGrid::Ptr chooseDensityGrid(const openvdb::GridPtrVec& grids,
                                           const std::string& gridName, const std::string& path) {
   openvdb::GridBase::Ptr chosen;
   if (!gridName.empty()) {
-    for (const auto& g : grids)
-      if (g->getName() == gridName) {
-        chosen = g;
-        break;
-      }
-    if (!chosen)
-      throw std::runtime_error("'" + path + "': no grid named '" + gridName +
-                               "'; the file has " + fileio::gridList(grids));
+    chosen = fileio::selectGrid(grids, gridName, path);
   } else {
     for (const auto& g : grids)
       if (g->getName() == fileio::kDensityGrid && g->isType<openvdb::FloatGrid>()) {

@@ -72,9 +72,9 @@ namespace detail {
 
 bool hasOwnWalker(const FieldSource& source) { return source.makeSpanWalker() != nullptr; }
 
-std::unique_ptr<OccupancyGrid> makeOccupancy(const FieldSource& source) {
+std::unique_ptr<OccupancyGrid> makeOccupancy(const FieldSource& source, int maxCells) {
   return hasOwnWalker(source) ? std::make_unique<OccupancyGrid>(source, OccupancyGrid::BoundsOnly())
-                              : std::make_unique<OccupancyGrid>(source);
+                              : std::make_unique<OccupancyGrid>(source, maxCells);
 }
 
 std::unique_ptr<SpanWalker> makeSpanWalker(const FieldSource& source, const OccupancyGrid& occ) {

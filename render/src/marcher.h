@@ -95,7 +95,7 @@ struct Context {
 // hierarchical DDA over the tree) need the uniform occupancy grid only for its bounds;
 // the others walk it (integrator.cpp).
 bool hasOwnWalker(const FieldSource& source);
-std::unique_ptr<OccupancyGrid> makeOccupancy(const FieldSource& source);
+std::unique_ptr<OccupancyGrid> makeOccupancy(const FieldSource& source, int maxCells = 64);
 std::unique_ptr<SpanWalker> makeSpanWalker(const FieldSource& source, const OccupancyGrid& occ);
 
 class Marcher {

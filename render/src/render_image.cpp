@@ -33,7 +33,7 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
   tbb::task_arena arena(threads);
   std::unique_ptr<OccupancyGrid> occ;
   const bool ownWalker = detail::hasOwnWalker(source);
-  arena.execute([&] { occ = detail::makeOccupancy(source); });  // (built in parallel)
+  arena.execute([&] { occ = detail::makeOccupancy(source, settings.occupancyCells); });  // (built in parallel)
   auto makeWalker = [&] { return detail::makeSpanWalker(source, *occ); };
   Marcher marcher(source, *occ, settings);
   tbb::enumerable_thread_specific<Context> contexts([&] {

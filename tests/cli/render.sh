@@ -23,6 +23,25 @@ expect_error() {
   if ls -a "$(dirname "$out")" 2>/dev/null | grep -q '\.tmp'; then fail "$name: temp file left"; fi
 }
 
+# --grid among repeated names: density (the first), density#1 (the second), #1 (the
+# file's second grid); a label that does not exist lists the labels.
+if command -v vdb_tool >/dev/null; then
+  vdb_tool -sphere r=1 dim=32 name=density -sphere r=1.5 dim=32 name=density -write "$TMP/dup.vdb" \
+    >/dev/null 2>&1 || fail "vdb_tool could not write the two-density file"
+  for sel in density 'density#0' 'density#1' '#1'; do
+    # A fixed camera: framing would make the two spheres (the same in index space) alike.
+    "$BIN" "$TMP/dup.vdb" --grid "$sel" -o "$TMP/dup-$sel.png" --res 24x24 -q --eye 0,0,6 --look-at 0,0,0 ||
+      fail "--grid $sel failed"
+  done
+  cmp -s "$TMP/dup-density.png" "$TMP/dup-density#0.png" || fail "--grid density#0 is not density"
+  cmp -s "$TMP/dup-density#1.png" "$TMP/dup-#1.png" || fail "--grid #1 is not density#1"
+  cmp -s "$TMP/dup-density.png" "$TMP/dup-density#1.png" && fail "--grid density#1 rendered the first grid"
+  expect_error "--grid density#2" "no grid 'density#2'; the file has 'density' \(float\), 'density#1' \(float\)" \
+    "$TMP/d2.png" "$TMP/dup.vdb" --grid 'density#2' -o "$TMP/d2.png"
+else
+  echo "skipped: vdb_tool not installed (--grid among repeated names)"
+fi
+
 "$BIN" --help >"$TMP/help" 2>&1 || fail "--help exits non-zero"
 for opt in --volume --grid --res --spp --step --eye --light --mode --absorb --scatter --threads --set; do
   grep -q -- "$opt" "$TMP/help" || fail "--help does not mention $opt"
@@ -63,7 +82,7 @@ if [ -d "$DATA" ]; then
   expect_error "points grid" "points grid" "$TMP/p.png" "$DATA/arnoldusd_pointgrid.vdb" -o "$TMP/p.png"
   expect_error "int grid as density" "int32 values" "$TMP/i.png" "$DATA/openusd_smoke_000001.vdb" --grid obstacles -o "$TMP/i.png"
   expect_error "vec3 grid as density" "vec3s values" "$TMP/v.png" "$DATA/openusd_smoke_000001.vdb" --grid velocity -o "$TMP/v.png"
-  expect_error "missing grid name" "no grid named 'nope'.*'density'" "$TMP/m.png" "$DATA/openusd_densityAndHeat.vdb" --grid nope -o "$TMP/m.png"
+  expect_error "missing grid name" "no grid 'nope'; the file has.*'density'" "$TMP/m.png" "$DATA/openusd_densityAndHeat.vdb" --grid nope -o "$TMP/m.png"
   # Truncated anywhere: a clear error at once (OpenVDB alone would allocate gigabytes).
   for n in 100 1000 5000 20000 100000 306891; do
     head -c $n "$DATA/openusd_smoke_000002.vdb" > "$TMP/truncated.vdb"

@@ -85,7 +85,7 @@ if "$VOXELIZE" "$SCENE" -o "$A" --res 40 --quiet && "$VOXELIZE" "$SCENE" -o "$B"
   run "diff --grid density" 0 diff "$A" "$B" --grid density
   [ "$(grep -c "resampled" "$TMP/stdout")" -eq 1 ] || fail "diff --grid: not one row"
   run "diff --grid missing" 1 diff "$A" "$B" --grid nope
-  grep -q "no grid named 'nope'" "$TMP/stderr" || fail "diff --grid nope: unclear message"
+  grep -q "no grid 'nope' in" "$TMP/stderr" || fail "diff --grid nope: unclear message"
   # bad input
   run "diff missing file" 1 diff "$A" "$TMP/missing.vdb"
   grep -q "missing.vdb" "$TMP/stderr" || fail "diff missing: file not named"
@@ -248,8 +248,9 @@ PY
   if [ -d "$DATA" ]; then
     for f in "$DATA"/*.vdb; do
       run "convert --half $(basename "$f")" 0 convert "$f" "$C/tp.vdb" --half --quiet
-      n1=$("$BIN" info "$f" | head -1); n2=$("$BIN" info "$C/tp.vdb" | head -1)
-      [ "${n1#*: }" = "${n2#*: }" ] || fail "convert $(basename "$f"): grid count $n1 -> $n2"
+      n1=$("$BIN" info "$f" | head -1 | grep -o '[0-9]* grid(s)')
+      n2=$("$BIN" info "$C/tp.vdb" | head -1 | grep -o '[0-9]* grid(s)')
+      [ -n "$n1" ] && [ "$n1" = "$n2" ] || fail "convert $(basename "$f"): grid count $n1 -> $n2"
     done
   else
     echo "skipped: ../shared/data not present (convert of third-party files)"
@@ -300,6 +301,69 @@ run "bench missing scene" 1 bench "$TMP/missing.cvg" --out "$TMP/b2"
 run "bench bad --set" 1 bench "$SCENE" --out "$TMP/b3" --set nosuch=1
 run "bench bad --res" 1 bench "$SCENE" --out "$TMP/b4" --res 0x5
 run "bench out is a file" 1 bench "$SCENE" --out "$IA" --res 8x8 --resolutions 8 --steps 1
+
+# Repeated grid names (vdb_tool and Houdini write them): labels NAME#K in info, diff and
+# messages; selectors NAME#K and #K in --grid (fileio/grid_select.h).
+if command -v vdb_tool >/dev/null; then
+  D="$TMP/dup" && mkdir -p "$D"
+  vdb_tool -sphere r=1 dim=32 name=density -sphere r=1.5 dim=32 name=density -write "$D/dup.vdb" \
+    >/dev/null 2>&1 || fail "vdb_tool could not write the two-density file"
+  run "info dup" 0 info "$D/dup.vdb"
+  grep -q "^  density  float" "$TMP/stdout" || fail "info dup: the first grid is not 'density'"
+  grep -q "^  density#1  float" "$TMP/stdout" || fail "info dup: the second grid is not labelled density#1"
+  grep -q "file format 224, written by OpenVDB 10" "$TMP/stdout" || fail "info: no file format / library version"
+  grep -q "transform UniformScaleMap: world = A index + t, A = \[0.0769231 0 0; 0 0.0769231 0; 0 0 0.0769231\], t = (0, 0, 0)" "$TMP/stdout" ||
+    fail "info dup: the second grid's transform is not shown"
+  grep -q "world bounds \[-1.19231, -1.19231, -1.19231\] - \[1.19231, 1.19231, 1.19231\]" "$TMP/stdout" ||
+    fail "info dup: the second grid's world bounds (31 voxels of 1.5/19.5 around 0)"
+  run "info --json dup" 0 info --json "$D/dup.vdb"
+  python3 - "$TMP/stdout" <<'PY' || fail "info --json dup: selectors, versions or transform"
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["file_version"] == 224 and j["library_version"].startswith("10."), j
+g = j["grids"]
+assert [x["selector"] for x in g] == ["density", "density#1"] and g[1]["name"] == "density", g
+m = g[1]["transform"]["index_to_world"]
+assert abs(m[0][0] - 1.5 / 19.5) < 1e-6 and m[3][:3] == [0, 0, 0] and m[3][3] == 1, m
+assert abs(g[1]["world_bbox"][1][0] - 15.5 * 1.5 / 19.5) < 1e-5, g[1]["world_bbox"]
+PY
+  run "convert --grid density#1" 0 convert "$D/dup.vdb" "$D/second.vdb" --grid 'density#1' --quiet
+  grep -q "^$D/second.vdb: 1 grid(s)" < <("$BIN" info "$D/second.vdb") || fail "convert --grid density#1: not one grid"
+  grep -q "voxel size 0.0769231" < <("$BIN" info "$D/second.vdb") || fail "convert --grid density#1: kept the wrong grid"
+  run "convert --grid #0" 0 convert "$D/dup.vdb" "$D/first.vdb" --grid '#0' --quiet
+  grep -q "voxel size 0.115385" < <("$BIN" info "$D/first.vdb") || fail "convert --grid #0: kept the wrong grid"
+  run "convert --grid density (all of them)" 0 convert "$D/dup.vdb" "$D/both.vdb" --grid density --quiet
+  grep -q "2 grid(s)" < <("$BIN" info "$D/both.vdb") || fail "convert --grid density: did not keep both"
+  run "convert --grid density#2" 1 convert "$D/dup.vdb" "$D/x.vdb" --grid 'density#2'
+  grep -q "no grid named 'density#2'.*'density#1' (float)" "$TMP/stderr" || fail "convert --grid density#2: unclear message"
+  run "diff dup" 0 diff "$D/dup.vdb" "$D/both.vdb"
+  grep -q "^density#1 " "$TMP/stdout" || fail "diff dup: density#1 not compared"
+  run "diff --grid density#1" 0 diff "$D/dup.vdb" "$D/second.vdb" --grid 'density#1'
+  grep -q "only in A" "$TMP/stdout" || fail "diff --grid density#1 against a one-grid file: not 'only in A'"
+  run "diff --grid #1" 0 diff "$D/dup.vdb" "$D/both.vdb" --grid '#1' --tolerance 0
+  grep -q "^#1 .* 12932 " "$TMP/stdout" || fail "diff --grid #1: not the second grid (12932 voxels)"
+  run "bad selector" 1 diff "$D/dup.vdb" "$D/dup.vdb" --grid 'density#x'
+  grep -q "grid selector 'density#x': expected NAME, NAME#K or #K" "$TMP/stderr" || fail "bad selector: unclear message"
+else
+  echo "skipped: vdb_tool not installed (repeated grid names)"
+fi
+
+# Memory as OpenVDB reports it for the loaded tree: vdb_print's "(Total)" figure (MB of
+# 2^20 bytes), within rounding, on the third-party files (half floats, old versions).
+if [ -d "$DATA" ] && command -v vdb_print >/dev/null; then
+  for f in "$DATA"/*.vdb; do
+    ours=$("$BIN" info --json "$f" | python3 -c 'import json,sys; print(sum(g["memory_bytes"] for g in json.load(sys.stdin)["grids"]))')
+    theirs=$(vdb_print "$f" 2>/dev/null | grep -o '[0-9.]*[KMG]B (Total)' | python3 -c '
+import sys
+tot = 0
+for line in sys.stdin:
+    v, unit = line.split()[0][:-2], line.split()[0][-2]
+    tot += float(v) * {"K": 2**10, "M": 2**20, "G": 2**30}[unit]
+print(int(tot))')
+    python3 -c "import sys; o, t = $ours, $theirs; sys.exit(0 if t == 0 or abs(o - t) <= 0.02 * t + 2048 else 1)" ||
+      fail "info $(basename "$f"): memory $ours bytes, vdb_print says $theirs"
+  done
+fi
 
 if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
 echo "all vdbtools CLI checks passed"

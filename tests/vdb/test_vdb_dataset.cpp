@@ -105,6 +105,11 @@ TEST(VdbDataset, IntervalsEncloseAndEmptySpaceIsExactlyBackground) {
         ASSERT_LE(v, r.hi) << interpolationName(in);
       }
     }
+    // A box past the index range a grid can hold (the clamp at +-2^30) encloses the whole
+    // grid. Found by fuzz_scene: the leaf count of such a box overflowed a long (UBSan).
+    Interval huge = ds->range({-1e30, 1e30}, {-1e30, 1e30}, {-1e30, 1e30});
+    EXPECT_LE(huge.lo, 0);
+    EXPECT_GE(huge.hi, centre.hi);
   }
   std::remove(path.c_str());
 }
@@ -125,7 +130,7 @@ TEST(VdbDataset, Vec3GridsAreThreeComponentsAndErrorsNameTheGrids) {
     FAIL();
   } catch (const VolumeFileError& e) {
     std::string m = e.what();
-    EXPECT_NE(m.find("no grid named 'nope'"), std::string::npos) << m;
+    EXPECT_NE(m.find("no grid 'nope'"), std::string::npos) << m;
     EXPECT_NE(m.find("'density'"), std::string::npos) << m;
     EXPECT_NE(m.find("'labels'"), std::string::npos) << m;
   }

@@ -1,5 +1,6 @@
 #include "vdbtools/convert.h"
 
+#include "fileio/grid_select.h"
 #include "fileio/vdb_read.h"
 #include "fileio/vdb_write.h"
 
@@ -89,21 +90,29 @@ ConvertResult convertVdb(const std::string& in, const std::string& out,
   if (opt.grids.empty()) {
     grids = *contents.grids;
   } else {
-    std::vector<std::string> missing, present;
-    for (const auto& g : *contents.grids)
-      if (std::find(present.begin(), present.end(), g->getName()) == present.end())
-        present.push_back(g->getName());
-    for (const auto& name : opt.grids)
-      if (std::find(present.begin(), present.end(), name) == present.end() &&
-          std::find(missing.begin(), missing.end(), name) == missing.end())
-        missing.push_back(name);
+    // A plain name keeps every grid of that name; NAME#K and #K one grid each
+    // (fileio/grid_select.h). The kept grids stay in file order.
+    const openvdb::GridPtrVec& all = *contents.grids;
+    std::vector<bool> keep(all.size(), false);
+    std::vector<std::string> missing;
+    for (const auto& sel : opt.grids) {
+      bool found = false;
+      if (fileio::isIndexedSelector(sel)) {
+        std::size_t i = fileio::findGrid(all, sel);
+        if (i < all.size()) keep[i] = found = true;
+      } else {
+        for (std::size_t i = 0; i < all.size(); ++i)
+          if (all[i]->getName() == sel) keep[i] = found = true;
+      }
+      if (!found && std::find(missing.begin(), missing.end(), sel) == missing.end())
+        missing.push_back(sel);
+    }
     if (!missing.empty())
       throw std::runtime_error(std::string(missing.size() == 1 ? "no grid named " : "no grids named ") +
                                quotedList(missing) + " in '" + in + "' (its grids: " +
-                               quotedList(present) + ")");
-    for (const auto& g : *contents.grids)
-      if (std::find(opt.grids.begin(), opt.grids.end(), g->getName()) != opt.grids.end())
-        grids.push_back(g);
+                               fileio::gridList(all) + ")");
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (keep[i]) grids.push_back(all[i]);
   }
 
   for (const auto& g : grids) {

@@ -1,5 +1,6 @@
 #include "vdbtools/grid_diff.h"
 
+#include "fileio/grid_select.h"
 #include "fileio/vdb_checks.h"
 #include "fileio/vdb_read.h"
 
@@ -93,31 +94,38 @@ GridDiffReport diffVdbFiles(const std::string& fileA, const std::string& fileB,
   GridDiffReport r;
   r.fileA = fileA;
   r.fileB = fileB;
-  auto find = [](const openvdb::GridPtrVec& v, const std::string& name) -> openvdb::GridBase::Ptr {
-    for (const auto& g : v)
-      if (g && g->getName() == name) return g;
-    return nullptr;
+  // Grids are matched by label: the name, or NAME#K for the K-th of a repeated name
+  // (fileio/grid_select.h); --grid takes any selector, applied to each file.
+  struct Pair {
+    std::string label;
+    openvdb::GridBase::Ptr a, b;
   };
-  std::vector<std::string> names;
-  for (const auto& g : *ca.grids)
-    if (std::find(names.begin(), names.end(), g->getName()) == names.end())
-      names.push_back(g->getName());
-  for (const auto& g : *cb.grids)
-    if (std::find(names.begin(), names.end(), g->getName()) == names.end())
-      names.push_back(g->getName());
+  std::vector<Pair> pairs;
   if (!gridName.empty()) {
-    if (std::find(names.begin(), names.end(), gridName) == names.end()) {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + ("'" + n + "'");
-      throw std::runtime_error("no grid named '" + gridName + "' in '" + fileA + "' or '" +
-                               fileB + "' (grids: " + (list.empty() ? "none" : list) + ")");
-    }
-    names = {gridName};
+    std::size_t ia = fileio::findGrid(*ca.grids, gridName), ib = fileio::findGrid(*cb.grids, gridName);
+    if (ia >= ca.grids->size() && ib >= cb.grids->size())
+      throw std::runtime_error("no grid '" + gridName + "' in '" + fileA + "' (grids: " +
+                               fileio::gridList(*ca.grids) + ") or '" + fileB + "' (grids: " +
+                               fileio::gridList(*cb.grids) + ")");
+    pairs.push_back({gridName, ia < ca.grids->size() ? (*ca.grids)[ia] : nullptr,
+                     ib < cb.grids->size() ? (*cb.grids)[ib] : nullptr});
+  } else {
+    auto slot = [&](const std::string& label) -> Pair& {
+      for (Pair& p : pairs)
+        if (p.label == label) return p;
+      pairs.push_back({label, nullptr, nullptr});
+      return pairs.back();
+    };
+    for (std::size_t i = 0; i < ca.grids->size(); ++i)
+      slot(fileio::gridLabel(*ca.grids, i)).a = (*ca.grids)[i];
+    for (std::size_t i = 0; i < cb.grids->size(); ++i)
+      slot(fileio::gridLabel(*cb.grids, i)).b = (*cb.grids)[i];
   }
-  for (const std::string& name : names) {
+  for (const Pair& pr : pairs) {
     GridDiff d;
-    d.name = name;
-    openvdb::GridBase::Ptr ga = find(*ca.grids, name), gb = find(*cb.grids, name);
+    d.name = pr.label;
+    const openvdb::GridBase::Ptr& ga = pr.a;
+    const openvdb::GridBase::Ptr& gb = pr.b;
     if (ga) d.typeA = typeName(*ga);
     if (gb) d.typeB = typeName(*gb);
     if (!ga || !gb) {

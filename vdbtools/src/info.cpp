@@ -1,5 +1,6 @@
 #include "vdbtools/info.h"
 
+#include "fileio/grid_select.h"
 #include "fileio/vdb_read.h"
 
 #include <openvdb/openvdb.h>
@@ -30,7 +31,11 @@ std::string jsonEscape(const std::string& s) {
 }
 
 struct GridFacts {
-  std::string name, type, cls, note;
+  std::string name, label, type, cls, note;
+  std::string mapType;        // OpenVDB's map type name (UniformScaleTranslateMap, ...)
+  bool linear = true;
+  openvdb::Mat4d indexToWorld;  // linear maps: world = (i, j, k, 1) * M (row vectors)
+  openvdb::BBoxd worldBox;      // the active voxels' extents in world space
   openvdb::Vec3d voxel;
   bool cubic = true;
   openvdb::Index64 activeVoxels = 0, tiles = 0, leaves = 0, memory = 0;
@@ -72,16 +77,28 @@ std::string describeVdb(const std::string& path, bool json) {
   openvdb::GridPtrVecPtr grids = contents.grids;
   openvdb::MetaMap::Ptr fileMeta = contents.metadata;
   std::vector<GridFacts> facts;
-  for (const auto& g : *grids) {
+  for (size_t gi = 0; gi < grids->size(); ++gi) {
+    const openvdb::GridBase::Ptr& g = (*grids)[gi];
     GridFacts f;
     f.name = g->getName();
+    f.label = fileio::gridLabel(*grids, gi);
     f.type = g->valueType();
     f.cls = openvdb::GridBase::gridClassToString(g->getGridClass());
     f.voxel = g->transform().voxelSize();
     f.cubic = g->transform().hasUniformScale();
+    f.mapType = g->transform().mapType();
+    f.linear = g->transform().isLinear();
+    if (f.linear) f.indexToWorld = g->transform().baseMap()->getAffineMap()->getMat4();
     f.activeVoxels = g->activeVoxelCount();
+    // The memory of the loaded tree: the file is delay-loaded, and memUsage counts only
+    // the leaf buffers in core (2-9x too low on half-float and old-format files).
+    g->baseTree().readNonresidentBuffers();
     f.memory = g->memUsage();
     f.bbox = g->evalActiveVoxelBoundingBox();
+    if (!f.bbox.empty()) {
+      openvdb::BBoxd ib(f.bbox.min().asVec3d() - 0.5, f.bbox.max().asVec3d() + 0.5);
+      f.worldBox = g->transform().indexToWorld(ib);
+    }
     for (auto it = g->beginMeta(); it != g->endMeta(); ++it)
       f.meta.push_back({it->first, it->second->str()});
     if (f.type.find("ptdata") != std::string::npos) f.note = "points grid (no voxel data)";
@@ -111,7 +128,9 @@ std::string describeVdb(const std::string& path, bool json) {
   std::ostringstream o;
   o << std::setprecision(6);
   if (json) {
-    o << "{\n  \"file\": \"" << jsonEscape(path) << "\",\n  \"metadata\": {";
+    o << "{\n  \"file\": \"" << jsonEscape(path) << "\",\n  \"file_version\": "
+      << contents.fileVersion << ",\n  \"library_version\": \"" << contents.libraryVersion
+      << "\",\n  \"metadata\": {";
     bool firstMeta = true;
     if (fileMeta)
       for (auto it = fileMeta->beginMeta(); it != fileMeta->endMeta(); ++it) {
@@ -122,7 +141,8 @@ std::string describeVdb(const std::string& path, bool json) {
     o << (firstMeta ? "" : "\n  ") << "},\n  \"grids\": [";
     for (size_t i = 0; i < facts.size(); ++i) {
       const GridFacts& f = facts[i];
-      o << (i ? ",\n" : "\n") << "    {\"name\": \"" << jsonEscape(f.name) << "\", \"type\": \""
+      o << (i ? ",\n" : "\n") << "    {\"name\": \"" << jsonEscape(f.name)
+        << "\", \"selector\": \"" << jsonEscape(f.label) << "\", \"type\": \""
         << f.type << "\", \"class\": \"" << f.cls << "\", \"voxel_size\": [" << f.voxel[0]
         << ", " << f.voxel[1] << ", " << f.voxel[2] << "], \"cubic\": "
         << (f.cubic ? "true" : "false") << ", \"active_voxels\": " << f.activeVoxels
@@ -133,6 +153,19 @@ std::string describeVdb(const std::string& path, bool json) {
         o << ", \"index_bbox\": [[" << f.bbox.min().x() << ", " << f.bbox.min().y() << ", "
           << f.bbox.min().z() << "], [" << f.bbox.max().x() << ", " << f.bbox.max().y() << ", "
           << f.bbox.max().z() << "]]";
+      if (!f.bbox.empty())
+        o << ", \"world_bbox\": [[" << f.worldBox.min().x() << ", " << f.worldBox.min().y() << ", "
+          << f.worldBox.min().z() << "], [" << f.worldBox.max().x() << ", "
+          << f.worldBox.max().y() << ", " << f.worldBox.max().z() << "]]";
+      o << ", \"transform\": {\"map\": \"" << f.mapType << "\"";
+      if (f.linear) {
+        o << ", \"index_to_world\": [";
+        for (int r = 0; r < 4; ++r)
+          o << (r ? ", " : "") << "[" << f.indexToWorld(r, 0) << ", " << f.indexToWorld(r, 1)
+            << ", " << f.indexToWorld(r, 2) << ", " << f.indexToWorld(r, 3) << "]";
+        o << "]";
+      }
+      o << "}";
       if (!f.note.empty()) o << ", \"note\": \"" << jsonEscape(f.note) << "\"";
       o << ", \"metadata\": {";
       for (size_t k = 0; k < f.meta.size(); ++k)
@@ -143,15 +176,30 @@ std::string describeVdb(const std::string& path, bool json) {
     o << "\n  ]\n}\n";
     return o.str();
   }
-  o << path << ": " << facts.size() << " grid(s)\n";
+  o << path << ": " << facts.size() << " grid(s), file format " << contents.fileVersion
+    << ", written by OpenVDB " << contents.libraryVersion << "\n";
   for (const GridFacts& f : facts) {
-    o << "  " << f.name << "  " << f.type << "  " << f.cls << "\n";
+    o << "  " << f.label << "  " << f.type << "  " << f.cls << "\n";
     o << "    voxel size " << f.voxel[0] << " x " << f.voxel[1] << " x " << f.voxel[2]
       << (f.cubic ? "" : "  (non-cubic)") << "\n";
     o << "    active voxels " << f.activeVoxels << ", tiles " << f.tiles << ", leaves "
       << f.leaves << ", memory " << f.memory / 1024.0 / 1024.0 << " MiB\n";
-    if (!f.bbox.empty())
+    if (!f.bbox.empty()) {
       o << "    index bbox " << f.bbox.min() << " - " << f.bbox.max() << "\n";
+      o << "    world bounds " << f.worldBox.min() << " - " << f.worldBox.max()
+        << " (active voxels' extents)\n";
+    }
+    o << "    transform " << f.mapType;
+    if (f.linear) {
+      // Shown as the column-vector matrix world = A * (i, j, k) + t (OpenVDB stores
+      // its transpose, for row vectors).
+      const openvdb::Mat4d& m = f.indexToWorld;
+      o << ": world = A index + t, A = [";
+      for (int r = 0; r < 3; ++r)
+        o << (r ? "; " : "") << m(0, r) << " " << m(1, r) << " " << m(2, r);
+      o << "], t = (" << m(3, 0) << ", " << m(3, 1) << ", " << m(3, 2) << ")";
+    }
+    o << "\n";
     if (f.hasRange) o << "    value range [" << f.lo << ", " << f.hi << "]\n";
     if (!f.note.empty()) o << "    note: " << f.note << "\n";
     for (const auto& m : f.meta) {

@@ -1,5 +1,5 @@
 // Checks on grids read from a file, shared by every reader (the renderer's GridSource,
-// `vdbtools diff`): points grids recognised, grid lists for messages, and NaN / inf
+// `vdbtools diff`): points grids recognised, and NaN / inf
 // values, either refused (naming the file, the grid and the first bad voxel) or replaced
 // by zero with a count for the reader's warning. OpenVDB types:
 // include only from translation units that already use OpenVDB.
@@ -14,8 +14,6 @@ namespace fileio {
 // An OpenVDB points grid (no voxel values to sample).
 bool isPointsGrid(const openvdb::GridBase& g);
 
-// "'a' (float), 'b' (vec3s)", or "none".
-std::string gridList(const openvdb::GridPtrVec& grids);
 
 // Throws std::runtime_error "'path': grid 'G' holds a non-finite value (v) at voxel
 // (i, j, k); <refusal>" for the first NaN or inf among the active values. Leaf buffers

@@ -5,6 +5,7 @@
 #pragma once
 #include <openvdb/openvdb.h>
 
+#include <cstdint>
 #include <string>
 
 namespace fileio {
@@ -12,6 +13,8 @@ namespace fileio {
 struct VdbContents {
   openvdb::GridPtrVecPtr grids;
   openvdb::MetaMap::Ptr metadata;  // file-level
+  uint32_t fileVersion = 0;        // the file format version (OpenVDB 10 writes 224)
+  std::string libraryVersion;      // "10.0": the OpenVDB library that wrote the file
 };
 
 // Initialises OpenVDB once. Throws std::runtime_error naming the file.

@@ -23,7 +23,7 @@
 
 namespace field {
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
 // AddressSanitizer's frames are about ten times larger, and it cannot unwind an exception
 // thrown from more than 64 MiB down a stack (google/sanitizers#189: false reports
 // follow): smaller bounds, and a stack below that size.

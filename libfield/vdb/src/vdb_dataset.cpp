@@ -1,6 +1,7 @@
 #include "field/vdb_dataset.h"
 
 #include "field/reconstruction.h"
+#include "fileio/grid_select.h"
 #include "fileio/grid_contract.h"
 #include "fileio/vdb_checks.h"
 #include "fileio/vdb_read.h"
@@ -64,11 +65,12 @@ struct RangeTable {
     MinMax r;
     bool uncovered = false;
     int shift = kLeafShift;
-    long n = 1;
-    for (int k = 0; k < 3; ++k) n *= long((hi[k] >> kLeafShift) - (lo[k] >> kLeafShift) + 1);
+    // Counts in double: a box over the whole clamped index range (+-2^30) holds 2^84 leaves.
+    double n = 1;
+    for (int k = 0; k < 3; ++k) n *= double((hi[k] >> kLeafShift) - (lo[k] >> kLeafShift) + 1);
     if (n > 4096) shift = kBlockShift;
-    long nb = 1;
-    for (int k = 0; k < 3; ++k) nb *= long((hi[k] >> kBlockShift) - (lo[k] >> kBlockShift) + 1);
+    double nb = 1;
+    for (int k = 0; k < 3; ++k) nb *= double((hi[k] >> kBlockShift) - (lo[k] >> kBlockShift) + 1);
     if (shift == kBlockShift && nb > 4096) {
       r = all;
       uncovered = true;
@@ -302,12 +304,15 @@ std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOpt
   const auto& grids = *vc.grids;
   openvdb::GridBase::Ptr g;
   if (!o.grid.empty()) {
-    for (const auto& c : grids)
-      if (c->getName() == o.grid) {
-        g = c;
-        break;
-      }
-    if (!g) throw VolumeFileError(path + ": no grid named '" + o.grid + "' (grids: " + fileio::gridList(grids) + ")");
+    std::size_t i;
+    try {
+      i = fileio::findGrid(grids, o.grid);
+    } catch (const std::exception& e) {
+      throw VolumeFileError(path + ": " + e.what());
+    }
+    if (i >= grids.size())
+      throw VolumeFileError(path + ": no grid '" + o.grid + "' (grids: " + fileio::gridList(grids) + ")");
+    g = grids[i];
   } else {
     for (const auto& c : grids)
       if (c->getName() == fileio::kDensityGrid && (c->isType<openvdb::FloatGrid>() || c->isType<openvdb::Vec3SGrid>())) {
@@ -322,7 +327,7 @@ std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOpt
         }
     if (!g) throw VolumeFileError(path + ": no float grid (grids: " + fileio::gridList(grids) + "); name one with grid = \"...\"");
   }
-  const std::string label = path + ":" + g->getName();
+  const std::string label = path + ":" + (o.grid.empty() ? g->getName() : o.grid);
   if (fileio::isPointsGrid(*g))
     throw VolumeFileError(label + ": a points grid has no voxel values to sample");
   if (!g->transform().isLinear())

@@ -92,6 +92,9 @@ struct IntegratorSettings {
   bool jitter = false;
   uint32_t seed = 1;
   int threads = 0;          // 0: all cores
+  // Cells along the longest axis of the empty-space grid over live fields (one interval
+  // evaluation each, at most this cubed). Tiny images (the fuzzer's) need fewer.
+  int occupancyCells = 64;
   std::function<void(double)> progress;  // fraction done, from any thread
 };
 
