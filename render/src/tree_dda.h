@@ -142,9 +142,22 @@ TreeDda::TreeDda(const openvdb::FloatGrid& density, Visible&& visible)
         for (int y = lo.y(); y <= hi.y(); ++y)
           for (int z = lo.z(); z <= hi.z(); ++z) acc.setValueOn(openvdb::Coord(x, y, z));
     } else {
+      // Larger tiles (128^3 voxels = 16^3 blocks, root tiles of 4096^3 = 512^3) have
+      // the box rounded outward to the mask tree's leaves (8 blocks) or, for root
+      // tiles, its internal nodes (128 blocks), so that fill() sets tiles and never
+      // makes leaves along the one-block margin: marking a little more is only
+      // conservative (empty blocks cost the cell walk nothing), while the exact margin
+      // of 4096 root tiles over 65536^3 voxels made 10 GB of mask leaves (issue 15).
+      const int a = hi.x() - lo.x() + 1 >= 512 ? 128 : 8;
+      auto down = [a](int v) { return v >= 0 ? v / a * a : -((-v + a - 1) / a) * a; };
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = down(lo[k]);
+        hi[k] = down(hi[k]) + a - 1;
+      }
       blocks_->fill(openvdb::CoordBBox(lo, hi), true, true);
     }
   });
+  blocks_->prune();  // fills that together cover a node leave it a tile
   finish(voxelBox);
 }
 

@@ -10,10 +10,12 @@
 #include "support/temp_file.h"
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
+#include <sys/resource.h>
 #include <unistd.h>
 
 namespace {
@@ -102,4 +104,44 @@ TEST(SparseGrid, TreeFallbacksSampleAndSkipLikeTheDensePaths) {
     }
   }
   EXPECT_GT(checked, 1000);
+}
+
+// Active tiles over a huge index space (issue 15): 4096 root tiles of 4096^3 voxels
+// cover 65536^3 in a 70 KB file. The walker's block mask marks them without leaves
+// (before: 10 GB of mask leaves and 36 s along the tiles' one-block margins), and still
+// reports the margin where a trilinear sample reads the tile: the half voxel just below
+// the grid's low corner.
+TEST(SparseGrid, HugeTiledGridLoadsInBoundedMemoryAndTheWalkerCoversItsMargin) {
+  openvdb::initialize();
+  auto g = openvdb::FloatGrid::create(0.f);
+  g->tree().fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(65535)), 0.5f, true);
+  ASSERT_EQ(g->tree().activeTileCount(), 4096u);
+  ASSERT_EQ(g->tree().leafCount(), 0u);
+  const std::string path = writeGrid(g, "tiles");
+  rusage before{};
+  getrusage(RUSAGE_SELF, &before);
+  render::GridSource src(path, render::GridSourceOptions());
+  rusage after{};
+  getrusage(RUSAGE_SELF, &after);
+  std::remove(path.c_str());
+  EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 1L << 20) << "KB of peak memory to load";
+  auto walker = src.makeSpanWalker();
+  ASSERT_TRUE(walker);
+  // A ray along +x from below the grid, through voxel row (y, z) = (100, 100): the
+  // first sample that reads the tile is at index x = -1 (voxel 0 at +1), world -0.01.
+  render::Ray ray{render::dvec3(-1.0, 1.0, 1.0), render::dvec3(1, 0, 0)};
+  walker->begin(ray, 0.0, 2.0);
+  double s0, s1, first = -1, reach = -1;
+  while (walker->next(s0, s1)) {
+    if (first < 0) first = reach = s0;
+    EXPECT_LE(s0, reach + 1e-9) << "a gap in the spans before t = " << s0;
+    reach = std::max(reach, s1);
+  }
+  EXPECT_GE(first, 0.0);
+  EXPECT_LE(first, 1.0 - 0.01) << "the spans must start by the sample cell below voxel 0";
+  EXPECT_GE(reach, 2.0 - 1e-9);
+  auto s = src.makeSampler();
+  float x = 1.5f, y = 1.0f, z = 1.0f, tau;
+  s->opticalDepth(&x, &y, &z, &tau, 1);
+  EXPECT_GT(tau, 0.f);
 }
