@@ -236,6 +236,19 @@ TEST(SceneDiag, ColorIsAVec3) {
               "attribute 'blue' set twice in object 'o' (first at t.cvg:1:25, by 'color')");
 }
 
+TEST(SceneDiag, SceneValuesMustBeFinite) {
+  // Infinite after evaluation (a literal past double's range, an overflowing product):
+  // an error at the value, not a black or Inf image.
+  EXPECT_DIAG("object o { opacity = 1 }\nlight directional { intensity = 1e999 }\n", 2, 33,
+              "'intensity' must be finite; it overflows to infinity");
+  EXPECT_DIAG("param k = 1e200\nobject o { opacity = 1 }\nlight point { intensity = k * k }\n", 3,
+              27, "'intensity' must be finite");
+  EXPECT_DIAG("object o { opacity = 1 }\ncamera { eye = (0, 0, 1e308 * 10) }\n", 2, 16,
+              "'eye' must be finite; its component z overflows to infinity");
+  EXPECT_DIAG("object o { opacity = 1 }\nrender { background = (0, -1e999, 0) }\n", 2, 23,
+              "'background' must be finite");
+}
+
 TEST(SceneDiag, MissingOpacity) {
   EXPECT_DIAG("param a = 1\nobject   blobs {\n  red = 1\n}\n", 2, 10,
               "object 'blobs' has no 'opacity' attribute");

@@ -4,6 +4,8 @@
 // Calls go to builtins.cpp.
 #include "elaborate.h"
 
+#include <cfloat>
+#include <cmath>
 #include <map>
 #include <set>
 #include <string>
@@ -40,6 +42,10 @@ double Elaborator::constScalar(const Expr& e, const Scope* sc, const std::string
   double out;
   if (!constOf(v.s, out))
     throw SceneError(e.loc, what + " must be a constant expression (it depends on the point p)");
+  // The DAG saturates an infinite constant to +-DBL_MAX (and a NaN to 0): both ends of
+  // the range mean an overflow, and a camera or light there is no camera or light.
+  if (!(std::fabs(out) < DBL_MAX))
+    throw SceneError(e.loc, what + " must be finite; it overflows to infinity");
   return out;
 }
 
@@ -51,6 +57,10 @@ Vec3 Elaborator::constVec(const Expr& e, const Scope* sc, const std::string& wha
   for (int i = 0; i < 3; ++i)
     if (!constOf(v.v[i], c[i]))
       throw SceneError(e.loc, what + " must be a constant expression (it depends on the point p)");
+  for (int i = 0; i < 3; ++i)
+    if (!(std::fabs(c[i]) < DBL_MAX))
+      throw SceneError(e.loc, what + " must be finite; its component " + std::string(1, "xyz"[i]) +
+                                  " overflows to infinity");
   return {c[0], c[1], c[2]};
 }
 
