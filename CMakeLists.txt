@@ -28,6 +28,9 @@ if(FIELDVOL_SANITIZE)
   # For code that sizes itself to the sanitizer's frames (field/nesting.h) under any
   # compiler: clang 14 does not define __SANITIZE_ADDRESS__.
   add_compile_definitions(FIELDVOL_ASAN=1)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_compile_options(-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/cmake/sanitizer-ignorelist.txt)
+  endif()
 endif()
 if(FIELDVOL_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
   double stepVoxels = 0, absorb = 0.1, scatter = 1.5;
   std::vector<std::string> sets, lightSpecs;
   int spp = 0, threads = 0;
+  double maxSamples = 1e11;
   double step = 0, fov = 0;
   bool quiet = false, noShadows = false, depth = false, flat = false, exactShadows = false;
   bool strict = false;
@@ -146,6 +147,10 @@ int main(int argc, char** argv) {
   app.add_flag("--flat", flat, "No Phong shading: emission-absorption with the albedo");
   app.add_flag("--depth", depth, "Add a depth (Z) channel to EXR output");
   app.add_option("--threads", threads, "Worker threads (default: all cores)");
+  app.add_option("--max-samples", maxSamples,
+                 "Refuse a render whose estimated primary-ray samples (pixels x spp x "
+                 "steps across the bounds) exceed this; a day's work at the default")
+      ->capture_default_str();
   app.add_option("--set", sets, "Override a scene param: name=value (repeatable)");
   app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
   CLI11_PARSE(app, argc, argv);
@@ -160,8 +165,13 @@ int main(int argc, char** argv) {
     const render::InputKind kind = render::inputKind(input, volume);
     const bool vdbInput = kind == render::InputKind::GridFile;
     field::Scene scene;
-    if (!vdbInput) scene = field::loadScene(input, ov);
-    else if (!sets.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
+    if (!vdbInput) {
+      scene = field::loadScene(input, ov);
+      // Nor an included file or a data file the scene read (image("photo.png")).
+      std::vector<std::string> inputs = scene.files;
+      inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());
+      fileio::checkNotAnInput(output, inputs);
+    } else if (!sets.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
     if (vdbInput && !volume.empty()) throw std::runtime_error("--volume needs a scene (.cvg) input");
     render::IntegratorSettings st;
     st.width = scene.render.width;
@@ -214,8 +224,11 @@ int main(int argc, char** argv) {
       throw std::runtime_error("--fov must be between 0 and 180 degrees (exclusive)");
     if (!(absorb >= 0 && std::isfinite(absorb)) || !(scatter >= 0 && std::isfinite(scatter)))
       throw std::runtime_error("--absorb and --scatter must be finite and >= 0");
-    if (threads < 0 || threads > 4096)
-      throw std::runtime_error("--threads must be 0 (all cores) or a count up to 4096");
+    if (threads < 0) throw std::runtime_error("--threads must be 0 (all cores) or a positive count");
+    if (threads > 4096) {  // harmless to clamp: more threads than work only wait
+      std::fprintf(stderr, "render: warning: --threads %d clamped to 4096\n", threads);
+      threads = 4096;
+    }
     if (modeS == "dvr") st.mode = render::RenderMode::Dvr;
     else if (modeS == "mip") st.mode = render::RenderMode::Mip;
     else if (modeS.rfind("iso=", 0) == 0) {
@@ -284,6 +297,10 @@ int main(int argc, char** argv) {
     if (source.bounds().empty() && vdbInput)
       std::fprintf(stderr, "render: warning: '%s' has no active voxels; the image is empty\n",
                    input.c_str());
+
+    // Absurd sizes (--step 1e-6, --spp 1e6, a huge --res) refused before the work.
+    if (!(maxSamples > 0)) throw std::runtime_error("--max-samples must be positive");
+    render::checkWork(render::estimateWork(source, st), st, maxSamples);
 
     double camFov = fov > 0 ? fov : scene.camera.fov;
     render::View view = render::defaultView(kind, scene, source.bounds(), camFov);

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -82,7 +83,7 @@ int main(int argc, char** argv) {
   opt.resolution = res;
   opt.voxelSize = voxelSize;
   opt.half = half;
-  opt.threads = threads;
+  opt.threads = std::min(threads, 4096);
   opt.quiet = quiet;
   opt.allowNonFinite = allowNan;
   const bool byTolerance = app.count("--tolerance") > 0;
@@ -107,6 +108,10 @@ int main(int argc, char** argv) {
   if (!app.count("--voxel-size") && res <= 0)
     return fail("--res must be a positive number of voxels, got " + std::to_string(res));
   if (threads < 0) return fail("--threads must be >= 0");
+  if (threads > 4096) {  // harmless to clamp: more threads than work only wait
+    std::fprintf(stderr, "voxelize: warning: --threads %d clamped to 4096\n", threads);
+    threads = 4096;
+  }
   try {
     if (!boundsStr.empty()) {
       cli::parseBounds("--bounds", boundsStr, opt.boundsMin, opt.boundsMax);

@@ -4,9 +4,12 @@
 
 #include "render/scene_setup.h"
 
+#include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace render {
 
@@ -70,6 +73,44 @@ View defaultView(InputKind kind, const field::Scene& scene, const Aabb& bounds,
                  double fovDegrees) {
   if (kind == InputKind::GridFile && !bounds.empty()) return frameBounds(bounds, fovDegrees);
   return {toDvec3(scene.camera.eye), toDvec3(scene.camera.lookAt), toDvec3(scene.camera.up)};
+}
+
+WorkEstimate estimateWork(const FieldSource& source, const IntegratorSettings& settings) {
+  WorkEstimate w;
+  w.rays = double(settings.width) * double(settings.height) * double(std::max(1, settings.spp));
+  const Aabb b = source.bounds();
+  if (b.empty()) return w;
+  const dvec3 e = b.size();
+  w.diagonal = std::sqrt(e.x * e.x + e.y * e.y + e.z * e.z);
+  CellLattice lattice;
+  w.cellWalk = settings.stepping == Stepping::Adaptive && source.cellLattice(lattice);
+  const double step = settings.step > 0 ? settings.step : source.defaultStep();
+  const double unit = w.cellWalk ? 0.5 * source.minCellSize() : step;
+  w.samplesPerRay = unit > 0 ? std::max(1.0, w.diagonal / unit) : 0;
+  return w;
+}
+
+void checkWork(const WorkEstimate& w, const IntegratorSettings& settings, double maxSamples) {
+  if (!(w.samples() > maxSamples)) return;
+  char buf[512];
+  std::string fits;
+  const double spp = std::floor(maxSamples / (w.rays / std::max(1, settings.spp)) / w.samplesPerRay);
+  if (settings.spp > 1 && spp >= 1) {
+    fits = "at most --spp " + std::to_string(long(spp)) + " fits";
+  } else if (w.cellWalk) {
+    fits = "a smaller --res fits";
+  } else {
+    std::snprintf(buf, sizeof buf, "a step of at least %.3g world units fits",
+                  w.diagonal * w.rays / maxSamples);
+    fits = buf;
+  }
+  std::snprintf(buf, sizeof buf,
+                "the render asks for about %.2g samples along its primary rays (%dx%d pixels x "
+                "%d spp x %.3g samples across the bounds' diagonal of %.3g), over the limit of "
+                "%.2g (--max-samples; at 1-5 million a second, that is %.0f hours or more): ",
+                w.samples(), settings.width, settings.height, std::max(1, settings.spp),
+                w.samplesPerRay, w.diagonal, maxSamples, w.samples() / 5e6 / 3600);
+  throw std::runtime_error(std::string(buf) + fits);
 }
 
 }  // namespace render

@@ -73,6 +73,12 @@ cp "$SCENE" "$TMP/scene.png"
 if "$BIN" "$TMP/scene.png" -o "$TMP/scene.png" --res 8x8 -q 2>"$TMP/stderr"; then fail "-o onto the input: exit 0"; fi
 grep -q "is the input" "$TMP/stderr" || { fail "-o onto the input: no message"; cat "$TMP/stderr"; }
 cmp -s "$SCENE" "$TMP/scene.png" || fail "-o onto the input: the scene was changed"
+# ... nor an image the scene reads as a field.
+cp "$SRC/data/images/board.png" "$TMP/board.png"
+printf 'object o { opacity = image("board.png", channel = "r") * 0.5 }\nrender { bounds = (-0.5,-0.5,-0.02,0.5,0.5,0.02) }\n' > "$TMP/img.cvg"
+if "$BIN" "$TMP/img.cvg" -o "$TMP/board.png" --res 8x8 -q 2>"$TMP/stderr"; then fail "-o onto the scene's image: exit 0"; fi
+grep -q "is the input '.*board.png'" "$TMP/stderr" || { fail "-o onto the scene's image: no message"; cat "$TMP/stderr"; }
+cmp -s "$SRC/data/images/board.png" "$TMP/board.png" || fail "-o onto the scene's image: the image was changed"
 
 if [ -d "$DATA" ]; then
   "$BIN" "$DATA/openusd_smoke_000002.vdb" -o "$TMP/smoke.png" --res 64x64 -q || fail "non-cubic smoke failed"
@@ -131,9 +137,16 @@ for v in "--absorb -1" "--scatter nan"; do
   # shellcheck disable=SC2086
   expect_error "$v" "--absorb and --scatter must be finite" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" $v
 done
-for v in -4 99999; do
-  expect_error "--threads $v" "--threads must be 0" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --threads "$v"
-done
+expect_error "--threads -4" "--threads must be 0" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --threads -4
+"$BIN" "$SCENE" -o "$TMP/t.png" --res 8x8 -q --threads 99999 2>"$TMP/stderr" || fail "--threads 99999: failed"
+grep -q "warning: --threads 99999 clamped to 4096" "$TMP/stderr" || fail "--threads 99999: no clamp warning"
+# Absurd work refused at once with the estimate and what fits (issue 15).
+expect_error "--step 1e-6" "about 7.7e\+11 samples along its primary rays.*a step of at least 7.69e-06 world units fits" \
+  "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --step 1e-6
+expect_error "--spp 1000000" "at most --spp 1300 fits" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --spp 1000000
+expect_error "--max-samples 0" "--max-samples must be positive" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --max-samples 0
+expect_error "--max-samples 1000" "about 1.9e\+04 samples.*over the limit of 1e\+03" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --res 8x8 --max-samples 1000
+"$BIN" "$SCENE" -o "$TMP/t.png" --res 8x8 -q --max-samples 2e4 || fail "--max-samples 2e4: refused 1.9e4 samples"
 # The adaptive stepping's and the anti-aliasing's options (issue 14)
 for tol in 0 -1 nan inf; do
   expect_error "--tolerance $tol" "--tolerance must be a positive number" "$TMP/r.png" "$SCENE" -o "$TMP/r.png" --tolerance "$tol"

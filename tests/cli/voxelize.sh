@@ -103,6 +103,18 @@ cp "$SCENE" "$TMP/self.cvg"
 if "$BIN" "$TMP/self.cvg" -o "$TMP/self.cvg" --res 16 -q 2>"$TMP/stderr"; then fail "-o onto the scene: exit 0"; fi
 grep -q "is the input" "$TMP/stderr" || { fail "-o onto the scene: no message"; cat "$TMP/stderr"; }
 cmp -s "$SCENE" "$TMP/self.cvg" || fail "-o onto the scene: the scene was changed"
+# ... nor a file it includes, nor a data file it reads (here a lut table named .vdb).
+mkdir -p "$TMP/inc"
+printf 'field f = 1 - length(p)\n' > "$TMP/inc/part.vdb"
+printf '0 0\n1 0.5\n' > "$TMP/inc/table.vdb"
+printf 'include "part.vdb"\nobject o { opacity = lut(f, "table.vdb") }\nrender { bounds = (-1,-1,-1,1,1,1) }\n' > "$TMP/inc/s.cvg"
+"$BIN" "$TMP/inc/s.cvg" -o "$TMP/inc/ok.vdb" --res 8 -q || fail "the include/lut scene does not voxelise"
+for f in part table; do
+  cp "$TMP/inc/$f.vdb" "$TMP/inc/$f.keep"
+  if "$BIN" "$TMP/inc/s.cvg" -o "$TMP/inc/$f.vdb" --res 8 -q 2>"$TMP/stderr"; then fail "-o onto the scene's $f: exit 0"; fi
+  grep -q "is the input '.*$f.vdb'" "$TMP/stderr" || { fail "-o onto the scene's $f: no message"; cat "$TMP/stderr"; }
+  cmp -s "$TMP/inc/$f.vdb" "$TMP/inc/$f.keep" || fail "-o onto the scene's $f: the file was changed"
+done
 mkfifo "$TMP/fifo.vdb"
 if timeout 20 "$BIN" "$SCENE" -o "$TMP/fifo.vdb" --res 16 -q 2>"$TMP/stderr"; then fail "-o onto a FIFO: exit 0"; fi
 grep -q "is a FIFO; refusing to replace it" "$TMP/stderr" || { fail "-o onto a FIFO: no message"; cat "$TMP/stderr"; }
@@ -207,6 +219,36 @@ if ! peak_kb timeout 240 "$BIN" "$TMP/many.cvg" -o "$TMP/many.vdb" --res 16 -q 2
   fail "5000 summed blobs and 5000 unioned objects: voxelize failed"; head -c 400 "$TMP/stderr"
 fi
 [ -s "$TMP/many.vdb" ] || fail "many objects: no output"
+
+# Killed while writing (issue 15): SIGINT, TERM, HUP and QUIT remove the temporary grid
+# file and the process dies of the signal. A field with no two equal voxels at 320^3
+# (130 MB of leaves, zip-compressed as written) keeps the temporary file long enough to
+# be seen. Job control on, so that the background job does not start with SIGINT and
+# SIGQUIT ignored.
+printf 'object o { opacity = 0.5 + 0.4 * sin(37 * x) * sin(41 * y) * sin(43 * z) }\nrender { sampling_distance = 0.05 bounds = (-1,-1,-1,1,1,1) }\n' > "$TMP/busy.cvg"
+mkdir -p "$TMP/sig"
+for sig in INT TERM HUP QUIT; do
+  (
+    set -m
+    "$BIN" "$TMP/busy.cvg" -o "$TMP/sig/busy.vdb" --res 320 --quiet 2>/dev/null &
+    pid=$!
+    seen=0
+    for _ in $(seq 12000); do  # up to two minutes (a sanitizer build voxelises slowly)
+      if ls -a "$TMP/sig" | grep -q '\.tmp'; then seen=1; break; fi
+      if ! kill -0 "$pid" 2>/dev/null; then break; fi
+      sleep 0.01
+    done
+    kill -s "$sig" "$pid" 2>/dev/null
+    wait "$pid"
+    rc=$?
+    [ "$seen" = 1 ] || echo "FAIL: SIG$sig: the temporary grid file never appeared"
+    [ "$rc" -eq $((128 + $(kill -l "$sig"))) ] || echo "FAIL: SIG$sig: exit status $rc"
+  ) >"$TMP/sigout" 2>&1
+  if grep -q FAIL "$TMP/sigout"; then fail "$(grep FAIL "$TMP/sigout")"; fi
+  if ls -a "$TMP/sig" | grep -q '\.tmp'; then fail "SIG$sig: the temporary grid file was left"; fi
+  [ -e "$TMP/sig/busy.vdb" ] && fail "SIG$sig: an output file was written"
+  rm -f "$TMP/sig/"* "$TMP/sig/".*.tmp* 2>/dev/null
+done
 
 if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
 echo "all voxelize CLI checks passed"

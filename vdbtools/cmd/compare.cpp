@@ -3,6 +3,7 @@
 #include "command.h"
 
 #include "fileio/image.h"
+#include "fileio/output_path.h"
 #include "vdbtools/image_compare.h"
 
 #include <cstdio>
@@ -25,6 +26,10 @@ Command addCompare(CLI::App& app) {
   compare->add_option("--diff-scale", a->diffScale, "Scale of the difference image")->capture_default_str();
   compare->add_option("--tolerance", a->tolerance, "Fail (exit 3) when the RGB RMSE exceeds this");
   return {compare, [a] {
+            if (!a->diffOut.empty()) {
+              fileio::checkImageOutputPath(a->diffOut);
+              fileio::checkNotAnInput(a->diffOut, {a->a, a->b});
+            }
             fileio::Image ia = fileio::readImage(a->a), ib = fileio::readImage(a->b), d;
             vdbtools::ImageDiff r =
                 vdbtools::compareImages(ia, ib, a->diffOut.empty() ? nullptr : &d, a->diffScale);

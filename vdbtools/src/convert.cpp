@@ -78,7 +78,7 @@ ConvertResult convertVdb(const std::string& in, const std::string& out,
     }
   }
   if (!opt.activeMask) flags &= ~uint32_t(openvdb::io::COMPRESS_ACTIVE_MASK);
-  fileio::checkVdbWritable(out);
+  fileio::checkVdbWritable(out);  // (IN may be OUT: an in-place conversion, written atomically)
 
   fileio::VdbContents contents = fileio::readVdbFile(in);
   ConvertResult res;

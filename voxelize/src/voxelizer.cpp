@@ -125,7 +125,11 @@ void checkOutputPath(const field::Scene& scene, const Options& opt, const std::s
   if (opt.skipWrite) return;
   try {
     fileio::checkVdbWritable(outPath);
-    fileio::checkNotAnInput(outPath, {scene.path});
+    // Not the scene, an included file or a data file the scene read.
+    std::vector<std::string> inputs = scene.files;
+    inputs.push_back(scene.path);
+    inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());
+    fileio::checkNotAnInput(outPath, inputs);
   } catch (const std::runtime_error& e) {
     throw VoxelizeError(e.what());
   }

@@ -68,6 +68,9 @@ struct Scene {
   std::string path;  // the top-level file
   std::vector<std::string> files;  // every file read (top-level first, then includes)
   std::vector<DatasetPtr> datasets;  // every dataset the scene loaded (volume(...))
+  // Every data file a builtin read: volume(), image(), images() frames, lut tables (the
+  // tools refuse to write over any of them, or over `files`).
+  std::vector<std::string> dataFiles;
 };
 
 // name=value overrides from the command line (--set). An override naming no `param`

@@ -82,6 +82,7 @@ Value imageCall(Call& call) {
   std::vector<RgbaImage> frames;
   try {
     for (const std::string& p : paths) frames.push_back(readImageFile(p));
+    for (const std::string& p : paths) call.el.scene().dataFiles.push_back(p);
   } catch (const std::exception& ex) {
     throw SceneError(a.pos[0]->loc, ex.what());
   }
@@ -192,6 +193,7 @@ Value volume(Call& call) {
     std::vector<DatasetPtr> comps;
     try {
       comps = loadDataset(shown, o);
+      call.el.scene().dataFiles.push_back(shown);
     } catch (const std::exception& ex) {
       throw SceneError(a.pos[0]->loc, ex.what());
     }

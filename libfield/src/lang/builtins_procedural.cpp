@@ -78,8 +78,9 @@ NodeId lutNodes(Dag& d, NodeId v, const std::vector<double>& xs, const std::vect
 
 // A lookup table file: one row per line, "x y1 y2 ..." (spaces, tabs or commas), '#'
 // comments and blank lines ignored; x strictly increasing. `column` 1 is y1.
-void readLutFile(const Expr& nameExpr, int column, std::vector<double>& xs,
-                 std::vector<double>& ys) {
+// Returns the path read.
+std::string readLutFile(const Expr& nameExpr, int column, std::vector<double>& xs,
+                        std::vector<double>& ys) {
   fs::path target(nameExpr.name);
   if (target.is_relative() && nameExpr.loc.file)
     target = fs::path(nameExpr.loc.file->path).parent_path() / target;
@@ -113,6 +114,7 @@ void readLutFile(const Expr& nameExpr, int column, std::vector<double>& xs,
     ys.push_back(row[size_t(column)]);
   }
   if (xs.empty()) throw SceneError(nameExpr.loc, "lookup table '" + shown + "' has no rows");
+  return shown;
 }
 Value lut(Call& c) {
   // lut(v, [x0, ...], [y0, ...]) =
@@ -125,7 +127,7 @@ Value lut(Call& c) {
     int column = argc == 3 ? int(c.constArg(2)) : 1;
     if (argc == 3 && !(c.constArg(2) >= 1 && std::floor(c.constArg(2)) == c.constArg(2)))
       throw SceneError(c.at(2).loc, "the lut column must be a whole number >= 1 (1 = the first y column)");
-    readLutFile(c.at(1), column, tab[0], tab[1]);
+    c.el.scene().dataFiles.push_back(readLutFile(c.at(1), column, tab[0], tab[1]));
     return S(lutNodes(c.dag(), v, tab[0], tab[1]));
   }
   if (argc != 3) c.arityError();

@@ -2,8 +2,9 @@
 // settled here for the render CLI, `vdbtools bench` and the tests alike. Per input kind
 // (a scene's live fields, a scene with voxelize's grids, a .vdb file on its own): the
 // stepping (adaptive, or the fixed lattice when a step is asked for) and its step, the
-// shadow-ray step, the light cache's spacing and exact-ray threshold, and the default
-// view (the scene's camera, or a grid file framed automatically).
+// shadow-ray step, the light cache's spacing and exact-ray threshold, the default view
+// (the scene's camera, or a grid file framed automatically), and the estimate of the
+// work a render asks for, by which absurd requests are refused before they start.
 #pragma once
 #include "field/scene.h"
 #include "render/geometry.h"
@@ -49,6 +50,25 @@ struct StepRequest {
 // std::runtime_error for a negative stepVoxels or stepVoxels without grids.
 void applyStepPolicy(InputKind kind, const InputScales& scales, const StepRequest& request,
                      IntegratorSettings& settings);
+
+// An upper estimate of the samples along the primary rays: pixels x spp rays, each
+// crossing the source's bounds' diagonal in steps of the step (the fixed lattice, the
+// interval bisection's pieces before bisection) or of half a cell (the cell walk on a
+// source with a cell lattice). Shadow rays and the ray tree come on top.
+struct WorkEstimate {
+  double rays = 0;
+  double samplesPerRay = 0;
+  double samples() const { return rays * samplesPerRay; }
+  double diagonal = 0;  // of the source's bounds, world units
+  bool cellWalk = false;
+};
+WorkEstimate estimateWork(const FieldSource& source, const IntegratorSettings& settings);
+
+// Throws std::runtime_error when the estimate passes maxSamples: the message gives the
+// estimate, its parts, and the step (or, for the cell walk, the spp) that would fit.
+// Measured on this 2-core machine: 1-5 million primary samples a second (fig1a 5 M/s,
+// smoke.cvg at a 0.001 step 0.8 M/s with its shadow rays), so 1e11 is a day's work.
+void checkWork(const WorkEstimate& w, const IntegratorSettings& settings, double maxSamples);
 
 struct View {
   dvec3 eye, lookAt, up;
