@@ -167,6 +167,7 @@ int main(int argc, char** argv) {
     field::Scene scene;
     if (!vdbInput) {
       scene = field::loadScene(input, ov);
+      for (const std::string& w : scene.warnings) std::fprintf(stderr, "render: warning: %s\n", w.c_str());
       // Nor an included file or a data file the scene read (image("photo.png")).
       std::vector<std::string> inputs = scene.files;
       inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());

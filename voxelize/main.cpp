@@ -141,6 +141,7 @@ int main(int argc, char** argv) {
     for (auto& s : sets) field::parseOverride(s, overrides);
     fileio::checkInputFile(scenePath);  // a FIFO or a device would block or never end
     field::Scene scene = field::loadScene(scenePath, overrides);
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
     voxel::Stats st;
     voxel::ToleranceStats ts;
     if (byTolerance) {

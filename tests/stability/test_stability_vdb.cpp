@@ -3,6 +3,7 @@
 // (The live-field cases are in test_stability_field.cpp, the voxeliser far from the
 // origin in test_far_from_origin_vdb.cpp; interval evaluation near singularities in
 // tests/test_eval.cpp. The list is in README.md here.)
+#include "field/file_formats.h"
 #include "field/scene.h"
 #include "render/camera.h"
 #include "render/grid_source.h"
@@ -204,6 +205,24 @@ TEST(StabilityVdb, NonFiniteVoxelsInAThirdPartyFileAreReported) {
     EXPECT_EQ(d.grids[0].nonFinite, 2u);
     EXPECT_TRUE(std::isfinite(d.grids[0].rms));
     EXPECT_EQ(vdbtools::gridsOverTolerance(d, 1.0).size(), 1u);  // never "equal"
+    // volume("x.vdb") in a scene: read as 0 (the same field as the zeroed file) with the
+    // scene's one warning for the grid, which the tools print.
+    field::registerFileFormats();
+    auto sceneOf = [](const std::string& file) {
+      return field::parseScene("v.cvg", "object o { opacity = volume(\"" + file +
+                                            "\", grid = \"smoke\") }\n"
+                                            "render { bounds = (-1, -1, -1, 1, 1, 1) }\n");
+    };
+    field::Scene withBad = sceneOf(path), clean = sceneOf(zeroed.path);
+    ASSERT_EQ(withBad.warnings.size(), 1u) << c.tag;
+    EXPECT_NE(withBad.warnings[0].find("grid 'smoke' holds 2 non-finite values"), std::string::npos)
+        << withBad.warnings[0];
+    EXPECT_TRUE(clean.warnings.empty());
+    for (const openvdb::Coord& v : {c.bad, openvdb::Coord(9, 9, 9), openvdb::Coord(0, 0, 0)}) {
+      const double x = v.x() * 0.1, y = v.y() * 0.1, z = v.z() * 0.1;
+      EXPECT_EQ(withBad.dag->evalReference(withBad.root.opacity, x, y, z),
+                clean.dag->evalReference(clean.root.opacity, x, y, z)) << c.tag;
+    }
   }
 }
 

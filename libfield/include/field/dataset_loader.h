@@ -17,6 +17,9 @@ struct DatasetOptions {
   std::string grid;         // OpenVDB: the grid name ("" = density, else the first float grid)
   bool raw = false;         // a headerless raw file described by `layout`
   RawLayout layout;
+  // Where a loader reports what it repaired, one line each (a .vdb grid's NaN or inf
+  // voxels read as 0); nullptr: nowhere.
+  std::vector<std::string>* warnings = nullptr;
 };
 
 // One dataset per component: 1 for a scalar volume, 3 for a vec3 grid.

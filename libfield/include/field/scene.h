@@ -71,6 +71,9 @@ struct Scene {
   // Every data file a builtin read: volume(), image(), images() frames, lut tables (the
   // tools refuse to write over any of them, or over `files`).
   std::vector<std::string> dataFiles;
+  // What loading repaired, for the tools to print ("'x.vdb': grid 'density' holds 3
+  // non-finite values (...), read as 0").
+  std::vector<std::string> warnings;
 };
 
 // name=value overrides from the command line (--set). An override naming no `param`

@@ -192,6 +192,7 @@ Value volume(Call& call) {
   if (cached == call.el.datasets().end()) {
     std::vector<DatasetPtr> comps;
     try {
+      o.warnings = &call.el.scene().warnings;
       comps = loadDataset(shown, o);
       call.el.scene().dataFiles.push_back(shown);
     } catch (const std::exception& ex) {

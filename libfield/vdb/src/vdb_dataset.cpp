@@ -332,9 +332,19 @@ std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOpt
     throw VolumeFileError(label + ": a points grid has no voxel values to sample");
   if (!g->transform().isLinear())
     throw VolumeFileError(label + ": non-linear (frustum) transforms are not supported");
-  if (auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(g))
+  // NaN / inf voxels (third-party files): read as 0 with a warning, as `render F.vdb`
+  // reads them (fileio/vdb_checks.h); the grid is this load's own copy.
+  auto repair = [&](auto& grid) {
+    const fileio::NonFinite nf = fileio::zeroNonFinite(grid);
+    if ((nf.count || nf.background) && o.warnings)
+      o.warnings->push_back(nf.describe(path, o.grid.empty() ? g->getName() : o.grid));
+  };
+  if (auto fg = openvdb::gridPtrCast<openvdb::FloatGrid>(g)) {
+    repair(*fg);
     return {std::make_shared<VdbDataset<openvdb::FloatGrid>>(fg, 0, o.interp, label)};
+  }
   if (auto vg = openvdb::gridPtrCast<openvdb::Vec3SGrid>(g)) {
+    repair(*vg);
     std::vector<DatasetPtr> out;
     for (int c = 0; c < 3; ++c)
       out.push_back(std::make_shared<VdbDataset<openvdb::Vec3SGrid>>(vg, c, o.interp, label + "[" + std::to_string(c) + "]"));
