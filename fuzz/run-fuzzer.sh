@@ -8,6 +8,8 @@
 #          where present, fuzz/regressions/vdb/
 # Fails on any crash, sanitizer report, leak or timeout (libFuzzer's exit status); the
 # input that did it is WORK_DIR/crash-* (or timeout-*, leak-*) and is printed in hex.
+# The mutations follow FUZZ_SEED (default 1), so a CI failure replays here; a long run
+# by hand wants FUZZ_SEED=0 (libFuzzer picks one).
 set -uo pipefail
 target=$1 bin=$2 src=$3 work=$4 seconds=$5
 exe="$bin/fuzz_$target"
@@ -61,7 +63,7 @@ echo "run-fuzzer: $(ls "$work/seeds" | wc -l) seeds; running $exe for $seconds s
 
 cd "$work" || exit 1
 ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
-  "$exe" "${args[@]}" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=6144 \
+  "$exe" "${args[@]}" -seed="${FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=6144 \
   -print_final_stats=1 -artifact_prefix="$work/" corpus seeds 2>&1 |
   grep -v -E '^#[0-9]+\s+(NEW|REDUCE|pulse)' | tail -80
 rc=${PIPESTATUS[0]}

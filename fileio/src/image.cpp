@@ -189,6 +189,7 @@ void writeImage(const Image& img, const std::string& path) {
 }
 
 Image readImage(const std::string& path) {
+  checkInputFile(path);  // a FIFO would block, a device never end
   try {
     if (endsWith(path, ".png")) return readPng(path);
     if (endsWith(path, ".exr")) return readExr(path);

@@ -5,6 +5,7 @@
 // is low, and leaving openvdb_temp_* files behind when killed.
 #include "fileio/vdb_read.h"
 
+#include "fileio/output_path.h"
 #include "fileio/vdb_file_check.h"
 #include "fileio/vdb_trial_read.h"
 
@@ -16,6 +17,7 @@ namespace fileio {
 VdbContents readVdbFile(const std::string& path) {
   static std::once_flag once;
   std::call_once(once, [] { openvdb::initialize(); });
+  checkInputFile(path);  // a FIFO would block, a device never end
   checkVdbFile(path);
   trialReadVdbFile(path);
   VdbContents c;

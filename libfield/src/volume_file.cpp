@@ -84,7 +84,10 @@ std::vector<float> decode(const std::string& path, const unsigned char* p, size_
 std::string readAll(const std::string& path) {
   std::error_code ec;
   if (!fs::exists(path, ec)) fail(path, "no such file");
+  // A FIFO would block and a device (/dev/zero) never end: regular files only.
   if (fs::is_directory(path, ec)) fail(path, "is a directory, expected a volume file");
+  if (!fs::is_regular_file(path, ec))
+    fail(path, "is not a regular file (a FIFO, a socket or a device node), expected a volume file");
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
   std::ostringstream ss;

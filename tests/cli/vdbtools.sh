@@ -352,6 +352,18 @@ else
   echo "skipped: vdb_tool not installed (repeated grid names)"
 fi
 
+# A FIFO as input is refused at once (reading it would block), by every command.
+mkfifo "$TMP/fifo.vdb" "$TMP/fifo.png" "$TMP/fifo.nrrd"
+for c in "info $TMP/fifo.vdb" "diff $TMP/fifo.vdb $TMP/fifo.vdb" "convert $TMP/fifo.vdb $TMP/fo.vdb" \
+         "compare $TMP/fifo.png $TMP/fifo.png" "import $TMP/fifo.nrrd $TMP/fo.vdb"; do
+  # shellcheck disable=SC2086
+  timeout 20 "$BIN" $c >"$TMP/stdout" 2>"$TMP/stderr"
+  rc=$?
+  [ "$rc" -eq 1 ] || fail "${c%% *} of a FIFO: exit status $rc (124: it blocked)"
+  grep -q "FIFO" "$TMP/stderr" || { fail "${c%% *} of a FIFO: no message naming it"; cat "$TMP/stderr"; }
+done
+[ -e "$TMP/fo.vdb" ] && fail "a FIFO input left an output"
+
 # Memory as OpenVDB reports it for the loaded tree: vdb_print's "(Total)" figure (MB of
 # 2^20 bytes), within rounding, on the third-party files (half floats, old versions).
 if [ -d "$DATA" ] && command -v vdb_print >/dev/null; then
