@@ -24,7 +24,6 @@ if [ "${1:-}" = "--test" ]; then
   packages+=(blender)              # the Blender import/render test
   packages+=(povray)               # POV-Ray 3.7: the peer renderer of tests/cli/povray.sh (Figure 5(b))
   packages+=(python3)              # the corrupt-file sweep (tests/cli/corrupt_vdb.sh), fuzz seeds, JSON checks
-  packages+=(clang-14 libclang-rt-14-dev)  # CI's sanitizer build and the libFuzzer targets (fuzz/)
 fi
 export DEBIAN_FRONTEND=noninteractive
 missing=()

@@ -29,6 +29,14 @@ namespace fileio {
 
 namespace {
 
+#if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
+// ASan reserves terabytes of address space, and under a limit its child processes hung
+// until the time limit (clang 14's runtime, seen on valid files): no memory limit there.
+constexpr bool kLimitMemory = false;
+#else
+constexpr bool kLimitMemory = true;
+#endif
+
 void writeAll(int fd, const std::string& s) {
   const char* p = s.data();
   size_t left = s.size();
@@ -57,9 +65,7 @@ void writeAll(int fd, const std::string& s) {
     ::dup2(devnull, 1);
     ::dup2(devnull, 2);
   }
-  // The limit counts what the process had mapped at the fork (mapped, in the caller),
-  // so a sanitizer's terabytes of reserved shadow memory do not count against it.
-  if (memLimit > 0) {
+  if (kLimitMemory && memLimit > 0) {
     rlimit rl{memLimit, memLimit};
     ::setrlimit(RLIMIT_AS, &rl);
   }
