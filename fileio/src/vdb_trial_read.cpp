@@ -30,9 +30,7 @@ namespace fileio {
 namespace {
 
 #if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
-// ASan reserves terabytes of address space, and under a limit its child processes hung
-// until the time limit (clang 14's runtime, seen on valid files): no memory limit there.
-constexpr bool kLimitMemory = false;
+constexpr bool kLimitMemory = false;  // ASan reserves terabytes of address space
 #else
 constexpr bool kLimitMemory = true;
 #endif
