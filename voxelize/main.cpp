@@ -11,7 +11,6 @@
 
 #include <CLI/CLI.hpp>
 
-#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -83,7 +82,7 @@ int main(int argc, char** argv) {
   opt.resolution = res;
   opt.voxelSize = voxelSize;
   opt.half = half;
-  opt.threads = std::min(threads, 4096);
+  opt.threads = threads;
   opt.quiet = quiet;
   opt.allowNonFinite = allowNan;
   const bool byTolerance = app.count("--tolerance") > 0;
@@ -110,7 +109,7 @@ int main(int argc, char** argv) {
   if (threads < 0) return fail("--threads must be >= 0");
   if (threads > 4096) {  // harmless to clamp: more threads than work only wait
     std::fprintf(stderr, "voxelize: warning: --threads %d clamped to 4096\n", threads);
-    threads = 4096;
+    opt.threads = 4096;
   }
   try {
     if (!boundsStr.empty()) {
