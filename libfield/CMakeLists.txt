@@ -13,6 +13,7 @@ add_library(field STATIC
   src/batch_eval.cpp
   src/interval.cpp
   src/interval_eval.cpp
+  src/region_programs.cpp
   src/gradient_eval.cpp
   src/lang/ast.cpp
   src/lang/lexer.cpp

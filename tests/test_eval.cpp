@@ -6,6 +6,7 @@
 #include "field/gradient_eval.h"
 #include "field/interval_eval.h"
 #include "field/program.h"
+#include "field/region_programs.h"
 #include "field/tape.h"
 
 #include <gtest/gtest.h>
@@ -388,6 +389,116 @@ TEST(Interval, ShorteningDropsDecidedBranches) {
   ie.eval({-1.5, 1.5}, {-0.2, 0.2}, {-0.2, 0.2});
   EXPECT_EQ(ie.decided(), 0u);
   EXPECT_EQ(ie.shortened().size(), prog.size());
+}
+
+TEST(Interval, ShorteningFoldsCompactKernelsFarFromTheBox) {
+  // A sum of 40 Wyvill blobs along x, 0.5 apart, radius 0.3: a box around one centre is
+  // reached by that blob alone, so the shortened program is that one kernel (the other
+  // 39 are 0 over the box, and the sum's + 0 steps go with them).
+  Dag d;
+  auto blob = [&](double cx) {
+    NodeId dx = d.sub(d.x(), d.constant(cx));
+    NodeId r = d.make(Op::Sqrt, d.add(d.add(d.make(Op::Square, dx), d.make(Op::Square, d.y())),
+                                         d.make(Op::Square, d.z())));
+    return d.make(Op::Wyvill, d.mul(r, d.constant(1 / 0.3)));
+  };
+  NodeId sum = d.constant(0);
+  for (int i = 0; i < 40; ++i) sum = d.add(sum, blob(0.5 * i));
+  Program prog = Program::compile(d, sum);
+  Program one = Program::compile(d, blob(5.0));
+  IntervalEvaluator ie(prog);
+  const Box box{{4.9, -0.1, -0.1}, {5.1, 0.1, 0.1}};
+  ie.eval(box);
+  EXPECT_GE(ie.decided(), 39u);
+  Program shorter = ie.shortened();
+  EXPECT_EQ(shorter.size(), one.size()) << "the other kernels were not folded away";
+  // The same values as the whole sum inside the box.
+  Tape wholeTape = Tape::compile(prog), partTape = Tape::compile(shorter);
+  BatchEvaluator whole(wholeTape), part(partTape);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0, 1);
+  std::vector<float> xs(64), ys(64), zs(64), a(64), b(64);
+  for (int i = 0; i < 64; ++i) {
+    xs[i] = float(box.lo[0] + u(rng) * 0.2);
+    ys[i] = float(box.lo[1] + u(rng) * 0.2);
+    zs[i] = float(box.lo[2] + u(rng) * 0.2);
+  }
+  whole.eval(xs.data(), ys.data(), zs.data(), a.data(), 64);
+  part.eval(xs.data(), ys.data(), zs.data(), b.data(), 64);
+  for (int i = 0; i < 64; ++i) EXPECT_NEAR(a[i], b[i], 1e-6f) << i;
+  // Between two blobs, reached by none: the program is the constant 0.
+  ie.eval(Box{{5.22, 0.35, -0.05}, {5.28, 0.4, 0.05}});
+  Program none = ie.shortened();
+  EXPECT_TRUE(none.isConstant());
+  EXPECT_EQ(none.constantValue(), 0.0);
+}
+
+TEST(Interval, ShorteningFoldsSaturatedClampsButNotPointBoxes) {
+  Dag d;
+  // clamp(x, 0, 1) * y over x in [2, 3]: the clamp is 1 there, the product is y.
+  NodeId f = d.mul(d.clamp(d.x(), d.constant(0), d.constant(1)), d.y());
+  Program prog = Program::compile(d, f);
+  IntervalEvaluator ie(prog);
+  ie.eval({2, 3}, {-1, 1}, {0, 1});
+  Program s = ie.shortened();
+  ASSERT_EQ(s.size(), 1u);  // just y
+  EXPECT_EQ(s.instrs()[s.output()].op, Op::Y);
+  // A box flat in x: x is one value there, but x * 2 is not folded into a double-
+  // precision constant (only saturated ops and ops of constants are).
+  NodeId g = d.mul(d.x(), d.constant(2));
+  Program pg = Program::compile(d, g);
+  IntervalEvaluator ig(pg);
+  ig.eval({0.1, 0.1}, {0, 1}, {0, 1});
+  EXPECT_EQ(ig.decided(), 0u);
+  EXPECT_EQ(ig.shortened().size(), pg.size());
+}
+
+TEST(RegionPrograms, RegionsEncloseLikeTheWholeProgramAtTheCostOfWhatReachesThem) {
+  // 64 blobs of radius 0.3 at random in [-1, 1]^3, summed.
+  Dag d;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  NodeId sum = d.constant(0);
+  for (int i = 0; i < 64; ++i) {
+    NodeId dx = d.sub(d.x(), d.constant(u(rng))), dy = d.sub(d.y(), d.constant(u(rng))),
+           dz = d.sub(d.z(), d.constant(u(rng)));
+    NodeId r = d.make(Op::Sqrt, d.add(d.add(d.make(Op::Square, dx), d.make(Op::Square, dy)),
+                                      d.make(Op::Square, dz)));
+    sum = d.add(sum, d.make(Op::Wyvill, d.mul(r, d.constant(1 / 0.3))));
+  }
+  Program prog = Program::compile(d, sum);
+  const Box whole{{-1.3, -1.3, -1.3}, {1.3, 1.3, 1.3}};
+  RegionPrograms rp(prog, whole, 4);
+  EXPECT_EQ(&rp.whole(), &rp.find(Box{{-2, 0, 0}, {0, 0, 0}}))
+      << "a box outside the octree gets the whole program";
+  EXPECT_LT(rp.meanLeafSize(), 0.25 * double(prog.size()));
+  IntervalEvaluator full(prog), part(prog);
+  Tape fullTape = Tape::compile(prog);
+  BatchEvaluator fullEval(fullTape), partEval(fullTape);
+  std::uniform_real_distribution<double> c(-1.3, 1.3), w(0, 0.2);
+  size_t smaller = 0;
+  for (int b = 0; b < 2000; ++b) {
+    Box box;
+    for (int k = 0; k < 3; ++k) {
+      box.lo[k] = c(rng);
+      box.hi[k] = std::min(1.3, box.lo[k] + w(rng));
+    }
+    const RegionPrograms::Region& reg = rp.find(box);
+    smaller += reg.program.size() < prog.size();
+    Interval a = full.eval(box);
+    part.bind(reg.program);
+    Interval p = part.eval(box);
+    // The same enclosure (decisions and constants over the region hold in the box).
+    ASSERT_NEAR(p.lo, a.lo, 1e-12 * (1 + std::fabs(a.lo))) << "box " << b;
+    ASSERT_NEAR(p.hi, a.hi, 1e-12 * (1 + std::fabs(a.hi))) << "box " << b;
+    // Points: the region of a point inside the box computes the whole field there.
+    float x = float(box.lo[0]), y = float(box.lo[1]), z = float(box.lo[2]), vf, vp;
+    fullEval.eval(&x, &y, &z, &vf, 1);
+    partEval.bind(rp.at(x, y, z).tape);
+    partEval.eval(&x, &y, &z, &vp, 1);
+    ASSERT_NEAR(vp, vf, 1e-6f) << "box " << b;
+  }
+  EXPECT_GT(smaller, 1800u) << "most small boxes should find a shortened program";
 }
 
 // ---- gradients ----

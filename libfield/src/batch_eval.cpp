@@ -46,9 +46,16 @@ size_t sanitize(float* v, size_t n) {
   return bad;
 }
 
-BatchEvaluator::BatchEvaluator(const Tape& tape)
-    : tape_(&tape), storage_(size_t(tape.numRegisters()) * kLanes + 16, 0.f),
-      regs_(tape.numRegisters(), nullptr) {
+BatchEvaluator::BatchEvaluator(const Tape& tape) : tape_(&tape) { bind(tape); }
+
+void BatchEvaluator::bind(const Tape& tape) {
+  tape_ = &tape;
+  // (The pointers are reset even when the file is big enough: evalBlock points the
+  // registers of a tape's vars at the caller's arrays.)
+  if (tape.numRegisters() > regs_.size()) {
+    storage_.assign(size_t(tape.numRegisters()) * kLanes + 16, 0.f);
+    regs_.assign(tape.numRegisters(), nullptr);
+  }
   // 64-byte align the register file.
   float* base = storage_.data();
   auto addr = reinterpret_cast<uintptr_t>(base);

@@ -7,6 +7,14 @@ namespace field {
 IntervalEvaluator::IntervalEvaluator(const Program& program)
     : program_(&program), slots_(program.size()), choices_(program.size(), Choice::Both) {}
 
+void IntervalEvaluator::bind(const Program& program) {
+  program_ = &program;
+  if (slots_.size() < program.size()) {
+    slots_.resize(program.size());
+    choices_.resize(program.size(), Choice::Both);
+  }
+}
+
 Interval IntervalEvaluator::eval(const Box& box) {
   return eval({box.lo[0], box.hi[0]}, {box.lo[1], box.hi[1]}, {box.lo[2], box.hi[2]});
 }
@@ -60,7 +68,7 @@ Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Int
     if (std::isnan(r.lo) || std::isnan(r.hi)) r = Interval::everything();
     slots_[i] = r;
     choices_[i] = ch;
-    decided_ += ch != Choice::Both;
+    decided_ += ch != Choice::Both || (r.lo == r.hi && program_->saturates(i, slots_));
   }
   return slots_[program_->output()];
 }

@@ -1,5 +1,6 @@
 #include "field/program.h"
 
+#include <cmath>
 #include <unordered_map>
 
 namespace field {
@@ -42,33 +43,73 @@ Program Program::compile(const Dag& dag, NodeId root) {
   return p;
 }
 
-Program Program::shorten(const std::vector<Choice>& choices) const {
-  // Forward pass: alias decided branch ops to the chosen operand.
+namespace {
+
+bool finitePoint(const Interval& v) { return v.lo == v.hi && std::isfinite(v.lo); }
+
+}  // namespace
+
+Program Program::shorten(const std::vector<Choice>& choices,
+                         const std::vector<Interval>* values) const {
+  // Forward pass: alias decided branch ops to the chosen operand, fold constants, and
+  // alias the identities folding leaves behind.
   const size_t n = instrs_.size();
   std::vector<uint32_t> alias(n);
+  std::vector<uint8_t> folded(n, 0);
+  auto isConst = [&](uint32_t j) { return folded[j] || instrs_[j].op == Op::Const; };
+  auto constValue = [&](uint32_t j) { return folded[j] ? (*values)[j].lo : instrs_[j].imm; };
+  auto isK = [&](uint32_t j, double k) { return isConst(j) && constValue(j) == k; };
   for (size_t i = 0; i < n; ++i) {
     alias[i] = static_cast<uint32_t>(i);
     const Instr& in = instrs_[i];
     Choice ch = i < choices.size() ? choices[i] : Choice::Both;
-    if (ch == Choice::Both) continue;
-    if (in.op == Op::Min || in.op == Op::Max)
-      alias[i] = alias[ch == Choice::First ? in.a : in.b];
-    else if (in.op == Op::Select)
-      alias[i] = alias[ch == Choice::First ? in.b : in.c];
+    if (ch != Choice::Both) {
+      if (in.op == Op::Min || in.op == Op::Max)
+        alias[i] = alias[ch == Choice::First ? in.a : in.b];
+      else if (in.op == Op::Select)
+        alias[i] = alias[ch == Choice::First ? in.b : in.c];
+      continue;
+    }
+    if (!values) continue;
+    const int k = arity(in.op);
+    if (k == 0) continue;
+    const uint32_t a = alias[in.a], b = k >= 2 ? alias[in.b] : 0, c = k >= 3 ? alias[in.c] : 0;
+    const bool allConst = isConst(a) && (k < 2 || isConst(b)) && (k < 3 || isConst(c));
+    if (finitePoint((*values)[i]) && (allConst || saturates(i, *values))) {
+      folded[i] = 1;
+      continue;
+    }
+    switch (in.op) {
+      case Op::Add:
+        if (isK(b, 0)) alias[i] = a;
+        else if (isK(a, 0)) alias[i] = b;
+        break;
+      case Op::Sub:
+        if (isK(b, 0)) alias[i] = a;
+        break;
+      case Op::Mul:
+        if (isK(b, 1)) alias[i] = a;
+        else if (isK(a, 1)) alias[i] = b;
+        break;
+      case Op::Div:
+        if (isK(b, 1)) alias[i] = a;
+        break;
+      default: break;
+    }
   }
   // Backward liveness from the (aliased) output.
   std::vector<uint8_t> live(n, 0);
   uint32_t out = alias[output_];
   live[out] = 1;
   for (size_t j = n; j-- > 0;) {
-    if (!live[j] || alias[j] != j) continue;
+    if (!live[j] || alias[j] != j || folded[j]) continue;
     const Instr& in = instrs_[j];
     int k = arity(in.op);
     if (k >= 1) live[alias[in.a]] = 1;
     if (k >= 2) live[alias[in.b]] = 1;
     if (k >= 3) live[alias[in.c]] = 1;
   }
-  // Emit live, non-aliased instructions with remapped operands.
+  // Emit live, non-aliased instructions with remapped operands; folded ones as constants.
   Program p;
   p.levelSets_ = levelSets_;
   p.datasets_ = datasets_;
@@ -76,10 +117,16 @@ Program Program::shorten(const std::vector<Choice>& choices) const {
   for (size_t i = 0; i < n; ++i) {
     if (!live[i] || alias[i] != i) continue;
     Instr in = instrs_[i];
-    int k = arity(in.op);
-    if (k >= 1) in.a = remap[alias[in.a]];
-    if (k >= 2) in.b = remap[alias[in.b]];
-    if (k >= 3) in.c = remap[alias[in.c]];
+    if (folded[i]) {
+      in = Instr{};
+      in.op = Op::Const;
+      in.imm = (*values)[i].lo;
+    } else {
+      int k = arity(in.op);
+      if (k >= 1) in.a = remap[alias[in.a]];
+      if (k >= 2) in.b = remap[alias[in.b]];
+      if (k >= 3) in.c = remap[alias[in.c]];
+    }
     remap[i] = static_cast<uint32_t>(p.instrs_.size());
     p.instrs_.push_back(in);
   }

@@ -4,6 +4,7 @@
 #include "field/gradient_eval.h"
 #include "field/interval_eval.h"
 #include "field/program.h"
+#include "field/region_programs.h"
 #include "field/tape.h"
 
 #include <algorithm>
@@ -53,6 +54,10 @@ struct LiveSource::Compiled {
   // scene has effect flags), and where any class sees matter (for maxOpacity).
   CompiledField opacity[field::kNumRayClasses];
   field::Program anyOpacity;
+  // The same programs shortened per region of the bounds (local frame), for the
+  // interval bounds the integrator asks for over small boxes.
+  std::shared_ptr<const field::RegionPrograms> opacityRegions[field::kNumRayClasses];
+  std::shared_ptr<const field::RegionPrograms> anyRegions;
   bool hasViews = false;
   CompiledField shading[kNumShading];
   CompiledField geometry;  // its gradient gives the normal; its value is the iso scalar
@@ -73,6 +78,7 @@ class LiveSampler : public FieldSampler {
     }
     interval_ = std::make_unique<field::IntervalEvaluator>(c_->anyOpacity);
     if (!op_.constant) ownInterval_ = std::make_unique<field::IntervalEvaluator>(op_.program);
+    regions_ = c_->opacityRegions[int(cls)].get();
     scratch_.resize(field::BatchEvaluator::kLanes);
   }
 
@@ -81,7 +87,18 @@ class LiveSampler : public FieldSampler {
       std::fill(out, out + n, std::clamp(op_.value, 0.f, 1.f));
       return;
     }
-    opacity_[0].eval(x, y, z, out, n);
+    if (!regions_) {
+      opacity_[0].eval(x, y, z, out, n);
+    } else {  // runs of points in one region: that region's tape
+      for (size_t i = 0; i < n;) {
+        const auto& r = regions_->at(x[i], y[i], z[i]);
+        size_t j = i + 1;
+        while (j < n && &regions_->at(x[j], y[j], z[j]) == &r) ++j;
+        opacity_[0].bind(r.tape);
+        opacity_[0].eval(x + i, y + i, z + i, out + i, j - i);
+        i = j;
+      }
+    }
     for (size_t i = 0; i < n; ++i) out[i] = std::clamp(out[i], 0.f, 1.f);
   }
 
@@ -110,7 +127,11 @@ class LiveSampler : public FieldSampler {
 
   bool tauRange(const Aabb& b, float& lo, float& hi) override {
     field::Interval r(op_.value);
-    if (!op_.constant) r = ownInterval_->eval({b.lo.x, b.hi.x}, {b.lo.y, b.hi.y}, {b.lo.z, b.hi.z});
+    if (!op_.constant) {
+      const field::Box box{{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}};
+      if (regions_) ownInterval_->bind(regions_->find(box).program);
+      r = ownInterval_->eval(box);
+    }
     const double olo = std::clamp(r.lo, 0.0, 1.0), ohi = std::clamp(r.hi, 0.0, 1.0);
     if (!(olo <= ohi)) return false;  // (NaN bounds: unknown)
     lo = float(-std::log1p(-olo));     // tau = -ln(1 - O), monotone; O = 1 gives inf
@@ -122,8 +143,10 @@ class LiveSampler : public FieldSampler {
   double maxOpacity(const Aabb& b) override {
     if (c_->anyOpacity.isConstant()) return std::clamp<double>(c_->anyOpacity.constantValue(), 0, 1);
     const dvec3 o = c_->origin;  // world box -> local frame
-    field::Interval r = interval_->eval({b.lo.x - o.x, b.hi.x - o.x}, {b.lo.y - o.y, b.hi.y - o.y},
-                                        {b.lo.z - o.z, b.hi.z - o.z});
+    const field::Box box{{b.lo.x - o.x, b.lo.y - o.y, b.lo.z - o.z},
+                         {b.hi.x - o.x, b.hi.y - o.y, b.hi.z - o.z}};
+    if (c_->anyRegions) interval_->bind(c_->anyRegions->find(box).program);
+    field::Interval r = interval_->eval(box);
     return std::clamp(r.hi, 0.0, 1.0);
   }
 
@@ -136,6 +159,7 @@ class LiveSampler : public FieldSampler {
   std::unique_ptr<field::BatchEvaluator> geometryValue_;
   std::unique_ptr<field::IntervalEvaluator> interval_;
   std::unique_ptr<field::IntervalEvaluator> ownInterval_;  // this class's opacity
+  const field::RegionPrograms* regions_ = nullptr;         // ... shortened per region
   std::vector<float> scratch_;
 };
 
@@ -196,6 +220,20 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
   }
   auto g = o.get("geometry");
   c->geometry = CompiledField::make(dag, local(g ? *g : o.opacity));
+  if (!bounds_.empty()) {
+    const field::Box box{{bounds_.lo.x - origin_.x, bounds_.lo.y - origin_.y, bounds_.lo.z - origin_.z},
+                         {bounds_.hi.x - origin_.x, bounds_.hi.y - origin_.y, bounds_.hi.z - origin_.z}};
+    for (int k = 0; k < field::kNumRayClasses; ++k) {
+      if (c->opacity[k].constant) continue;
+      if (k > 0 && o.view(RayClass(k)) == o.view(RayClass::Primary))  // one program
+        c->opacityRegions[k] = c->opacityRegions[0];
+      if (!c->opacityRegions[k])
+        c->opacityRegions[k] = std::make_shared<field::RegionPrograms>(c->opacity[k].program, box);
+    }
+    c->anyRegions = any == o.view(RayClass::Primary) && c->opacityRegions[0]
+                        ? c->opacityRegions[0]
+                        : std::make_shared<field::RegionPrograms>(c->anyOpacity, box);
+  }
   c->origin = origin_;
   compiled_ = c;
 }

@@ -93,69 +93,132 @@ AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, con
   for (size_t i = 0; i < items.size(); ++i)
     if (i == 0 || blockOf(items[i].origin) != blockOf(items[i - 1].origin)) groupStart.push_back(i);
   groupStart.push_back(items.size());
+  const size_t numBlocks = groupStart.size() - 1;
 
   std::vector<LeafT*> leaves(items.size(), nullptr);
   tbb::enumerable_thread_specific<EvalCache> caches;
   std::atomic<uint64_t> evals{0}, intervals{0};
   Progress progress(opt, spec.name.c_str(), items.size());
+  using Progs = std::vector<ProgPtr>;
 
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, groupStart.size() - 1, 1),
+  // The octree of boxes above the leaves: the box (lo, size) holds origins[i] for i in
+  // `idx`; it shortens its parent's programs `progs` for itself, then its children that
+  // hold any of them do the same, down to boxes of `stop` voxels, where `at(i, progs)`
+  // gets the programs of the box holding origins[i]. So a sum of many compact kernels is
+  // evaluated whole only at the top, and each box only with the kernels that reach it.
+  std::function<void(const std::vector<Coord>&, const Coord&, int, int, const Progs&,
+                     std::vector<size_t>&, uint64_t&,
+                     const std::function<void(size_t, const Progs&)>&)>
+      descend = [&](const std::vector<Coord>& origins, const Coord& lo, int size, int stop,
+                    const Progs& progs, std::vector<size_t>& idx, uint64_t& nIntervals,
+                    const std::function<void(size_t, const Progs&)>& at) {
+        Progs mine(K);
+        for (size_t k = 0; k < K; ++k) {
+          if (!progs[k]) continue;
+          field::IntervalEvaluator ie(progs[k]->prog);
+          ie.eval(geo.box(lo, size));
+          ++nIntervals;
+          mine[k] = maybeShorten(ie, progs[k], false);
+        }
+        if (size <= stop) {
+          for (size_t i : idx) at(i, mine);
+          return;
+        }
+        const int half = size / 2;
+        std::vector<size_t> part[8];
+        for (size_t i : idx) {
+          const Coord& o = origins[i];
+          part[(o[0] >= lo[0] + half ? 4 : 0) | (o[1] >= lo[1] + half ? 2 : 0) |
+               (o[2] >= lo[2] + half ? 1 : 0)].push_back(i);
+        }
+        for (int c = 0; c < 8; ++c)
+          if (!part[c].empty())
+            descend(origins, lo.offsetBy((c & 4) ? half : 0, (c & 2) ? half : 0, (c & 1) ? half : 0),
+                    half, stop, mine, part[c], nIntervals, at);
+      };
+  // Above the blocks (serially): each block gets the programs of the 2x larger box
+  // holding it; below them (in parallel, per block) the blocks, 32^3 and 16^3 boxes, then
+  // each leaf with its own interval check.
+  std::vector<Progs> blockProgs(numBlocks);
+  {
+    std::vector<Coord> origins(numBlocks);
+    std::vector<size_t> all(numBlocks);
+    Coord lo(INT32_MAX, INT32_MAX, INT32_MAX), hi(INT32_MIN, INT32_MIN, INT32_MIN);
+    for (size_t b = 0; b < numBlocks; ++b) {
+      origins[b] = blockOf(items[groupStart[b]].origin);
+      all[b] = b;
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], origins[b][a]);
+        hi[a] = std::max(hi[a], origins[b][a]);
+      }
+    }
+    int size = kBlockSize;
+    while (numBlocks && (hi[0] - lo[0] >= size || hi[1] - lo[1] >= size || hi[2] - lo[2] >= size))
+      size *= 2;
+    uint64_t n = 0;
+    if (numBlocks)
+      descend(origins, lo, size, 2 * kBlockSize, spec.progs, all, n,
+              [&](size_t b, const Progs& p) { blockProgs[b] = p; });
+    intervals += n;
+  }
+
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, numBlocks, 1),
                     [&](const tbb::blocked_range<size_t>& rg) {
     EvalCache& cache = caches.local();
     float xs[512], ys[512], zs[512], out[3][512];
     uint16_t idx[512];
     uint64_t myEvals = 0, myIntervals = 0;
-    for (size_t g = rg.begin(); g != rg.end(); ++g) {
-      Coord block = blockOf(items[groupStart[g]].origin);
-      std::vector<ProgPtr> blockProgs(K);
+    // One leaf with the programs of the 16^3 box holding it.
+    auto leafWork = [&](size_t i, const Progs& progs) {
+      const AttrLeafItem& item = items[i];
+      size_t n = 0;
+      for (auto on = item.mask.beginOn(); on; ++on) {
+        Coord c = LeafT::offsetToLocalCoord(on.pos()) + item.origin;
+        idx[n] = uint16_t(on.pos());
+        xs[n] = float(geo.local(c[0], 0)), ys[n] = float(geo.local(c[1], 1)),
+        zs[n] = float(geo.local(c[2], 2));
+        ++n;
+      }
+      if (n == 0) return;
       for (size_t k = 0; k < K; ++k) {
-        if (!spec.progs[k]) continue;
-        field::IntervalEvaluator ie(spec.progs[k]->prog);
-        ie.eval(geo.box(block, kBlockSize));
-        ++myIntervals;
-        blockProgs[k] = maybeShorten(ie, spec.progs[k], false);
-      }
-      for (size_t i = groupStart[g]; i < groupStart[g + 1]; ++i) {
-        const AttrLeafItem& item = items[i];
-        size_t n = 0;
-        for (auto on = item.mask.beginOn(); on; ++on) {
-          Coord c = LeafT::offsetToLocalCoord(on.pos()) + item.origin;
-          idx[n] = uint16_t(on.pos());
-          xs[n] = float(geo.local(c[0], 0)), ys[n] = float(geo.local(c[1], 1)),
-          zs[n] = float(geo.local(c[2], 2));
-          ++n;
-        }
-        if (n == 0) continue;
-        for (size_t k = 0; k < K; ++k) {
-          float cval = spec.constants[k];
-          ProgPtr p = blockProgs[k];
-          if (p) {
-            field::IntervalEvaluator ie(p->prog);
-            field::Interval r = ie.eval(geo.box(item.origin, kLeafDim));
-            ++myIntervals;
-            if (r.hi - r.lo <= tol) {
-              cval = float(0.5 * (r.lo + r.hi));
-              p = nullptr;
-            } else {
-              p = maybeShorten(ie, p, true);
-            }
+        float cval = spec.constants[k];
+        ProgPtr p = progs[k];
+        if (p) {
+          field::IntervalEvaluator ie(p->prog);
+          field::Interval r = ie.eval(geo.box(item.origin, kLeafDim));
+          ++myIntervals;
+          if (r.hi - r.lo <= tol) {
+            cval = float(0.5 * (r.lo + r.hi));
+            p = nullptr;
+          } else {
+            p = maybeShorten(ie, p, true);
           }
-          if (!p) {
-            std::fill(out[k], out[k] + n, cval);
-            continue;
-          }
-          field::BatchEvaluator& be = cache.get(p);
-          size_t bad = be.eval(xs, ys, zs, out[k], n);
-          myEvals += n;
-          if (bad) nans.record(spec.fields[k], bad, be, xs, ys, zs, n);
         }
-        LeafT* leaf = new LeafT(item.origin, packValue<V>(background), false);
-        for (size_t j = 0; j < n; ++j) {
-          float c[3] = {out[0][j], K > 1 ? out[1][j] : 0.f, K > 2 ? out[2][j] : 0.f};
-          leaf->setValueOn(idx[j], packValue<V>(c));
+        if (!p) {
+          std::fill(out[k], out[k] + n, cval);
+          continue;
         }
-        leaves[i] = leaf;
+        field::BatchEvaluator& be = cache.get(p);
+        size_t bad = be.eval(xs, ys, zs, out[k], n);
+        myEvals += n;
+        if (bad) nans.record(spec.fields[k], bad, be, xs, ys, zs, n);
       }
+      LeafT* leaf = new LeafT(item.origin, packValue<V>(background), false);
+      for (size_t j = 0; j < n; ++j) {
+        float c[3] = {out[0][j], K > 1 ? out[1][j] : 0.f, K > 2 ? out[2][j] : 0.f};
+        leaf->setValueOn(idx[j], packValue<V>(c));
+      }
+      leaves[i] = leaf;
+    };
+    std::vector<Coord> origins;
+    for (size_t g = rg.begin(); g != rg.end(); ++g) {
+      origins.clear();
+      for (size_t i = groupStart[g]; i < groupStart[g + 1]; ++i) origins.push_back(items[i].origin);
+      std::vector<size_t> members(groupStart[g + 1] - groupStart[g]);
+      for (size_t m = 0; m < members.size(); ++m) members[m] = m;
+      descend(origins, blockOf(items[groupStart[g]].origin), kBlockSize, 2 * kLeafDim,
+              blockProgs[g], members, myIntervals,
+              [&](size_t m, const Progs& p) { leafWork(groupStart[g] + m, p); });
       progress.add(groupStart[g + 1] - groupStart[g]);
     }
     evals += myEvals;

@@ -1,9 +1,10 @@
 // Step 4 of the voxeliser (voxelizer.cpp): an attribute grid on the attribute support
 // (the density topology dilated by one voxel, tiles kept), private to voxelize/src. The
 // support's tiles are interval-checked for constancy (else split down to leaves), its
-// leaves grouped by kBlockSize^3 block with the programs shortened per block and per
-// leaf; constant leaves need no samples, other leaves are evaluated at their active
-// voxels only.
+// leaves grouped by kBlockSize^3 block; the programs are shortened top-down over an
+// octree of the boxes that hold leaves (above the blocks serially, then per block in
+// parallel: 64, 32, 16 and each leaf), each box from its parent's program; constant
+// leaves need no samples, other leaves are evaluated at their active voxels only.
 #pragma once
 #include "field_plan.h"
 #include "lattice.h"

@@ -18,8 +18,9 @@
 //                                            1/2/3, several of them for 16..64 and
 //                                            256..2048 boxes);
 //       - else recurse; 8^3 boxes become leaf work items carrying the program shortened
-//         for them (min/max/select branches decided over the box are dropped: a new
-//         program only when it is at least 25% shorter, otherwise the parent's).
+//         for them (min/max/select branches decided over the box are dropped and values
+//         constant over it folded, Program::shorten: a new program only when it is at
+//         least 25% shorter, otherwise the parent's).
 //     The boxes of 128 voxels are the parallel tasks (TBB). The number of leaves gives the
 //     memory estimate; the recursion stops as soon as it exceeds the limit.
 //  3. Density values: the leaves are filled in parallel with the batch evaluator (one per
@@ -27,8 +28,9 @@
 //  4. Attributes: the density topology (tiles included) dilated by one voxel
 //     (26-neighbourhood, tiles preserved) is the attribute support. Its tiles are
 //     interval-checked for constancy (else split down to leaves); its leaves are grouped
-//     by 64^3 block, the programs are shortened per block and per leaf, constant leaves
-//     need no samples, and other leaves are evaluated at their active voxels only.
+//     by 64^3 block, the programs are shortened top-down over the boxes holding leaves
+//     (each box from its parent's: blocks, 32^3, 16^3, leaves), constant leaves need no
+//     samples, and other leaves are evaluated at their active voxels only.
 //  5. The grids are written atomically: temporary file in the output directory, rename
 //     (fileio/vdb_write.h, shared with `vdbtools convert`).
 //

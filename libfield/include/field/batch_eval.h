@@ -14,6 +14,8 @@ class BatchEvaluator {
   static constexpr size_t kLanes = 256;
 
   explicit BatchEvaluator(const Tape& tape);
+  // Evaluate another tape from now on (the register file grows when it needs more).
+  void bind(const Tape& tape);
 
   // Evaluates n points (any n; processed kLanes at a time) into out[0..n).
   // Non-finite results are replaced (NaN -> 0, +-inf -> +-FLT_MAX); returns how many.

@@ -1,7 +1,8 @@
 // The interval evaluator: runs a Program over an axis-aligned box and returns a
 // conservative enclosure of the field's values there. It also records which min/max/
-// select branches the box decides, so the caller can shorten the program for that box
-// (Program::shorten) before sampling inside it.
+// select branches the box decides and keeps every instruction's enclosure, so the
+// caller can shorten the program for that box (Program::shorten: decided branches
+// dropped, values that are one constant over the box folded) before sampling inside it.
 #pragma once
 #include "field/interval.h"
 #include "field/program.h"
@@ -17,16 +18,21 @@ struct Box {
 class IntervalEvaluator {
  public:
   explicit IntervalEvaluator(const Program& program);
+  // Evaluate another program from now on (reusing the scratch space).
+  void bind(const Program& program);
 
   Interval eval(const Box& box);
   Interval eval(const Interval& x, const Interval& y, const Interval& z);
 
   // After eval(): the branch decisions, one per instruction of the program.
   const std::vector<Choice>& choices() const { return choices_; }
-  // Number of branch ops decided by the last eval().
+  // Number of branch ops decided, plus saturated ops (one value over the box, from
+  // operands that are not), in the last eval(): 0 means shortening changes nothing.
   size_t decided() const { return decided_; }
-  // Convenience: the program shortened by the last eval()'s decisions.
-  Program shortened() const { return program_->shorten(choices_); }
+  // After eval(): every instruction's enclosure over the box.
+  const std::vector<Interval>& values() const { return slots_; }
+  // Convenience: the program shortened by the last eval()'s decisions and constants.
+  Program shortened() const { return program_->shorten(choices_, &slots_); }
 
  private:
   const Program* program_;

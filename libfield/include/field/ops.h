@@ -50,7 +50,13 @@ struct OpInfo {
 };
 
 const OpInfo& opInfo(Op op);
-inline int arity(Op op) { return opInfo(op).arity; }
+// Inline: the evaluators ask it per instruction.
+inline constexpr int8_t kOpArity[] = {
+#define FIELD_OP_ARITY(name, arity, comm) arity,
+    FIELD_OPS(FIELD_OP_ARITY)
+#undef FIELD_OP_ARITY
+};
+inline int arity(Op op) { return kOpArity[static_cast<int>(op)]; }
 inline const char* opName(Op op) { return opInfo(op).name; }
 
 // Wyvill's soft-object kernel as the paper writes it, made even in r:

@@ -1,11 +1,15 @@
 // A FieldProgram: the sub-DAG of one field, flattened into a linear SSA instruction list
 // (operands before users). The interval evaluator runs on it and reports which min/max/
-// select branches a box decides; `shorten` then drops the undecided-away branches, and
-// Tape::compile turns any program into a register-allocated tape for the batch and
-// gradient evaluators.
+// select branches a box decides and which values are one constant over the box;
+// `shorten` then drops the decided-away branches, folds those constants (a compact
+// kernel far from its centre, a clamp past its bound, an empty dataset region) and the
+// identities they leave (x + 0, x * 1), and Tape::compile turns any program into a
+// register-allocated tape for the batch and gradient evaluators.
 #pragma once
 #include "field/dag.h"
+#include "field/interval.h"
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -35,8 +39,25 @@ class Program {
   double constantValue() const { return instrs_[output_].imm; }
 
   // Min/Max: First = a, Second = b. Select: First = then (b), Second = else (c).
-  // `choices` has one entry per instruction. Dead code is removed.
-  Program shorten(const std::vector<Choice>& choices) const;
+  // `choices` has one entry per instruction. Dead code is removed. With `values` (the
+  // interval evaluator's enclosure of every instruction over the same box), an
+  // instruction whose enclosure is one finite value v becomes the constant v when the
+  // op saturates there (some operand is not one value: the exact function is v at every
+  // point of the box) or when all its operands are constants after folding; then
+  // x + 0, 0 + x, x - 0, x * 1, 1 * x and x / 1 become x.
+  Program shorten(const std::vector<Choice>& choices,
+                  const std::vector<Interval>* values = nullptr) const;
+
+  // Whether shorten(choices, &values) would fold instruction i because its op
+  // saturates over the box (the interval evaluator counts these as decisions).
+  bool saturates(size_t i, const std::vector<Interval>& values) const {
+    const Instr& in = instrs_[i];
+    const int k = arity(in.op);
+    const Interval& v = values[i];
+    if (k == 0 || !(v.lo == v.hi) || !std::isfinite(v.lo)) return false;
+    return !values[in.a].isPoint() || (k >= 2 && !values[in.b].isPoint()) ||
+           (k >= 3 && !values[in.c].isPoint());
+  }
 
  private:
   std::vector<Instr> instrs_;
