@@ -494,7 +494,7 @@ TEST(RegionPrograms, RegionsEncloseLikeTheWholeProgramAtTheCostOfWhatReachesThem
     // Points: the region of a point inside the box computes the whole field there.
     float x = float(box.lo[0]), y = float(box.lo[1]), z = float(box.lo[2]), vf, vp;
     fullEval.eval(&x, &y, &z, &vf, 1);
-    partEval.bind(rp.at(x, y, z).tape);
+    partEval.bind(*rp.at(x, y, z).tape);
     partEval.eval(&x, &y, &z, &vp, 1);
     ASSERT_NEAR(vp, vf, 1e-6f) << "box " << b;
   }

@@ -10,10 +10,14 @@
 
 namespace field {
 
-GradientEvaluator::GradientEvaluator(const Tape& tape)
-    : tape_(&tape), storage_(size_t(tape.numRegisters()) * 4 * kLanes, 0.f) {
+GradientEvaluator::GradientEvaluator(const Tape& tape) : tape_(&tape) { bind(tape); }
+
+void GradientEvaluator::bind(const Tape& tape) {
   if (tape.numVars() > 0)
     throw std::logic_error("GradientEvaluator: tapes with extra inputs (Op::Var) are not supported");
+  tape_ = &tape;
+  const size_t need = size_t(tape.numRegisters()) * 4 * kLanes;
+  if (storage_.size() < need) storage_.assign(need, 0.f);
 }
 
 size_t GradientEvaluator::eval(const float* x, const float* y, const float* z, float* value,

@@ -114,6 +114,9 @@ Program Program::shorten(const std::vector<Choice>& choices,
   p.levelSets_ = levelSets_;
   p.datasets_ = datasets_;
   std::vector<uint32_t> remap(n, 0);
+  size_t count = 0;
+  for (size_t i = 0; i < n; ++i) count += live[i] && alias[i] == i;
+  p.instrs_.reserve(count);
   for (size_t i = 0; i < n; ++i) {
     if (!live[i] || alias[i] != i) continue;
     Instr in = instrs_[i];

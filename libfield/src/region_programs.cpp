@@ -2,61 +2,106 @@
 
 namespace field {
 
-RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth)
-    : box_(box), depth_(depth < 0 ? 0 : depth) {
-  nodes_.push_back({std::make_shared<const Region>(program), -1});
+RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth,
+                               const RegionPrograms* support)
+    : depth_(depth < 0 ? 0 : depth) {
+  for (int a = 0; a < 3; ++a) {  // the root's loose box: `box` is its core
+    const double e = kLoose * (box.hi[a] - box.lo[a]);
+    box_.lo[a] = box.lo[a] - e;
+    box_.hi[a] = box.hi[a] + e;
+  }
+  nodes_.push_back({std::make_shared<Region>(program), -1});
   IntervalEvaluator ie(program);
-  build(0, box_, 0, ie);
+  // Breadth-first, a level at a time, while the programs stored stay in the budget.
+  const size_t budget = kBudgetFactor * program.size() + kBudgetExtra;
+  size_t stored = program.size();
+  struct Item {
+    int32_t node, supportNode;
+    Box box;
+  };
+  std::vector<Item> level{{0, 0, box_}}, next;
+  for (int l = 0; !level.empty(); ++l) {
+    next.clear();
+    for (const Item& it : level) {
+      Node& n = nodes_[it.node];
+      const Program& parent = n.region->program;
+      ie.bind(parent);
+      const Interval r = ie.eval(it.box);
+      if (ie.decided() > 0) {
+        Program s = ie.shortened();
+        if (s.size() * 10 < parent.size() * 9) {
+          stored += s.size();
+          n.region = std::make_shared<Region>(std::move(s));
+        }
+      }
+      // Without a support the field is an opacity: where it is provably 0 nothing is asked.
+      const bool split = support ? support->nodes_[it.supportNode].firstChild >= 0 : r.hi > 0;
+      if (l == depth_ || n.region->program.isConstant() || !split) continue;
+      const int32_t first = int32_t(nodes_.size());
+      nodes_[it.node].firstChild = first;
+      const std::shared_ptr<Region> shared = nodes_[it.node].region;
+      for (int i = 0; i < 8; ++i) {
+        nodes_.push_back({shared, -1});
+        next.push_back({first + int32_t(i),
+                        support ? support->nodes_[it.supportNode].firstChild + i : 0,
+                        looseChild(it.box, i)});
+      }
+    }
+    if (stored > budget) {  // this level's programs are the last: no deeper level
+      for (Node& n : nodes_)
+        if (n.firstChild >= 0 && n.firstChild >= int32_t(nodes_.size()) - int32_t(next.size()))
+          n.firstChild = -1;
+      nodes_.resize(nodes_.size() - next.size());
+      break;
+    }
+    level.swap(next);
+  }
+  // Tapes for the regions of the leaves (points always reach a leaf).
+  for (Node& n : nodes_) {
+    if (n.firstChild >= 0 || n.region->tape) continue;
+    n.region->tape = std::make_unique<Tape>(Tape::compile(n.region->program));
+    meanLeafSize_ += double(n.region->program.size());
+    ++leaves_;
+  }
   if (leaves_) meanLeafSize_ /= double(leaves_);
 }
 
-void RegionPrograms::build(int32_t node, const Box& b, int level, IntervalEvaluator& ie) {
-  const Program& parent = nodes_[node].region->program;
-  ie.bind(parent);
-  const Interval r = ie.eval(b);
-  if (ie.decided() > 0) {
-    Program s = ie.shortened();
-    if (s.size() * 10 < parent.size() * 9)
-      nodes_[node].region = std::make_shared<const Region>(std::move(s));
+// The core of child i of the loose box `b` (its parent's core halved), widened by kLoose
+// of its size on every side.
+Box RegionPrograms::looseChild(const Box& b, int i) {
+  Box c;
+  for (int a = 0; a < 3; ++a) {
+    const double core = (b.hi[a] - b.lo[a]) / (1 + 2 * kLoose);  // the parent's core
+    const double lo = b.lo[a] + kLoose * core, half = 0.5 * core;
+    const double clo = lo + (((i >> a) & 1) ? half : 0);
+    c.lo[a] = clo - kLoose * half;
+    c.hi[a] = clo + half + kLoose * half;
   }
-  const Program& own = nodes_[node].region->program;
-  if (level == depth_ || !(r.hi > 0) || own.isConstant()) {
-    meanLeafSize_ += double(own.size());
-    ++leaves_;
-    return;
-  }
-  const int32_t first = int32_t(nodes_.size());
-  nodes_[node].firstChild = first;
-  for (int i = 0; i < 8; ++i) nodes_.push_back({nodes_[node].region, -1});
-  for (int i = 0; i < 8; ++i) {
-    Box c;
-    for (int a = 0; a < 3; ++a) {
-      const double m = 0.5 * (b.lo[a] + b.hi[a]);
-      const bool hi = (i >> a) & 1;
-      c.lo[a] = hi ? m : b.lo[a];
-      c.hi[a] = hi ? b.hi[a] : m;
-    }
-    build(first + i, c, level + 1, ie);
-  }
+  return c;
 }
 
 const RegionPrograms::Region& RegionPrograms::find(const Box& b) const {
   for (int a = 0; a < 3; ++a)
     if (!(b.lo[a] >= box_.lo[a] && b.hi[a] <= box_.hi[a])) return *nodes_[0].region;
-  Box n = box_;
+  // Down while the box lies inside the loose box of the child holding its centre.
+  double lo[3], size[3], mid[3];  // the node's core
+  for (int a = 0; a < 3; ++a) {
+    size[a] = (box_.hi[a] - box_.lo[a]) / (1 + 2 * kLoose);
+    lo[a] = box_.lo[a] + kLoose * size[a];
+    mid[a] = 0.5 * (b.lo[a] + b.hi[a]);
+  }
   int32_t node = 0;
   while (nodes_[node].firstChild >= 0) {
     int child = 0;
     for (int a = 0; a < 3; ++a) {
-      const double m = 0.5 * (n.lo[a] + n.hi[a]);
-      if (b.lo[a] >= m) {
+      const double half = 0.5 * size[a];
+      if (mid[a] >= lo[a] + half) {
         child |= 1 << a;
-        n.lo[a] = m;
-      } else if (b.hi[a] <= m) {
-        n.hi[a] = m;
-      } else {
-        return *nodes_[node].region;  // straddles the node's midplane
+        lo[a] += half;
       }
+      size[a] = half;
+      const double m = kLoose * half;
+      if (!(b.lo[a] >= lo[a] - m && b.hi[a] <= lo[a] + half + m)) return *nodes_[node].region;
     }
     node = nodes_[node].firstChild + child;
   }

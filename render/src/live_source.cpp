@@ -17,13 +17,23 @@ namespace render {
 
 namespace {
 
-// One compiled field: a constant, or a program and its tape.
+// One compiled field: a constant, or a program and its tape, and (for programs worth
+// it) the same shortened per region of the bounds.
 struct CompiledField {
   bool constant = true;
   float value = 0.f;
   field::Program program;
   field::Tape tape;
-  static CompiledField make(const field::Dag& dag, field::NodeId node) {
+  std::shared_ptr<const field::RegionPrograms> regions;
+  static constexpr size_t kMinRegionProgram = 16;  // instructions
+  // Deeper octrees for longer programs (many small objects): 16, 32, 64 cells a side.
+  static int regionDepth(const field::Program& p) {
+    return p.size() < 1000 ? 4 : p.size() < 50000 ? 5 : 6;
+  }
+  // `box`: the bounds in the local frame (null: no regions); `support`: the opacity's
+  // regions, for a field asked for only where there is matter.
+  static CompiledField make(const field::Dag& dag, field::NodeId node, const field::Box* box,
+                            const field::RegionPrograms* support) {
     CompiledField f;
     f.program = field::Program::compile(dag, node);
     if (f.program.isConstant()) {
@@ -32,6 +42,9 @@ struct CompiledField {
     }
     f.constant = false;
     f.tape = field::Tape::compile(f.program);
+    if (box && f.program.size() >= kMinRegionProgram)
+      f.regions = std::make_shared<field::RegionPrograms>(f.program, *box, regionDepth(f.program),
+                                                          support);
     return f;
   }
   static CompiledField fixed(double v) {
@@ -40,6 +53,19 @@ struct CompiledField {
     return f;
   }
 };
+
+// The runs [i, j) of consecutive points in one region of `rp`: f(region's tape, i, j).
+template <class F>
+void forEachRun(const field::RegionPrograms& rp, const float* x, const float* y, const float* z,
+                size_t n, F&& f) {
+  for (size_t i = 0; i < n;) {
+    const auto& r = rp.at(x[i], y[i], z[i]);
+    size_t j = i + 1;
+    while (j < n && &rp.at(x[j], y[j], z[j]) == &r) ++j;
+    f(*r.tape, i, j);
+    i = j;
+  }
+}
 
 constexpr int kNumShading = 11;
 const char* kShadingNames[kNumShading] = {"red",      "green",     "blue",       "ambient",
@@ -54,10 +80,7 @@ struct LiveSource::Compiled {
   // scene has effect flags), and where any class sees matter (for maxOpacity).
   CompiledField opacity[field::kNumRayClasses];
   field::Program anyOpacity;
-  // The same programs shortened per region of the bounds (local frame), for the
-  // interval bounds the integrator asks for over small boxes.
-  std::shared_ptr<const field::RegionPrograms> opacityRegions[field::kNumRayClasses];
-  std::shared_ptr<const field::RegionPrograms> anyRegions;
+  std::shared_ptr<const field::RegionPrograms> anyRegions;  // anyOpacity's
   bool hasViews = false;
   CompiledField shading[kNumShading];
   CompiledField geometry;  // its gradient gives the normal; its value is the iso scalar
@@ -78,7 +101,6 @@ class LiveSampler : public FieldSampler {
     }
     interval_ = std::make_unique<field::IntervalEvaluator>(c_->anyOpacity);
     if (!op_.constant) ownInterval_ = std::make_unique<field::IntervalEvaluator>(op_.program);
-    regions_ = c_->opacityRegions[int(cls)].get();
     scratch_.resize(field::BatchEvaluator::kLanes);
   }
 
@@ -87,24 +109,20 @@ class LiveSampler : public FieldSampler {
       std::fill(out, out + n, std::clamp(op_.value, 0.f, 1.f));
       return;
     }
-    if (!regions_) {
+    if (!op_.regions) {
       opacity_[0].eval(x, y, z, out, n);
-    } else {  // runs of points in one region: that region's tape
-      for (size_t i = 0; i < n;) {
-        const auto& r = regions_->at(x[i], y[i], z[i]);
-        size_t j = i + 1;
-        while (j < n && &regions_->at(x[j], y[j], z[j]) == &r) ++j;
-        opacity_[0].bind(r.tape);
+    } else {
+      forEachRun(*op_.regions, x, y, z, n, [&](const field::Tape& t, size_t i, size_t j) {
+        opacity_[0].bind(t);
         opacity_[0].eval(x + i, y + i, z + i, out + i, j - i);
-        i = j;
-      }
+      });
     }
     for (size_t i = 0; i < n; ++i) out[i] = std::clamp(out[i], 0.f, 1.f);
   }
 
   void scalar(const float* x, const float* y, const float* z, float* out, size_t n) override {
     if (c_->geometry.constant) std::fill(out, out + n, c_->geometry.value);
-    else geometryValue_->eval(x, y, z, out, n);
+    else eval(c_->geometry, *geometryValue_, x, y, z, out, n);
   }
 
   void shading(const float* x, const float* y, const float* z, size_t n,
@@ -113,11 +131,20 @@ class LiveSampler : public FieldSampler {
                                o.shin, o.refl, o.refr, o.ior, o.recv};
     for (int i = 0; i < kNumShading; ++i) {
       if (c_->shading[i].constant) std::fill(dst[i], dst[i] + n, c_->shading[i].value);
-      else shadingEval_[i]->eval(x, y, z, dst[i], n);
+      else eval(c_->shading[i], *shadingEval_[i], x, y, z, dst[i], n);
     }
     if (gradient_) {
       if (scratch_.size() < n) scratch_.resize(n);
-      gradient_->eval(x, y, z, scratch_.data(), o.gx, o.gy, o.gz, n);
+      const CompiledField& g = c_->geometry;
+      if (!g.regions) {
+        gradient_->eval(x, y, z, scratch_.data(), o.gx, o.gy, o.gz, n);
+      } else {
+        forEachRun(*g.regions, x, y, z, n, [&](const field::Tape& t, size_t i, size_t j) {
+          gradient_->bind(t);
+          gradient_->eval(x + i, y + i, z + i, scratch_.data() + i, o.gx + i, o.gy + i,
+                          o.gz + i, j - i);
+        });
+      }
     } else {
       std::fill(o.gx, o.gx + n, 0.f);
       std::fill(o.gy, o.gy + n, 0.f);
@@ -129,7 +156,7 @@ class LiveSampler : public FieldSampler {
     field::Interval r(op_.value);
     if (!op_.constant) {
       const field::Box box{{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}};
-      if (regions_) ownInterval_->bind(regions_->find(box).program);
+      if (op_.regions) ownInterval_->bind(op_.regions->find(box).program);
       r = ownInterval_->eval(box);
     }
     const double olo = std::clamp(r.lo, 0.0, 1.0), ohi = std::clamp(r.hi, 0.0, 1.0);
@@ -151,6 +178,19 @@ class LiveSampler : public FieldSampler {
   }
 
  private:
+  // A field's values at n points, by region where it has regions.
+  static void eval(const CompiledField& f, field::BatchEvaluator& be, const float* x,
+                   const float* y, const float* z, float* out, size_t n) {
+    if (!f.regions) {
+      be.eval(x, y, z, out, n);
+      return;
+    }
+    forEachRun(*f.regions, x, y, z, n, [&](const field::Tape& t, size_t i, size_t j) {
+      be.bind(t);
+      be.eval(x + i, y + i, z + i, out + i, j - i);
+    });
+  }
+
   std::shared_ptr<const LiveSource::Compiled> c_;
   const CompiledField& op_;  // this sampler's class of rays
   std::vector<field::BatchEvaluator> opacity_;
@@ -159,7 +199,6 @@ class LiveSampler : public FieldSampler {
   std::unique_ptr<field::BatchEvaluator> geometryValue_;
   std::unique_ptr<field::IntervalEvaluator> interval_;
   std::unique_ptr<field::IntervalEvaluator> ownInterval_;  // this class's opacity
-  const field::RegionPrograms* regions_ = nullptr;         // ... shortened per region
   std::vector<float> scratch_;
 };
 
@@ -203,37 +242,39 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
                           dag.add(dag.z(), dag.constant(origin_.z)), memo);
   };
   auto c = std::make_shared<Compiled>();
+  const field::Box localBounds{
+      {bounds_.lo.x - origin_.x, bounds_.lo.y - origin_.y, bounds_.lo.z - origin_.z},
+      {bounds_.hi.x - origin_.x, bounds_.hi.y - origin_.y, bounds_.hi.z - origin_.z}};
+  const field::Box* box = bounds_.empty() ? nullptr : &localBounds;
   const field::SpatialObject& o = scene.root;
   for (int k = 0; k < field::kNumRayClasses; ++k) {
     const field::NodeId v = o.view(RayClass(k));
     const field::NodeId first = o.view(RayClass::Primary);
-    c->opacity[k] = k > 0 && v == first ? c->opacity[0] : CompiledField::make(dag, local(v));
+    c->opacity[k] = k > 0 && v == first ? c->opacity[0] : CompiledField::make(dag, local(v), box, nullptr);
   }
   c->hasViews = o.hasViews();
   const field::NodeId any = o.anyView(dag);
-  c->anyOpacity = any == o.view(RayClass::Primary) ? c->opacity[0].program
-                                                    : field::Program::compile(dag, local(any));
+  if (any == o.view(RayClass::Primary)) {
+    c->anyOpacity = c->opacity[0].program;
+    c->anyRegions = c->opacity[0].regions;
+  } else {
+    c->anyOpacity = field::Program::compile(dag, local(any));
+    if (box)
+      c->anyRegions = std::make_shared<field::RegionPrograms>(
+          c->anyOpacity, *box, CompiledField::regionDepth(c->anyOpacity));
+  }
+  // Shading is asked for only where some class sees matter.
+  const field::RegionPrograms* support = c->anyRegions.get();
   for (int i = 0; i < kNumShading; ++i) {
     auto n = o.get(kShadingNames[i]);
-    c->shading[i] = n ? CompiledField::make(dag, local(*n))
+    c->shading[i] = n ? CompiledField::make(dag, local(*n), box, support)
                       : CompiledField::fixed(field::attributeDefault(kShadingNames[i]));
   }
   auto g = o.get("geometry");
-  c->geometry = CompiledField::make(dag, local(g ? *g : o.opacity));
-  if (!bounds_.empty()) {
-    const field::Box box{{bounds_.lo.x - origin_.x, bounds_.lo.y - origin_.y, bounds_.lo.z - origin_.z},
-                         {bounds_.hi.x - origin_.x, bounds_.hi.y - origin_.y, bounds_.hi.z - origin_.z}};
-    for (int k = 0; k < field::kNumRayClasses; ++k) {
-      if (c->opacity[k].constant) continue;
-      if (k > 0 && o.view(RayClass(k)) == o.view(RayClass::Primary))  // one program
-        c->opacityRegions[k] = c->opacityRegions[0];
-      if (!c->opacityRegions[k])
-        c->opacityRegions[k] = std::make_shared<field::RegionPrograms>(c->opacity[k].program, box);
-    }
-    c->anyRegions = any == o.view(RayClass::Primary) && c->opacityRegions[0]
-                        ? c->opacityRegions[0]
-                        : std::make_shared<field::RegionPrograms>(c->anyOpacity, box);
-  }
+  const field::NodeId geo = g ? *g : o.opacity;
+  c->geometry = CompiledField::make(dag, local(geo), geo == o.view(RayClass::Primary) ? nullptr : box,
+                                    support);
+  if (geo == o.view(RayClass::Primary)) c->geometry.regions = c->opacity[0].regions;
   c->origin = origin_;
   compiled_ = c;
 }

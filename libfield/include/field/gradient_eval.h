@@ -15,6 +15,8 @@ class GradientEvaluator {
   static constexpr size_t kLanes = 64;
 
   explicit GradientEvaluator(const Tape& tape);
+  // Evaluate another tape from now on (the scratch grows when it needs more).
+  void bind(const Tape& tape);
 
   // Values and gradients at n points (any n). Returns the number of non-finite
   // results replaced (as BatchEvaluator does).

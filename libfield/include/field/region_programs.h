@@ -9,12 +9,21 @@
 // a union of objects the objects there. Each distinct program has its tape, for batch
 // evaluation of points inside the region.
 //
+// The octree is loose: each node's program holds over its core (its parent's core
+// halved) widened by kLoose of the core on every side, so a small box across a core's
+// face still finds a deep node (the child holding its centre) instead of the parent of
+// both sides; a box at most kLoose of a core wide always fits in that level's child.
+//
 // Built once, serially and top-down (each node evaluates its parent's shortened
 // program, so a program of millions of instructions is evaluated whole only at the
 // root); read-only afterwards, so any number of threads may share it. A node whose
-// enclosure is provably at most 0 is not split (its program is the constant it folds
+// enclosure is provably at most 0 (an opacity: nothing there) is not split (its program is the constant it folds
 // to, or its parent's). Nodes share their parent's program when shortening saves less
-// than a tenth of it.
+// than a tenth of it. The octree stops a level early when the programs stored would pass
+// kBudgetFactor times the whole program's size (plus kBudgetExtra instructions): a
+// program of millions of instructions cannot take gigabytes. A field that is only asked for where another is not zero (an
+// object's colour, where its opacity is) takes that field's octree as its `support`:
+// it splits exactly the nodes the support split.
 #pragma once
 #include "field/interval_eval.h"
 #include "field/program.h"
@@ -30,17 +39,19 @@ class RegionPrograms {
  public:
   struct Region {
     Program program;
-    Tape tape;
-    explicit Region(Program p) : program(std::move(p)), tape(Tape::compile(program)) {}
+    std::unique_ptr<Tape> tape;  // for the regions of leaves (those at() returns)
+    explicit Region(Program p) : program(std::move(p)) {}
   };
 
-  // The octree over `box` down to `depth` levels (depth 4: 16^3 cells at the bottom).
-  RegionPrograms(const Program& program, const Box& box, int depth = 4);
+  // The octree over `box` down to `depth` levels (depth 4: 16^3 cells at the bottom);
+  // with `support` (built over the same box and depth), no deeper than it.
+  RegionPrograms(const Program& program, const Box& box, int depth = 4,
+                 const RegionPrograms* support = nullptr);
 
   // The region to evaluate inside `b`: the deepest node holding it (the root, with the
   // whole program, when `b` is not inside the octree's box).
   const Region& find(const Box& b) const;
-  // The same for one point.
+  // The same for one point: always a leaf, whose tape is set.
   const Region& at(float x, float y, float z) const;
 
   const Region& whole() const { return *nodes_[0].region; }
@@ -50,13 +61,15 @@ class RegionPrograms {
 
  private:
   struct Node {
-    std::shared_ptr<const Region> region;
+    std::shared_ptr<Region> region;
     int32_t firstChild = -1;  // 8 children from here, or -1
   };
-  void build(int32_t node, const Box& b, int level, IntervalEvaluator& ie);
+  static constexpr double kLoose = 0.125;
+  static constexpr size_t kBudgetFactor = 16, kBudgetExtra = size_t(1) << 20;
+  static Box looseChild(const Box& parentLoose, int i);
 
   std::vector<Node> nodes_;
-  Box box_;
+  Box box_;  // the root's loose box
   int depth_;
   double meanLeafSize_ = 0;
   size_t leaves_ = 0;

@@ -2,7 +2,12 @@
 // integrator needs is compiled to a tape once; unset attributes are constants and are
 // never evaluated; normals come from the exact gradient (forward-mode AD) of the
 // geometry field (the opacity field when unset). Fields are compiled in a local frame
-// centred on the bounds (x -> x' + origin, folded in double by the DAG).
+// centred on the bounds (x -> x' + origin, folded in double by the DAG). Every field of
+// 16 instructions or more is also shortened per region of the bounds (a loose octree
+// 16 to 64 cells a side, deeper for longer programs, field::RegionPrograms; shading fields only where the opacity is not
+// provably 0): interval bounds over a box and samples at points run the program of the
+// region holding them, so a scene of many small objects costs, at each sample, the
+// objects near it.
 #pragma once
 #include "field/scene.h"
 #include "render/field_source.h"
