@@ -14,11 +14,8 @@ if [ -f "$out/head.raw" ] && [ -f "$out/head.nhdr" ]; then
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-(cd "$tmp" && apt-get download invesalius-examples > /dev/null 2>&1) || {
-  echo "fetch-ct-head: 'apt-get download invesalius-examples' failed (no network or apt lists? run apt-get update)" >&2
-  exit 1
-}
-dpkg-deb -x "$tmp"/invesalius-examples_*.deb "$tmp/x"
+. "$here/deb-extract.sh"
+deb_extract fetch-ct-head invesalius-examples "$tmp/x" || exit 1
 inv="$tmp/x/usr/share/doc/invesalius-examples/examples/Cranium.inv3"
 mkdir -p "$tmp/inv"
 tar -xzf "$inv" -C "$tmp/inv"

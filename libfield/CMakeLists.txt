@@ -26,14 +26,25 @@ add_library(field STATIC
   src/lang/builtins_discrete.cpp
   src/lang/scene_blocks.cpp
   src/dense_volume.cpp
+  src/volume_bytes.cpp
   src/volume_file.cpp
+  src/metaimage.cpp
+  src/xml_tokens.cpp
+  src/vtk_image_data.cpp
+  src/dicom_series.cpp
+  src/volume_format.cpp
   src/dataset_loader.cpp
   src/image_volume.cpp
 )
 target_include_directories(field PUBLIC include)
-# zlib: gzip-encoded NRRD volumes.
+# zlib: gzip-encoded NRRD, compressed MetaImage and VTK volumes.
 find_package(ZLIB REQUIRED)
 target_link_libraries(field PRIVATE ZLIB::ZLIB)
+# GDCM (cmake/gdcm.cmake): DICOM, in src/dicom_series.cpp only.
+if(FIELDVOL_HAVE_GDCM)
+  set_property(SOURCE src/dicom_series.cpp APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_GDCM=1)
+  target_link_libraries(field PRIVATE gdcmMSFF)
+endif()
 # The evaluator kernels are plain loops over SoA blocks: let GCC vectorise them.
 set_source_files_properties(src/batch_eval.cpp src/gradient_eval.cpp
   PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")

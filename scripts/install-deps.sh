@@ -15,7 +15,8 @@ packages=(
   libopenexr-dev                   # OpenEXR: float image output
   libglm-dev                       # GLM: vector maths in the renderer
   libpng-dev                       # libpng: 8-bit image output
-  zlib1g-dev                       # zlib: gzip-encoded NRRD volumes
+  zlib1g-dev                       # zlib: gzip-encoded NRRD, compressed MetaImage and VTK volumes
+  libgdcm-dev                      # GDCM: DICOM series (optional at build time; without it, no DICOM)
   libcli11-dev                     # CLI11: command-line parsing
   libgtest-dev libbenchmark-dev    # GoogleTest, Google Benchmark
   libopenvdb-tools                 # vdb_print, vdb_render, vdb_tool: peers and file checks
@@ -40,4 +41,8 @@ if [ "${1:-}" = "--test" ]; then
   bash "$(dirname "$0")/../data/fetch-ct-head.sh" ||
     { apt-get update -qq && bash "$(dirname "$0")/../data/fetch-ct-head.sh"; } ||
     echo "install-deps.sh: warning: could not fetch the head CT; its scenes will be skipped" >&2
+  # Real DICOM files (pydicom's test files, from Debian's python3-pydicom package; not
+  # committed; skipped by the tests when they cannot be fetched).
+  bash "$(dirname "$0")/../data/fetch-dicom-samples.sh" ||
+    echo "install-deps.sh: warning: could not fetch the DICOM samples; their checks will be skipped" >&2
 fi

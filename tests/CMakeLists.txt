@@ -12,10 +12,24 @@ if(FIELDVOL_STABILITY_VDB_SOURCES)
   list(REMOVE_ITEM FIELDVOL_STABILITY_SOURCES ${FIELDVOL_STABILITY_VDB_SOURCES})
 endif()
 
+# The marker volume written in every volume format (support/marker_volume.h), for the
+# readers' tests and, through fieldvol_write_volumes, the CLI checks. Its DICOM writer
+# needs GDCM (cmake/gdcm.cmake).
+find_package(ZLIB REQUIRED)
+add_library(fieldvol_test_volumes STATIC support/marker_volume.cpp)
+target_include_directories(fieldvol_test_volumes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fieldvol_test_volumes PRIVATE ZLIB::ZLIB)
+if(FIELDVOL_HAVE_GDCM)
+  target_compile_definitions(fieldvol_test_volumes PUBLIC FIELDVOL_HAVE_GDCM=1)
+  target_link_libraries(fieldvol_test_volumes PRIVATE gdcmMSFF)
+endif()
+add_executable(fieldvol_write_volumes support/write_volumes.cpp)
+target_link_libraries(fieldvol_write_volumes PRIVATE fieldvol_test_volumes)
+
 file(GLOB FIELDVOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 list(APPEND FIELDVOL_TEST_SOURCES ${FIELDVOL_STABILITY_SOURCES})
 add_executable(fieldvol_tests ${FIELDVOL_TEST_SOURCES})
-target_link_libraries(fieldvol_tests PRIVATE field fileio renderlib GTest::gtest GTest::gtest_main)
+target_link_libraries(fieldvol_tests PRIVATE field fileio renderlib fieldvol_test_volumes ZLIB::ZLIB GTest::gtest GTest::gtest_main)
 # Shared test helpers: tests/support/*.h ("support/NAME.h"); those needing OpenVDB
 # (vdb_support.h/.cpp) only in fieldvol_vdb_tests.
 target_include_directories(fieldvol_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -32,7 +46,7 @@ list(APPEND FIELDVOL_VDB_TEST_SOURCES ${FIELDVOL_STABILITY_VDB_SOURCES})
 if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
   add_executable(fieldvol_vdb_tests ${FIELDVOL_VDB_TEST_SOURCES} support/vdb_support.cpp)
   target_include_directories(fieldvol_vdb_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib fileio field field_vdb OpenVDB::openvdb GTest::gtest GTest::gtest_main)
+  target_link_libraries(fieldvol_vdb_tests PRIVATE voxel renderlib vdbtoolslib fileio field field_vdb fieldvol_test_volumes OpenVDB::openvdb GTest::gtest GTest::gtest_main)
   target_compile_definitions(fieldvol_vdb_tests PRIVATE
     FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -27,11 +27,13 @@ void registerDatasetLoader(const std::string& extension, DatasetLoader loader) {
 
 std::vector<DatasetPtr> loadDataset(const std::string& path, const DatasetOptions& o) {
   if (o.raw) return {std::make_shared<DenseVolume>(readRaw(path, o.layout), o.interp, o.outside)};
-  if (isNrrdPath(path)) return {std::make_shared<DenseVolume>(readNrrd(path), o.interp, o.outside)};
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".vti")  // `grid` names the PointData array
+    return {std::make_shared<DenseVolume>(readVtkImageData(path, o.grid), o.interp, o.outside)};
+  if (isVolumePath(path)) return {std::make_shared<DenseVolume>(readVolume(path), o.interp, o.outside)};
   DatasetLoader loader;
-  std::string known = ".nrrd, .nhdr, raw files (with dims = ..., type = ...)";
+  std::string known = volumeFormatsText() + ", raw files (with dims = ..., type = ...)";
   {
     std::lock_guard<std::mutex> lock(registryMutex());
     auto it = registry().find(ext);

@@ -1,6 +1,6 @@
 #include "field/volume_file.h"
 
-#include <zlib.h>
+#include "volume_bytes.h"
 
 #include <algorithm>
 #include <cctype>
@@ -17,110 +17,7 @@ namespace field {
 namespace {
 
 namespace fs = std::filesystem;
-
-[[noreturn]] void fail(const std::string& path, const std::string& what) {
-  throw VolumeFileError(path + ": " + what);
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::string trim(const std::string& s) {
-  size_t a = s.find_first_not_of(" \t\r\n"), b = s.find_last_not_of(" \t\r\n");
-  return a == std::string::npos ? std::string() : s.substr(a, b - a + 1);
-}
-
-size_t typeSize(const std::string& t) {
-  if (t == "int8" || t == "uint8") return 1;
-  if (t == "int16" || t == "uint16") return 2;
-  if (t == "int32" || t == "uint32" || t == "float") return 4;
-  if (t == "double") return 8;
-  return 0;
-}
-
-bool hostBigEndian() {
-  const uint16_t one = 1;
-  unsigned char b;
-  std::memcpy(&b, &one, 1);
-  return b == 0;
-}
-
-template <class T> float load(const unsigned char* p, bool swap) {
-  unsigned char tmp[sizeof(T)];
-  std::memcpy(tmp, p, sizeof(T));
-  if (swap) std::reverse(tmp, tmp + sizeof(T));
-  T v;
-  std::memcpy(&v, tmp, sizeof(T));
-  return static_cast<float>(v);
-}
-
-std::vector<float> decode(const std::string& path, const unsigned char* p, size_t count,
-                          const std::string& type, bool bigEndian) {
-  std::vector<float> out(count);
-  const bool swap = bigEndian != hostBigEndian();
-  const size_t s = typeSize(type);
-  for (size_t i = 0; i < count; ++i, p += s) {
-    float v;
-    if (type == "int8") v = float(static_cast<int8_t>(*p));
-    else if (type == "uint8") v = float(*p);
-    else if (type == "int16") v = load<int16_t>(p, swap);
-    else if (type == "uint16") v = load<uint16_t>(p, swap);
-    else if (type == "int32") v = load<int32_t>(p, swap);
-    else if (type == "uint32") v = load<uint32_t>(p, swap);
-    else if (type == "float") v = load<float>(p, swap);
-    else v = load<double>(p, swap);
-    if (!std::isfinite(v)) {
-      std::ostringstream m;
-      m << "non-finite sample (" << v << ") at index " << i;
-      fail(path, m.str());
-    }
-    out[i] = v;
-  }
-  return out;
-}
-
-std::string readAll(const std::string& path) {
-  std::error_code ec;
-  if (!fs::exists(path, ec)) fail(path, "no such file");
-  // A FIFO would block and a device (/dev/zero) never end: regular files only.
-  if (fs::is_directory(path, ec)) fail(path, "is a directory, expected a volume file");
-  if (!fs::is_regular_file(path, ec))
-    fail(path, "is not a regular file (a FIFO, a socket or a device node), expected a volume file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, std::string("cannot open: ") + std::strerror(errno));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) fail(path, "read error");
-  return ss.str();
-}
-
-std::string gunzip(const std::string& path, const std::string& src) {
-  z_stream zs{};
-  if (inflateInit2(&zs, 15 + 32) != Z_OK) fail(path, "zlib initialisation failed");
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(src.data()));
-  zs.avail_in = static_cast<uInt>(src.size());
-  std::string out;
-  char buf[1 << 16];
-  int rc;
-  do {
-    zs.next_out = reinterpret_cast<Bytef*>(buf);
-    zs.avail_out = sizeof buf;
-    rc = inflate(&zs, Z_NO_FLUSH);
-    if (rc != Z_OK && rc != Z_STREAM_END) {
-      inflateEnd(&zs);
-      fail(path, "corrupt gzip data (" + std::string(zs.msg ? zs.msg : "inflate failed") + ")");
-    }
-    out.append(buf, sizeof buf - zs.avail_out);
-    if (rc == Z_OK && zs.avail_in == 0 && zs.avail_out != 0) {
-      inflateEnd(&zs);
-      fail(path, "truncated gzip data");
-    }
-  } while (rc != Z_STREAM_END);
-  inflateEnd(&zs);
-  return out;
-}
+using namespace volumeio;
 
 // "(1,0,0) (0,1,0) (0,0,1)" -> vectors; "none" entries are rejected for 3D volumes.
 std::vector<std::array<double, 3>> parseVectors(const std::string& path, const std::string& key,
@@ -151,10 +48,6 @@ std::vector<std::array<double, 3>> parseVectors(const std::string& path, const s
   return out;
 }
 
-std::string dims3(const std::array<int, 3>& d) {
-  return std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
-}
-
 }  // namespace
 
 std::string canonicalSampleType(const std::string& type) {
@@ -167,6 +60,10 @@ std::string canonicalSampleType(const std::string& type) {
       {"uint16", "uint16"}, {"uint16_t", "uint16"},
       {"int", "int32"}, {"signed int", "int32"}, {"int32", "int32"}, {"int32_t", "int32"},
       {"uint", "uint32"}, {"unsigned int", "uint32"}, {"uint32", "uint32"}, {"uint32_t", "uint32"},
+      {"long long", "int64"}, {"long long int", "int64"}, {"signed long long", "int64"},
+      {"signed long long int", "int64"}, {"longlong", "int64"}, {"int64", "int64"}, {"int64_t", "int64"},
+      {"unsigned long long", "uint64"}, {"unsigned long long int", "uint64"}, {"ulonglong", "uint64"},
+      {"uint64", "uint64"}, {"uint64_t", "uint64"},
       {"float", "float"}, {"float32", "float"}, {"double", "double"}, {"float64", "double"}};
   auto it = names.find(lower(trim(type)));
   return it == names.end() ? std::string() : it->second;
@@ -216,7 +113,7 @@ VolumeData readNrrd(const std::string& path) {
   std::string type = canonicalSampleType(need("type"));
   if (type.empty())
     fail(path, "unsupported sample type '" + need("type") +
-                   "' (expected int8, uint8, int16, uint16, int32, uint32, float or double)");
+                   "' (expected " + supportedTypesText() + ")");
   out.sampleType = type;
   int dim = std::atoi(need("dimension").c_str());
   std::vector<long> sizes;
@@ -230,10 +127,8 @@ VolumeData readNrrd(const std::string& path) {
   if (dim == 4 && sizes[0] == 1) sizes.erase(sizes.begin());
   else if (dim != 3)
     fail(path, "dimension " + std::to_string(dim) + ": only 3D scalar volumes are supported");
-  for (int k = 0; k < 3; ++k) {
-    if (sizes[k] <= 0 || sizes[k] > (1 << 20)) fail(path, "bad size " + std::to_string(sizes[k]));
-    out.geometry.dims[k] = int(sizes[k]);
-  }
+  const size_t count = sampleCount(path, {sizes[0], sizes[1], sizes[2]});
+  for (int k = 0; k < 3; ++k) out.geometry.dims[k] = int(sizes[k]);
   // Geometry: space directions (+ space origin), else spacings.
   if (fields.count("space directions")) {
     auto v = parseVectors(path, "space directions", fields["space directions"]);
@@ -256,6 +151,15 @@ VolumeData readNrrd(const std::string& path) {
       out.geometry.axis[k] = {0, 0, 0};
       out.geometry.axis[k][k] = s[k];
     }
+  }
+  // The world frame is LPS: RAS and LAS sources are converted (docs/scene-language.md).
+  if (fields.count("space")) {
+    out.orientation = fields["space"];
+    const std::string sp = lower(fields["space"]);
+    if (sp == "right-anterior-superior" || sp == "ras" || sp == "right-anterior-superior-time" || sp == "rast")
+      toLps(out.geometry, Frame::RAS);
+    else if (sp == "left-anterior-superior" || sp == "las" || sp == "left-anterior-superior-time" || sp == "last")
+      toLps(out.geometry, Frame::LAS);
   }
   std::string encoding = lower(fields.count("encoding") ? fields["encoding"] : std::string("raw"));
   bool big = false;
@@ -286,7 +190,6 @@ VolumeData readNrrd(const std::string& path) {
     data.erase(0, nl + 1);
   }
   long byteSkip = fields.count("byte skip") ? std::atol(fields["byte skip"].c_str()) : 0;
-  const size_t count = size_t(out.geometry.dims[0]) * out.geometry.dims[1] * out.geometry.dims[2];
   const size_t need_ = count * typeSize(type);
   const std::string what = " (" + dims3(out.geometry.dims) + " " + type + ")";
   if (encoding == "raw") {
@@ -298,11 +201,13 @@ VolumeData readNrrd(const std::string& path) {
       data.erase(0, size_t(byteSkip));
     }
   } else if (encoding == "gzip" || encoding == "gz") {
-    data = gunzip(dataPath, data);
-    if (byteSkip > 0) data.erase(0, std::min(data.size(), size_t(byteSkip)));
+    const size_t skip = byteSkip > 0 ? size_t(byteSkip) : 0;
+    data = inflateExactly(dataPath, reinterpret_cast<const unsigned char*>(data.data()), data.size(),
+                          need_ + skip, what);
+    data.erase(0, skip);
   } else if (encoding == "ascii" || encoding == "text" || encoding == "txt") {
     std::istringstream ss(data);
-    out.values.reserve(count);
+    out.values.reserve(std::min(count, data.size() / 2 + 1));  // a sample takes 2+ characters
     double v;
     while (out.values.size() < count && ss >> v) {
       if (!std::isfinite(v)) fail(dataPath, "non-finite sample in ascii data");
@@ -316,7 +221,7 @@ VolumeData readNrrd(const std::string& path) {
   }
   if (data.size() != need_)
     fail(dataPath, std::to_string(data.size()) + " bytes of data, expected " + std::to_string(need_) + what);
-  out.values = decode(dataPath, reinterpret_cast<const unsigned char*>(data.data()), count, type, big);
+  out.values = decodeSamples(dataPath, reinterpret_cast<const unsigned char*>(data.data()), count, type, big);
   return out;
 }
 
@@ -324,7 +229,7 @@ VolumeData readRaw(const std::string& path, const RawLayout& layout) {
   std::string type = canonicalSampleType(layout.type);
   if (type.empty())
     fail(path, "unsupported sample type '" + layout.type +
-                   "' (expected int8, uint8, int16, uint16, int32, uint32, float or double)");
+                   "' (expected " + supportedTypesText() + ")");
   for (int k = 0; k < 3; ++k) {
     if (layout.dims[k] <= 0 || layout.dims[k] > (1 << 20))
       fail(path, "raw dimensions must be positive, got " + dims3(layout.dims));
@@ -347,7 +252,7 @@ VolumeData readRaw(const std::string& path, const RawLayout& layout) {
     out.geometry.axis[k] = {0, 0, 0};
     out.geometry.axis[k][k] = layout.spacing[k];
   }
-  out.values = decode(path, reinterpret_cast<const unsigned char*>(data.data()) + layout.headerBytes,
+  out.values = decodeSamples(path, reinterpret_cast<const unsigned char*>(data.data()) + layout.headerBytes,
                       count, type, layout.bigEndian);
   return out;
 }

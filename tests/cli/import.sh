@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# End-to-end checks of `vdbtools import`: bash import.sh BIN_DIR SOURCE_DIR
+# End-to-end checks of `vdbtools import` (NRRD, raw, MetaImage, VTK ImageData, DICOM) and
+# of scenes reading the same files: bash import.sh BIN_DIR SOURCE_DIR
 set -u
 TOOLS="$1/vdbtools"
 RENDER="$1/render"
+VOXELIZE="$1/voxelize"
 SRC="$2"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
@@ -64,6 +66,121 @@ cp "$SRC/data/volumes/tooth.nrrd" "$TMP/self.nrrd"
 if "$TOOLS" import "$TMP/self.nrrd" -o "$TMP/self.nrrd" -q 2>"$TMP/stderr"; then fail "import onto its input: exit 0"; fi
 grep -q "is the input" "$TMP/stderr" || { fail "import onto its input: no message"; cat "$TMP/stderr"; }
 cmp -s "$SRC/data/volumes/tooth.nrrd" "$TMP/self.nrrd" || fail "import onto its input: the volume was changed"
+
+# Every volume format: the marker volume (tests/support/marker_volume.h) in NRRD (LPS,
+# RAS), MetaImage (.mha, compressed .mha, .mhd + .raw), VTK ImageData (ascii, base64,
+# zlib, appended raw / base64) and DICOM (a GDCM-written series), each axis-aligned,
+# flipped and rotated. Every import has the world bounds of the NRRD of its geometry and
+# the same grid (vdbtools diff resamples where the index order differs: DICOM sorts
+# its slices along the normal); a scene's volume("...") of each voxelises alike.
+WRITER="$1/fieldvol_write_volumes"
+"$WRITER" "$TMP/fmt" > "$TMP/fmt.list" || fail "fieldvol_write_volumes"
+grep -q "rotated/vti-zlib" "$TMP/fmt.list" || fail "fieldvol_write_volumes: no rotated/vti-zlib"
+grep -q "/dicom " "$TMP/fmt.list" || echo "notice: built without GDCM: no DICOM series checked"
+"$TOOLS" import --help > "$TMP/help.txt"
+for word in MetaImage .mha .mhd "VTK ImageData" .vti DICOM; do
+  grep -q -- "$word" "$TMP/help.txt" || fail "import --help does not list $word"
+done
+n=0
+while read -r label path; do
+  geo=${label%%/*}; fmt=${label#*/}
+  out="$TMP/fmt/$geo-$fmt.vdb"
+  "$TOOLS" import "$path" "$out" --background -5000 -q 2> "$TMP/stderr" || { fail "import $label"; cat "$TMP/stderr"; continue; }
+  "$TOOLS" info "$out" --json > "$TMP/fmt/$geo-$fmt.json" || fail "info $label"
+  n=$((n + 1))
+  # A scene reading the file directly: voxelised on the same lattice as the NRRD's.
+  printf 'field v = volume("%s", interp = "nearest")\nobject o { opacity = ramp(v, -1100, 3100) }\n' "$path" > "$TMP/fmt/$geo-$fmt.cvg"
+  "$VOXELIZE" "$TMP/fmt/$geo-$fmt.cvg" -o "$TMP/fmt/$geo-$fmt-scene.vdb" --res 24 --bounds=-5,-30,20,20,5,45 --quiet 2> "$TMP/stderr" ||
+    { fail "voxelize a scene of $label"; cat "$TMP/stderr"; }
+done < "$TMP/fmt.list"
+[ "$n" -ge 30 ] || fail "only $n formats imported"
+while read -r label path; do
+  geo=${label%%/*}; fmt=${label#*/}
+  [ "$fmt" = nrrd ] && continue
+  [ -s "$TMP/fmt/$geo-$fmt.vdb" ] || continue
+  "$TOOLS" diff "$TMP/fmt/$geo-nrrd.vdb" "$TMP/fmt/$geo-$fmt.vdb" --tolerance 0.01 > "$TMP/diff.txt" 2>&1 ||
+    { fail "$label: its grid differs from the NRRD's"; cat "$TMP/diff.txt"; }
+  "$TOOLS" diff "$TMP/fmt/$geo-nrrd-scene.vdb" "$TMP/fmt/$geo-$fmt-scene.vdb" --tolerance 0.001 > "$TMP/diff.txt" 2>&1 ||
+    { fail "$label: volume(\"...\") voxelises unlike the NRRD's"; cat "$TMP/diff.txt"; }
+  python3 - "$TMP/fmt/$geo-nrrd.json" "$TMP/fmt/$geo-$fmt.json" "$label" <<'PY2' || fail "$label: world bounds"
+import json, sys
+def box(p):
+    g = json.load(open(p))["grids"][0]
+    return g["world_bbox"]
+a, b = box(sys.argv[1]), box(sys.argv[2])
+bad = [(x, y) for pa, pb in zip(a, b) for x, y in zip(pa, pb) if abs(x - y) > 1e-4]
+if bad:
+    print(sys.argv[3], "world bbox", b, "expected", a)
+    sys.exit(1)
+PY2
+done < "$TMP/fmt.list"
+# The rotated geometry is rotated in the file: an affine transform, not a scaled one.
+grep -q '"index_to_world"' "$TMP/fmt/rotated-mha.json" || fail "rotated: no index_to_world"
+python3 - "$TMP/fmt/rotated-mha.json" <<'PY2' || fail "rotated: the transform lost its rotation"
+import json, sys
+m = json.load(open(sys.argv[1]))["grids"][0]["index_to_world"]
+flat = [abs(v) for row in m[:3] for v in row[:3]]
+sys.exit(0 if sum(1 for v in flat if v > 1e-6) > 3 else 1)
+PY2
+"$TOOLS" info "$TMP/fmt/plain-mha.vdb" | grep -q "source_orientation.*RAI" || fail "mha: AnatomicalOrientation not recorded"
+
+# Bad input in the new formats: a clear message naming the file, exit 1, no output.
+printf 'NDims = 3\nDimSize = 7 5 4\nElementType = MET_SHORT\nElementDataFile = LOCAL\nxx' > "$TMP/short.mha"
+expect_error "truncated mha" "short.mha: 2 bytes of data, expected 280" "$TMP/bad.vdb" "$TMP/short.mha" "$TMP/bad.vdb"
+printf 'NDims = 3\nDimSize = 7 5 4\nElementType = MET_SHORT\nCompressedData = True\nElementDataFile = LOCAL\nnot zlib at all' > "$TMP/z.mha"
+expect_error "corrupt zlib" "z.mha: corrupt compressed data" "$TMP/bad.vdb" "$TMP/z.mha" "$TMP/bad.vdb"
+printf 'NDims = 3\nDimSize = 1048576 1048576 1048576\nElementType = MET_UCHAR\nElementDataFile = LOCAL\nx' > "$TMP/huge.mha"
+expect_error "huge DimSize" "huge.mha: .*more than the 4294967296" "$TMP/bad.vdb" "$TMP/huge.mha" "$TMP/bad.vdb"
+printf 'NDims = 3\nDimSize = 1 1 1\nElementSpacing = nan 1 1\nElementType = MET_UCHAR\nElementDataFile = LOCAL\nx' > "$TMP/nan.mha"
+expect_error "NaN spacing" "nan.mha: 'ElementSpacing': expected 3 finite numbers" "$TMP/bad.vdb" "$TMP/nan.mha" "$TMP/bad.vdb"
+printf 'NDims = 3\nDimSize = 1 1 1\nElementType = MET_STRING\nElementDataFile = LOCAL\nx' > "$TMP/type.mha"
+expect_error "element type" "type.mha: unsupported ElementType 'MET_STRING'" "$TMP/bad.vdb" "$TMP/type.mha" "$TMP/bad.vdb"
+head -c 600 "$(grep '^plain/vti-zlib ' "$TMP/fmt.list" | cut -d' ' -f2)" > "$TMP/cut.vti"
+expect_error "truncated vti" "cut.vti: " "$TMP/bad.vdb" "$TMP/cut.vti" "$TMP/bad.vdb"
+dicom=$(grep '^rotated/dicom ' "$TMP/fmt.list" | cut -d' ' -f2)
+if [ -n "$dicom" ]; then
+  cp -r "$dicom" "$TMP/gap" && rm "$TMP/gap/IM0001.dcm"
+  expect_error "missing slice" "gap: slices are not evenly spaced: .* \(a missing slice\?\)" "$TMP/bad.vdb" "$TMP/gap" "$TMP/bad.vdb"
+  cp -r "$dicom" "$TMP/dup" && cp "$TMP/dup/IM0001.dcm" "$TMP/dup/IM0009.dcm"
+  expect_error "duplicated slice" "dup: duplicated slice" "$TMP/bad.vdb" "$TMP/dup" "$TMP/bad.vdb"
+fi
+
+# The real head CT (data/fetch-ct-head.sh) as NRRD, MetaImage (.mhd naming the same raw
+# file) and VTK ImageData (its bytes appended): the same grid.
+HEAD="$SRC/data/ct"
+if [ -f "$HEAD/head.raw" ] && [ -f "$HEAD/head.nhdr" ]; then
+  printf 'ObjectType = Image\nNDims = 3\nDimSize = 256 256 108\nElementSpacing = 0.9570312 0.9570312 1.5\nOffset = 0 0 0\nElementType = MET_SHORT\nBinaryDataByteOrderMSB = False\nElementDataFile = %s\n' "$HEAD/head.raw" > "$TMP/head.mhd"
+  python3 - "$HEAD/head.raw" "$TMP/head.vti" <<'PY2'
+import struct, sys
+raw = open(sys.argv[1], "rb").read()
+x = ('<?xml version="1.0"?>\n<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian" header_type="UInt64">\n'
+     '<ImageData WholeExtent="0 255 0 255 0 107" Origin="0 0 0" Spacing="0.9570312 0.9570312 1.5">\n'
+     '<Piece Extent="0 255 0 255 0 107"><PointData Scalars="hu"><DataArray type="Int16" Name="hu" format="appended" offset="0"/>'
+     '</PointData></Piece></ImageData>\n<AppendedData encoding="raw">_').encode()
+open(sys.argv[2], "wb").write(x + struct.pack("<Q", len(raw)) + raw + b"\n</AppendedData>\n</VTKFile>\n")
+PY2
+  for f in head.nhdr:"$HEAD/head.nhdr" head.mhd:"$TMP/head.mhd" head.vti:"$TMP/head.vti"; do
+    "$TOOLS" import "${f#*:}" "$TMP/${f%%:*}.vdb" --background -1024 --tolerance 200 -q || fail "import the head CT as ${f%%:*}"
+  done
+  "$TOOLS" diff "$TMP/head.nhdr.vdb" "$TMP/head.mhd.vdb" --tolerance 0 > /dev/null || fail "head CT: .mhd differs from .nhdr"
+  "$TOOLS" diff "$TMP/head.nhdr.vdb" "$TMP/head.vti.vdb" --tolerance 0 > /dev/null || fail "head CT: .vti differs from .nhdr"
+else
+  echo "notice: data/ct/head.raw not present (data/fetch-ct-head.sh): the head CT format checks did not run"
+fi
+# Real DICOM (data/fetch-dicom-samples.sh): pydicom's CT series imports with its geometry.
+if [ -d "$SRC/data/dicom/CT5N" ] && grep -q "/dicom " "$TMP/fmt.list"; then
+  "$TOOLS" import "$SRC/data/dicom/CT5N" "$TMP/ct5n.vdb" --background -5000 -q || fail "import the CT5N series"
+  "$TOOLS" info "$TMP/ct5n.vdb" --json | python3 -c '
+import json, sys
+g = json.load(sys.stdin)["grids"][0]
+lo, hi = g["world_bbox"]
+# 16 x 16 x 5 voxels, 0.488281 mm in plane, 2.5 mm apart, the lowest slice at z = -1.2375
+ok = abs(lo[2] - (-1.2375 - 1.25)) < 1e-3 and abs(hi[2] - (8.7625 + 1.25)) < 1e-3 and abs(lo[0] - (-72.2 - 0.244)) < 1e-2
+sys.exit(0 if ok else 1)' || fail "CT5N: world bounds"
+  expect_error "uneven real series" "CT2: slices are not evenly spaced" "$TMP/bad.vdb" "$SRC/data/dicom/CT2" "$TMP/bad.vdb"
+else
+  echo "notice: data/dicom not present (data/fetch-dicom-samples.sh) or no GDCM: the real DICOM checks did not run"
+fi
 
 [ $fails -eq 0 ] || { echo "$fails failure(s)"; exit 1; }
 echo "vdbtools import: all checks passed"

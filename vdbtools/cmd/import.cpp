@@ -1,5 +1,6 @@
-// vdbtools import IN.nrrd|IN.raw -o OUT.vdb (or IN OUT): a scalar volume as a float grid
-// with the volume's own geometry (libvdbtools' import.h).
+// vdbtools import IN -o OUT.vdb (or IN OUT): a scalar volume (NRRD, MetaImage, VTK
+// ImageData, DICOM, raw) as a float grid with the volume's own geometry (libvdbtools'
+// import.h).
 #include "command.h"
 
 #include "field/volume_file.h"
@@ -15,7 +16,7 @@ namespace vdbtools::cmd {
 
 Command addImport(CLI::App& app) {
   struct Args {
-    std::string in, out, grid = fileio::kDensityGrid, type = "uint8", endian = "little";
+    std::string in, out, grid = fileio::kDensityGrid, type = "uint8", endian = "little", array;
     std::vector<int> dims;
     std::vector<double> spacing, origin;
     double background = 0, tolerance = 0, scale = 1, offset = 0;
@@ -24,11 +25,16 @@ Command addImport(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   auto* import = app.add_subcommand(
-      "import", "Write a scalar volume (NRRD, or a headerless raw file described by --dims, "
-                "--type, ...) as an OpenVDB float grid with the volume's own geometry "
-                "(spacing, space directions, origin). Samples equal to the background stay "
-                "inactive, so empty space costs nothing");
-  import->add_option("in", a->in, "Input volume: .nrrd / .nhdr, or a raw file with --dims")->required();
+      "import", "Write a scalar volume (" + field::volumeFormatsText() +
+                    ", or a headerless raw file described by --dims, --type, ...) as an OpenVDB "
+                    "float grid with the volume's own geometry (spacing, directions, origin, in "
+                    "the LPS world frame). Samples equal to the background stay inactive, so "
+                    "empty space costs nothing");
+  import->add_option("in", a->in,
+                     "Input volume: .nrrd / .nhdr, .mha / .mhd, .vti, a DICOM directory or .dcm "
+                     "file, or a raw file with --dims")
+      ->required();
+  import->add_option("--array", a->array, ".vti: the PointData array (default: the active scalars, else the first)");
   addOutput(import, a->out, "Output .vdb file");
   import->add_option("--grid", a->grid, "Name of the grid (default: density)");
   import->add_option("--dims", a->dims, "Raw: NX NY NZ (makes the input a raw file)")->expected(3);
@@ -45,7 +51,10 @@ Command addImport(CLI::App& app) {
   import->add_flag("--half", a->half, "Store as 16-bit floats");
   import->add_flag("--fog", a->fog, "Mark the grid as a fog volume (for densities)");
   import->add_flag("-q,--quiet", a->quiet, "Print nothing on success");
-  import->footer("The grid's transform maps voxel (i, j, k) to the sample's position, so the "
+  import->footer("Formats: " + field::volumeFormatsText() +
+                 ", raw (--dims). DICOM values are rescaled (Hounsfield units for CT); slices "
+                 "are ordered along the slice normal. The grid's transform maps voxel (i, j, "
+                 "k) to the sample's position (rotated and flipped axes included), so the "
                  "file renders and imports (Blender) where the header places it. Exit status: "
                  "0 success, 1 error (no output file is left behind).");
   return {import, [a, import] {
@@ -71,9 +80,12 @@ Command addImport(CLI::App& app) {
               if (!a->origin.empty()) L.origin = {a->origin[0], a->origin[1], a->origin[2]};
               L.headerBytes = a->header;
               io.raw = L;
-            } else if (!field::isNrrdPath(a->in)) {
-              throw std::runtime_error(a->in + ": not a .nrrd/.nhdr file; describe a raw file with --dims NX NY NZ --type T");
+            } else if (!field::isVolumePath(a->in)) {
+              throw std::runtime_error(a->in + ": not a volume file this tool knows (" +
+                                       field::volumeFormatsText() +
+                                       "); describe a raw file with --dims NX NY NZ --type T");
             }
+            io.array = a->array;
             vdbtools::ImportResult r = vdbtools::importVolume(a->in, a->out, io);
             if (!a->quiet)
               std::fprintf(stderr,

@@ -1,3 +1,5 @@
+// vdbtools import (import.h): a volume file read by libfield, written as a float grid
+// whose affine transform is the volume's index-to-world map.
 #include "vdbtools/import.h"
 
 #include "fileio/output_path.h"
@@ -14,7 +16,9 @@ ImportResult importVolume(const std::string& inPath, const std::string& outPath,
                           const ImportOptions& o) {
   fileio::checkVdbWritable(outPath);  // before reading a large file
   fileio::checkNotAnInput(outPath, {inPath});
-  field::VolumeData v = o.raw ? field::readRaw(inPath, *o.raw) : field::readNrrd(inPath);
+  field::VolumeData v = o.raw ? field::readRaw(inPath, *o.raw)
+                       : !o.array.empty() ? field::readVtkImageData(inPath, o.array)
+                                          : field::readVolume(inPath);
   if (!std::isfinite(o.scale) || !std::isfinite(o.offset) || !std::isfinite(o.background) ||
       !(o.tolerance >= 0))
     throw field::VolumeFileError(inPath + ": --scale, --offset and --background must be finite "
@@ -57,6 +61,8 @@ ImportResult importVolume(const std::string& inPath, const std::string& outPath,
   grid->setSaveFloatAsHalf(o.half);
   grid->insertMeta("source_file", openvdb::StringMetadata(inPath));
   grid->insertMeta("source_sample_type", openvdb::StringMetadata(v.sampleType));
+  if (!v.orientation.empty())  // as the file said it; the transform is in LPS already
+    grid->insertMeta("source_orientation", openvdb::StringMetadata(v.orientation));
   if (o.scale != 1.0 || o.offset != 0.0) {
     grid->insertMeta("value_scale", openvdb::DoubleMetadata(o.scale));
     grid->insertMeta("value_offset", openvdb::DoubleMetadata(o.offset));

@@ -1,5 +1,6 @@
-// Loading datasets named in a scene (`volume("file", ...)`): NRRD and raw volumes are
-// built in; other formats (OpenVDB grids, images) register a loader for their file
+// Loading datasets named in a scene (`volume("file", ...)`): the volume files of
+// volume_file.h (NRRD, MetaImage, VTK ImageData, DICOM: a directory is a DICOM series)
+// and raw volumes are built in; other formats (OpenVDB grids, images) register a loader for their file
 // extension at start-up, so libfield itself stays free of OpenVDB and image libraries.
 #pragma once
 #include "field/dataset.h"
@@ -14,7 +15,8 @@ namespace field {
 struct DatasetOptions {
   Interpolation interp = Interpolation::Trilinear;
   double outside = 0.0;
-  std::string grid;         // OpenVDB: the grid name ("" = density, else the first float grid)
+  std::string grid;         // OpenVDB: the grid name ("" = density, else the first float grid);
+                            // .vti: the PointData array ("" = the active, else the first)
   bool raw = false;         // a headerless raw file described by `layout`
   RawLayout layout;
   // Where a loader reports what it repaired, one line each (a .vdb grid's NaN or inf

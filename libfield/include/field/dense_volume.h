@@ -29,6 +29,10 @@ struct VolumeData {
   std::vector<float> values;  // x fastest: values[i + nx*(j + ny*k)]
   std::string path;           // for messages
   std::string sampleType;     // as stored in the file ("uint8", "int16", ...)
+  // What the file says about its anatomical frame, as written (NRRD's `space`,
+  // MetaImage's AnatomicalOrientation, "LPS" for DICOM); recorded only: `geometry` is
+  // already in the world frame (LPS, see volume_file.h).
+  std::string orientation;
 };
 
 class DenseVolume final : public Dataset {

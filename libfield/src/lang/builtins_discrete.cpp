@@ -1,5 +1,5 @@
 // The discrete fields' entries in the builtin table: volume("file", ...) (a dataset:
-// NRRD, raw, or a registered format such as .vdb, reconstructed at p or at the point
+// NRRD, MetaImage, VTK ImageData, DICOM, raw, or a registered format such as .vdb, reconstructed at p or at the point
 // `at`, as a scalar, or a vec3 for vector grids), image("photo.png", ...) and
 // images("fire_%03d.png", first = 1, count = 24, ...) (see docs/scene-language.md,
 // "Images and image sequences"). Each dataset is read once per file and options.
@@ -117,7 +117,7 @@ Value imageCall(Call& call) {
   return rgb ? Value::vec(comps[0], comps[1], comps[2]) : Value::scalar(comps[0]);
 }
 
-// volume("file", ...): a dataset (NRRD, raw, or a registered format such as .vdb)
+// volume("file", ...): a dataset (a volume file, raw, or a registered format such as .vdb)
 // reconstructed at p (or at the point `at`), as a scalar, or a vec3 for vector grids.
 Value volume(Call& call) {
   const Expr& e = call.e;
@@ -163,8 +163,9 @@ Value volume(Call& call) {
       Vec3 s = v.type == Type::Scalar
                    ? Vec3(1, 1, 1) * call.el.constScalar(*t->second, sc, "'spacing'")
                    : call.el.constVec(*t->second, sc, "'spacing'");
-      if (!(s.x > 0 && s.y > 0 && s.z > 0))
-        throw SceneError(t->second->loc, "spacing must be positive");
+      // A negative spacing flips its axis (as vdbtools import --spacing does).
+      if (!(std::isfinite(s.x) && std::isfinite(s.y) && std::isfinite(s.z) && s.x != 0 && s.y != 0 && s.z != 0))
+        throw SceneError(t->second->loc, "spacing must be finite and non-zero (a negative one flips its axis)");
       o.layout.spacing = {s.x, s.y, s.z};
     }
     if (auto t = a.named.find("origin"); t != a.named.end()) {
