@@ -79,10 +79,10 @@ size_t sampleCount(const std::string& path, const std::array<long long, 3>& dims
 }
 
 std::string inflateExactly(const std::string& path, const unsigned char* src, size_t n,
-                           size_t expected, const std::string& what) {
+                           size_t expected, const std::string& what, const std::string& kind) {
   // zlib's deflate never does better than about 1032:1.
   if (expected / 1032 > n + 64)
-    fail(path, std::to_string(n) + " bytes of compressed data cannot hold " +
+    fail(path, std::to_string(n) + " bytes of " + kind + " data cannot hold " +
                    std::to_string(expected) + " bytes" + what);
   z_stream zs{};
   if (inflateInit2(&zs, 15 + 32) != Z_OK) fail(path, "zlib initialisation failed");
@@ -111,7 +111,7 @@ std::string inflateExactly(const std::string& path, const unsigned char* src, si
     const size_t produced = size_t(zs.total_out);
     if (produced > expected) {
       inflateEnd(&zs);
-      fail(path, "compressed data inflates to more than the expected " + std::to_string(expected) +
+      fail(path, kind + " data inflates to more than the expected " + std::to_string(expected) +
                      " bytes" + what);
     }
     if (rc == Z_STREAM_END) break;
@@ -119,15 +119,15 @@ std::string inflateExactly(const std::string& path, const unsigned char* src, si
     std::string msg = zs.msg ? zs.msg : "";
     inflateEnd(&zs);
     if (rc == Z_BUF_ERROR && zs.avail_in == 0 && fed == n)
-      fail(path, "truncated compressed data: " + std::to_string(produced) + " bytes, expected " +
+      fail(path, "truncated " + kind + " data: " + std::to_string(produced) + " bytes, expected " +
                      std::to_string(expected) + what);
-    fail(path, "corrupt compressed data (" + (msg.empty() ? std::string("inflate failed") : msg) +
+    fail(path, "corrupt " + kind + " data (" + (msg.empty() ? std::string("inflate failed") : msg) +
                    ")" + what);
   }
   const size_t produced = size_t(zs.total_out);
   inflateEnd(&zs);
   if (produced != expected)
-    fail(path, "compressed data inflates to " + std::to_string(produced) + " bytes, expected " +
+    fail(path, kind + " data inflates to " + std::to_string(produced) + " bytes, expected " +
                    std::to_string(expected) + what);
   return out;
 }

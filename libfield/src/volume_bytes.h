@@ -37,9 +37,11 @@ size_t sampleCount(const std::string& path, const std::array<long long, 3>& dims
 
 // zlib or gzip data inflated to exactly `expected` bytes: a stream that does not
 // inflate, ends early or holds more is an error. Data too short to hold `expected`
-// bytes at zlib's best ratio is refused before anything is allocated.
+// bytes at zlib's best ratio is refused before anything is allocated. Messages say
+// "corrupt <kind> data", "truncated <kind> data" ("gzip", "compressed") and end in what.
 std::string inflateExactly(const std::string& path, const unsigned char* src, size_t n,
-                           size_t expected, const std::string& what);
+                           size_t expected, const std::string& what,
+                           const std::string& kind = "compressed");
 
 // count samples of `type` at p (count * typeSize(type) bytes), as floats; a non-finite
 // sample is an error naming its index.

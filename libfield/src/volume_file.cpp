@@ -203,7 +203,7 @@ VolumeData readNrrd(const std::string& path) {
   } else if (encoding == "gzip" || encoding == "gz") {
     const size_t skip = byteSkip > 0 ? size_t(byteSkip) : 0;
     data = inflateExactly(dataPath, reinterpret_cast<const unsigned char*>(data.data()), data.size(),
-                          need_ + skip, what);
+                          need_ + skip, what, "gzip");
     data.erase(0, skip);
   } else if (encoding == "ascii" || encoding == "text" || encoding == "txt") {
     std::istringstream ss(data);
