@@ -1,11 +1,12 @@
 // The volume readers against one written volume (support/marker_volume.h): NRRD (LPS
 // and RAS), MetaImage (.mha raw and compressed, .mhd + .raw), VTK ImageData (ascii,
 // base64, zlib, appended raw and base64) and DICOM (a GDCM-written series), each in an
-// axis-aligned, a flipped and a rotated geometry. Every reader must put every sample,
-// the two markers included, at the world position computed from the header that was
-// written, with its value; scenes' volume("...") reads them too. Bad input (truncated,
-// corrupt compressed streams, absurd sizes, NaN in header numbers, missing or
-// duplicated slices, ...) gives a VolumeFileError naming the file.
+// axis-aligned, a flipped, a rotated and a sagittal geometry. Every reader must put
+// every sample, the two markers included, at the world position computed from the
+// header that was written, with its value; scenes' volume("...") reads them too. Bad
+// input (truncated, corrupt compressed streams, absurd sizes, NaN in header numbers,
+// ...) gives a VolumeFileError naming the file; DICOM's own faults are in
+// test_dicom.cpp.
 #include "field/dataset_loader.h"
 #include "field/dense_volume.h"
 #include "field/scene.h"
@@ -86,7 +87,7 @@ void expectError(const std::function<void()>& read, const std::string& file, con
 
 TEST(VolumeFormats, EveryReaderPutsTheMarkersAtTheSameWorldPositions) {
   const auto files = writeAllMarkerVolumes((dir() / "all").string());
-  ASSERT_GE(files.size(), 30u);
+  ASSERT_GE(files.size(), 40u);
   for (const auto& [label, path] : files) {
     const MarkerGeometry g = markerGeometry(label.substr(0, label.find('/')));
     if (label.find("dicom") != std::string::npos && !dicomSupported()) continue;

@@ -66,6 +66,12 @@ MarkerGeometry markerGeometry(const std::string& name) {
     R[2][0] -= s * u[1]; R[2][1] += s * u[0];
     for (int k = 0; k < 3; ++k)
       for (int r = 0; r < 3; ++r) g.axis[k][r] = R[r][k] * sp[k];
+  } else if (name == "sagittal") {
+    // Rows along +y, columns down -z, slices along +x: the slice normal (row x column)
+    // is -x, and every slice has the same z.
+    g.axis[0] = {0, sp[0], 0};
+    g.axis[1] = {0, 0, -sp[1]};
+    g.axis[2] = {sp[2], 0, 0};
   } else if (name != "plain") {
     throw std::invalid_argument("unknown marker geometry " + name);
   }
@@ -73,7 +79,7 @@ MarkerGeometry markerGeometry(const std::string& name) {
 }
 
 const std::vector<std::string>& markerGeometries() {
-  static const std::vector<std::string> names = {"plain", "flipped", "rotated"};
+  static const std::vector<std::string> names = {"plain", "flipped", "rotated", "sagittal"};
   return names;
 }
 

@@ -1,7 +1,8 @@
 // Test support: one small volume with asymmetric markers, written in every format the
 // volume readers take (NRRD, MetaImage .mha raw / compressed, .mhd + .raw, VTK
 // ImageData ascii / base64 / zlib / appended raw / appended base64, a DICOM series
-// through GDCM's own writer), in three geometries (axis-aligned, flipped, rotated).
+// through GDCM's own writer), in four geometries (axis-aligned, flipped, rotated,
+// sagittal).
 // Values and world positions are known analytically, so each reader is checked against
 // what was written, not against another reader. No OpenVDB. Built into the test
 // library fieldvol_test_volumes (tests/CMakeLists.txt), also used by the CLI checks
@@ -19,7 +20,7 @@ constexpr int kMx = 7, kMy = 5, kMz = 4;
 double markerValue(int i, int j, int k);
 
 struct MarkerGeometry {
-  std::string name;  // "plain", "flipped", "rotated"
+  std::string name;  // "plain", "flipped", "rotated", "sagittal"
   std::array<double, 3> origin{10, -20, 30};
   // axis[k]: the world step of index k (spacing times direction), in LPS.
   std::array<std::array<double, 3>, 3> axis{};
@@ -28,7 +29,9 @@ struct MarkerGeometry {
   std::array<double, 3> direction(int k) const;   // axis[k] / |axis[k]|
 };
 // "plain": spacing (0.5, 0.75, 1.25) along +x, +y, +z; "flipped": the x axis reversed
-// (left-handed index axes); "rotated": the plain axes turned 30 degrees about (1, 2, 2) / 3.
+// (left-handed index axes); "rotated": the plain axes turned 30 degrees about
+// (1, 2, 2) / 3; "sagittal": rows along +y, columns down -z, slices along +x (the DICOM
+// slice normal is -x, and every slice has the same z).
 MarkerGeometry markerGeometry(const std::string& name);
 const std::vector<std::string>& markerGeometries();
 
