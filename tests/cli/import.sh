@@ -71,8 +71,8 @@ cmp -s "$SRC/data/volumes/tooth.nrrd" "$TMP/self.nrrd" || fail "import onto its 
 # RAS), MetaImage (.mha, compressed .mha, .mhd + .raw), VTK ImageData (ascii, base64,
 # zlib, appended raw / base64) and DICOM (a GDCM-written series), each axis-aligned,
 # flipped and rotated. Every one imports; the imports have the grid (vdbtools diff
-# resamples where the index order differs: DICOM sorts its slices along the normal) and
-# the world bounds of the NRRD of their geometry; a scene's volume("...") of each
+# resamples where the index order differs: DICOM sorts its slices along the normal) of
+# the NRRD of their geometry and the analytic world bounds; a scene's volume("...") of each
 # reader voxelises alike.
 WRITER="$1/fieldvol_write_volumes"
 "$WRITER" "$TMP/fmt" > "$TMP/fmt.list" || fail "fieldvol_write_volumes"
@@ -99,24 +99,27 @@ while read -r label path; do
   "$TOOLS" diff "$TMP/fmt/$geo-nrrd.vdb" "$TMP/fmt/$geo-$fmt.vdb" --tolerance 0.01 > "$TMP/diff.txt" 2>&1 ||
     { fail "$label: its grid differs from the NRRD's"; cat "$TMP/diff.txt"; }
 done < "$TMP/fmt.list"
-# World bounds of the rotated and flipped imports: those of the NRRD (info --json).
+# World bounds of the rotated and flipped imports (info --json): those computed from the
+# headers written (fieldvol_write_volumes' bounds.txt).
 for f in rotated-nrrd rotated-mha-zlib rotated-vti-appended-base64 rotated-dicom flipped-nrrd flipped-mhd flipped-vti-zlib flipped-dicom; do
   [ -s "$TMP/fmt/$f.vdb" ] && { "$TOOLS" info "$TMP/fmt/$f.vdb" --json > "$TMP/fmt/$f.json" || fail "info $f"; }
 done
-python3 - "$TMP/fmt" <<'PY2' || fail "world bounds differ from the NRRD's"
+python3 - "$TMP/fmt" <<'PY2' || fail "world bounds differ from the analytic ones"
 import json, os, sys
 d = sys.argv[1]
 def box(name):
     return json.load(open(os.path.join(d, name + ".json")))["grids"][0]["world_bbox"]
 bad = 0
-for geo, fmts in (("rotated", ("mha-zlib", "vti-appended-base64", "dicom")), ("flipped", ("mhd", "vti-zlib", "dicom"))):
-    ref = box(geo + "-nrrd")
+analytic = {l.split()[0]: [list(map(float, l.split()[1:4])), list(map(float, l.split()[4:7]))]
+            for l in open(os.path.join(d, "bounds.txt"))}
+for geo, fmts in (("rotated", ("nrrd", "mha-zlib", "vti-appended-base64", "dicom")), ("flipped", ("nrrd", "mhd", "vti-zlib", "dicom"))):
+    ref = analytic[geo]
     for f in fmts:
         if not os.path.exists(os.path.join(d, geo + "-" + f + ".json")):
             continue
         b = box(geo + "-" + f)
         if any(abs(x - y) > 1e-4 for pa, pb in zip(ref, b) for x, y in zip(pa, pb)):
-            print(geo, f, "world bbox", b, "expected", ref)
+            print(geo, f, "world bbox", b, "expected (from the header written)", ref)
             bad += 1
 sys.exit(1 if bad else 0)
 PY2
