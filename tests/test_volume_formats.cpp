@@ -57,15 +57,8 @@ void expectMarkerVolume(const VolumeData& v, const MarkerGeometry& g, const std:
   double lo[3], hi[3];
   DenseVolume nearest(v, Interpolation::Nearest);
   nearest.bounds(lo, hi);
-  double alo[3] = {INFINITY, INFINITY, INFINITY}, ahi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (int c = 0; c < 8; ++c) {
-    // corners of the index box widened by half a sample (the nearest support)
-    const auto w = g.world(c & 1 ? kMx - 0.5 : -0.5, c & 2 ? kMy - 0.5 : -0.5, c & 4 ? kMz - 0.5 : -0.5);
-    for (int r = 0; r < 3; ++r) {
-      alo[r] = std::min(alo[r], w[r]);
-      ahi[r] = std::max(ahi[r], w[r]);
-    }
-  }
+  double alo[3], ahi[3];
+  g.worldBox(0.5, alo, ahi);  // the nearest reconstruction's support
   for (int r = 0; r < 3; ++r) {
     EXPECT_NEAR(lo[r], alo[r], 1e-6) << "axis " << r;
     EXPECT_NEAR(hi[r], ahi[r], 1e-6) << "axis " << r;

@@ -4,6 +4,7 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -35,6 +36,19 @@ std::array<double, 3> MarkerGeometry::world(double i, double j, double k) const 
   std::array<double, 3> w;
   for (int c = 0; c < 3; ++c) w[c] = origin[c] + i * axis[0][c] + j * axis[1][c] + k * axis[2][c];
   return w;
+}
+void MarkerGeometry::worldBox(double pad, double lo[3], double hi[3]) const {
+  for (int r = 0; r < 3; ++r) {
+    lo[r] = INFINITY;
+    hi[r] = -INFINITY;
+  }
+  for (int c = 0; c < 8; ++c) {
+    const auto w = world(c & 1 ? kMx - 1 + pad : -pad, c & 2 ? kMy - 1 + pad : -pad, c & 4 ? kMz - 1 + pad : -pad);
+    for (int r = 0; r < 3; ++r) {
+      lo[r] = std::min(lo[r], w[r]);
+      hi[r] = std::max(hi[r], w[r]);
+    }
+  }
 }
 double MarkerGeometry::spacing(int k) const {
   const auto& a = axis[k];

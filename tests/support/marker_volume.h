@@ -25,6 +25,9 @@ struct MarkerGeometry {
   // axis[k]: the world step of index k (spacing times direction), in LPS.
   std::array<std::array<double, 3>, 3> axis{};
   std::array<double, 3> world(double i, double j, double k) const;
+  // The world box of the index box [-pad, n - 1 + pad] per axis (pad 0.5: the extent
+  // of the voxels, as `vdbtools info` reports it and nearest reconstruction supports).
+  void worldBox(double pad, double lo[3], double hi[3]) const;
   double spacing(int k) const;                    // |axis[k]|
   std::array<double, 3> direction(int k) const;   // axis[k] / |axis[k]|
 };

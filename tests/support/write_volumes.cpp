@@ -5,8 +5,6 @@
 // `vdbtools info` reports as world_bbox). A test tool, not installed.
 #include "support/marker_volume.h"
 
-#include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <exception>
 #include <fstream>
@@ -20,17 +18,10 @@ int main(int argc, char** argv) {
     for (const auto& [label, path] : testsupport::writeAllMarkerVolumes(argv[1]))
       std::printf("%s %s\n", label.c_str(), path.c_str());
     std::ofstream bounds(std::string(argv[1]) + "/bounds.txt");
-    using testsupport::kMx, testsupport::kMy, testsupport::kMz;
     for (const std::string& name : testsupport::markerGeometries()) {
       const testsupport::MarkerGeometry g = testsupport::markerGeometry(name);
-      double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-      for (int c = 0; c < 8; ++c) {
-        const auto w = g.world(c & 1 ? kMx - 0.5 : -0.5, c & 2 ? kMy - 0.5 : -0.5, c & 4 ? kMz - 0.5 : -0.5);
-        for (int r = 0; r < 3; ++r) {
-          lo[r] = std::min(lo[r], w[r]);
-          hi[r] = std::max(hi[r], w[r]);
-        }
-      }
+      double lo[3], hi[3];
+      g.worldBox(0.5, lo, hi);
       char line[256];
       std::snprintf(line, sizeof line, "%s %.9g %.9g %.9g %.9g %.9g %.9g\n", name.c_str(), lo[0], lo[1], lo[2],
                     hi[0], hi[1], hi[2]);
