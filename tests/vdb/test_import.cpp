@@ -1,7 +1,8 @@
-// vdbtools import: NRRD and raw volumes written as OpenVDB grids keep their values,
-// orientation and spacing (checked against the volume read directly, through the same
-// dataset interface the scenes use), stay sparse where the scan is empty, and refuse
-// bad input without leaving an output file.
+// vdbtools import: NRRD, raw, MetaImage and DICOM volumes written as OpenVDB grids keep
+// their values, orientation (rotated and flipped axes included) and spacing (checked
+// against the volume read directly, through the same dataset interface the scenes
+// use), stay sparse where the scan is empty, and refuse bad input without leaving an
+// output file.
 #include "field/dense_volume.h"
 #include "field/vdb_dataset.h"
 #include "field/volume_file.h"
@@ -9,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/marker_volume.h"
 #include "support/temp_file.h"
 
 #include <filesystem>
@@ -99,4 +101,40 @@ TEST(Import, BadInputLeavesNoOutput) {
   EXPECT_FALSE(fs::exists(out));
   EXPECT_THROW(vdbtools::importVolume(raw, "/nonexistent-dir/x.vdb", o), std::runtime_error);
   fs::remove(raw);
+}
+
+TEST(Import, RotatedAndFlippedVolumesKeepTheirGeometryInTheGridTransform) {
+  // The marker volume (support/marker_volume.h) as MetaImage and DICOM: the grid
+  // samples what the volume read directly samples, everywhere (the affine transform
+  // carries the rotation and the mirror image), and the markers sit where the header
+  // put them.
+  const std::string dir = testsupport::tempPath("import_markers");
+  fs::create_directories(dir);
+  for (const std::string& geo : {std::string("rotated"), std::string("flipped")}) {
+    const testsupport::MarkerGeometry g = testsupport::markerGeometry(geo);
+    std::vector<std::string> inputs = {testsupport::writeMarkerMeta(dir, geo, g, testsupport::MetaKind::MhaCompressed)};
+    if (dicomSupported()) inputs.push_back(testsupport::writeMarkerDicom(dir, geo + "-dicom", g));
+    for (const std::string& in : inputs) {
+      const std::string out = tmp(geo + ".vdb");
+      vdbtools::ImportOptions o;
+      o.background = -5000;
+      vdbtools::importVolume(in, out, o);
+      DatasetOptions dopt;
+      auto grid = loadVdbDataset(out, dopt)[0];
+      DenseVolume ref(readVolume(in), Interpolation::Trilinear, -5000);
+      const auto m1 = g.world(1, 1, 1), m2 = g.world(5, 3, 2);
+      EXPECT_NEAR(grid->sample(m1[0], m1[1], m1[2]), 3000, 1e-3) << in;
+      EXPECT_NEAR(grid->sample(m2[0], m2[1], m2[2]), -1024, 1e-3) << in;
+      double lo[3], hi[3];
+      g.worldBox(0, lo, hi);
+      std::mt19937 rng(5);
+      std::uniform_real_distribution<double> ux(lo[0], hi[0]), uy(lo[1], hi[1]), uz(lo[2], hi[2]);
+      for (int n = 0; n < 500; ++n) {
+        double x = ux(rng), y = uy(rng), z = uz(rng);
+        ASSERT_NEAR(grid->sample(x, y, z), ref.sample(x, y, z), 1e-2) << in << " at " << x << " " << y << " " << z;
+      }
+      fs::remove(out);
+    }
+  }
+  fs::remove_all(dir);
 }
