@@ -38,10 +38,10 @@ Command addImport(CLI::App& app) {
   addOutput(import, a->out, "Output .vdb file");
   import->add_option("--grid", a->grid, "Name of the grid (default: density)");
   import->add_option("--dims", a->dims, "Raw: NX NY NZ (makes the input a raw file)")->expected(3);
-  import->add_option("--type", a->type, "Raw: int8, uint8, int16, uint16, int32, uint32, float, double (default uint8)");
+  import->add_option("--type", a->type, "Raw: int8, uint8, int16, uint16, int32, uint32, int64, uint64, float, double (default uint8)");
   import->add_option("--endian", a->endian, "Raw: little or big (default little)")
       ->check(CLI::IsMember({"little", "big"}));
-  import->add_option("--spacing", a->spacing, "Raw: SX SY SZ sample spacing (default 1 1 1)")->expected(3);
+  import->add_option("--spacing", a->spacing, "Raw: SX SY SZ sample spacing, non-zero; a negative one flips its axis (default 1 1 1)")->expected(3);
   import->add_option("--origin", a->origin, "Raw: X Y Z of the first sample (default 0 0 0)")->expected(3);
   import->add_option("--header", a->header, "Raw: bytes to skip at the start of the file");
   import->add_option("--background", a->background, "Value of inactive voxels (default 0)");
