@@ -36,7 +36,9 @@ target_include_directories(fieldvol_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(fieldvol_tests PRIVATE
   FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-gtest_discover_tests(fieldvol_tests DISCOVERY_TIMEOUT 60)
+# Sanitizer builds: leaks in third-party code (GDCM's JPEG-LS codec) are suppressed.
+set(FIELDVOL_TEST_ENV "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/cmake/lsan-suppressions.txt")
+gtest_discover_tests(fieldvol_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${FIELDVOL_TEST_ENV}")
 
 # Tests of the voxeliser (OpenVDB) live in their own binary so the core tests do not
 # pull OpenVDB headers.
@@ -50,7 +52,7 @@ if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
   target_compile_definitions(fieldvol_vdb_tests PRIVATE
     FIELDVOL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(fieldvol_vdb_tests DISCOVERY_TIMEOUT 120)
+  gtest_discover_tests(fieldvol_vdb_tests DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "${FIELDVOL_TEST_ENV}")
 endif()
 
 # End-to-end checks of the command-line tools (exit codes, messages, no output files).
@@ -60,5 +62,6 @@ foreach(script ${FIELDVOL_CLI_TESTS})
   add_test(NAME cli.${name}
     COMMAND bash ${script} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR})
   # 77: a peer the script needs (blender, vdb_render) is not installed.
-  set_tests_properties(cli.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  set_tests_properties(cli.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
+    ENVIRONMENT "${FIELDVOL_TEST_ENV}")
 endforeach()
