@@ -471,6 +471,14 @@ TEST(RegionPrograms, RegionsEncloseLikeTheWholeProgramAtTheCostOfWhatReachesThem
   RegionPrograms rp(prog, whole, 4);
   EXPECT_EQ(&rp.whole(), &rp.find(Box{{-2, 0, 0}, {0, 0, 0}}))
       << "a box outside the octree gets the whole program";
+  // A point outside (a grid sampler asks the live fields anywhere): the whole tape.
+  ASSERT_NE(rp.at(5.f, 0.f, 0.f).tape, nullptr);
+  EXPECT_EQ(&rp.at(5.f, 0.f, 0.f), &rp.whole());
+  // Points in the loose margin outside the box, and anywhere inside: a region with a tape.
+  for (int i = 0; i < 4000; ++i) {
+    std::uniform_real_distribution<float> m(-1.6f, 1.6f);
+    ASSERT_NE(rp.at(m(rng), m(rng), m(rng)).tape, nullptr) << i;
+  }
   EXPECT_LT(rp.meanLeafSize(), 0.25 * double(prog.size()));
   IntervalEvaluator full(prog), part(prog);
   Tape fullTape = Tape::compile(prog);

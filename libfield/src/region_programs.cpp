@@ -4,7 +4,7 @@ namespace field {
 
 RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth,
                                const RegionPrograms* support)
-    : depth_(depth < 0 ? 0 : depth) {
+    : core_(box), depth_(depth < 0 ? 0 : depth) {
   for (int a = 0; a < 3; ++a) {  // the root's loose box: `box` is its core
     const double e = kLoose * (box.hi[a] - box.lo[a]);
     box_.lo[a] = box.lo[a] - e;
@@ -56,10 +56,12 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
     }
     level.swap(next);
   }
-  // Tapes for the regions of the leaves (points always reach a leaf).
+  // Tapes for the regions of the leaves and the root (at() reaches a leaf, or the root for
+  // a point outside the box).
   for (Node& n : nodes_) {
-    if (n.firstChild >= 0 || n.region->tape) continue;
+    if ((n.firstChild >= 0 && &n != &nodes_[0]) || n.region->tape) continue;
     n.region->tape = std::make_unique<Tape>(Tape::compile(n.region->program));
+    if (n.firstChild >= 0) continue;
     meanLeafSize_ += double(n.region->program.size());
     ++leaves_;
   }
@@ -109,7 +111,11 @@ const RegionPrograms::Region& RegionPrograms::find(const Box& b) const {
 }
 
 const RegionPrograms::Region& RegionPrograms::at(float x, float y, float z) const {
+  // Inside the root's core a point is inside the core of the child it picks, at every
+  // level, so it reaches a leaf; elsewhere (a margin, or outside) it gets the root.
   const double p[3] = {x, y, z};
+  for (int a = 0; a < 3; ++a)
+    if (!(p[a] >= core_.lo[a] && p[a] <= core_.hi[a])) return *nodes_[0].region;
   return find(Box{{p[0], p[1], p[2]}, {p[0], p[1], p[2]}});
 }
 

@@ -39,7 +39,7 @@ class RegionPrograms {
  public:
   struct Region {
     Program program;
-    std::unique_ptr<Tape> tape;  // for the regions of leaves (those at() returns)
+    std::unique_ptr<Tape> tape;  // for the regions at() returns: leaves and the root
     explicit Region(Program p) : program(std::move(p)) {}
   };
 
@@ -51,7 +51,8 @@ class RegionPrograms {
   // The region to evaluate inside `b`: the deepest node holding it (the root, with the
   // whole program, when `b` is not inside the octree's box).
   const Region& find(const Box& b) const;
-  // The same for one point: always a leaf, whose tape is set.
+  // The same for one point: a leaf, or the root for a point outside the box; its tape
+  // is set.
   const Region& at(float x, float y, float z) const;
 
   const Region& whole() const { return *nodes_[0].region; }
@@ -69,7 +70,8 @@ class RegionPrograms {
   static Box looseChild(const Box& parentLoose, int i);
 
   std::vector<Node> nodes_;
-  Box box_;  // the root's loose box
+  Box core_;  // the box given: the root's core
+  Box box_;   // the root's loose box
   int depth_;
   double meanLeafSize_ = 0;
   size_t leaves_ = 0;
