@@ -10,6 +10,7 @@ add_library(voxel STATIC
   src/density_topology.cpp
   src/density_values.cpp
   src/attributes.cpp
+  src/attribute_apron.cpp
   src/grid_assembly.cpp
   src/file_metadata.cpp
   src/reporting.cpp

@@ -1,4 +1,5 @@
-// The density mapping and the name look-ups of the grid contract (grid_contract.h).
+// The density mapping and the name look-ups (view grids, which aprons are extrapolated)
+// of the grid contract (grid_contract.h).
 #include "fileio/grid_contract.h"
 
 #include <cmath>
@@ -9,6 +10,10 @@ int viewGridIndex(const std::string& name) {
   for (int c = 0; c < kNumViewGrids; ++c)
     if (name == kViewGrids[c]) return c;
   return -1;
+}
+
+bool apronExtrapolated(const std::string& name) {
+  return name != kDensityGrid && name != kGeometryGrid && viewGridIndex(name) < 0;
 }
 
 double opacityToDensity(double opacity, double delta) {

@@ -189,7 +189,10 @@ TEST(Voxelize, SupportHasNoMissingVoxels) {
                 openvdb::Coord n = c.offsetBy(di, dj, dk);
                 ASSERT_TRUE(cacc.isValueOn(n)) << n;
                 ASSERT_TRUE(tacc.isValueOn(n)) << n;
-                EXPECT_NEAR(cacc.getValue(n)[0], 0.5 + 0.4 * n[0] * h, 1e-5);
+                // Matter holds the field; the apron (density 0) a mean of its
+                // neighbours in matter (test_attribute_apron.cpp), within 0.4 h of it.
+                const bool matter = dacc.getValue(n) > 0.f;
+                EXPECT_NEAR(cacc.getValue(n)[0], 0.5 + 0.4 * n[0] * h, matter ? 1e-5 : 0.4 * h + 1e-5);
                 EXPECT_NEAR(cacc.getValue(n)[1], field::attributeDefault("green"), 1e-6);
               }
         } else if (o <= 0) {

@@ -1,7 +1,10 @@
 // The grids of the field plan (grid_assembly.h): step 4 of the voxeliser.
 #include "grid_assembly.h"
 
+#include "attribute_apron.h"
 #include "attributes.h"
+
+#include "fileio/grid_contract.h"
 
 #include <openvdb/tools/Morphology.h>
 
@@ -32,8 +35,10 @@ AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Pt
         openvdb::tools::dilateActiveValues(*support, 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
                                            openvdb::tools::PRESERVE_TILES);
       }
+      const bool extrapolate = fileio::apronExtrapolated(p.name);
       if (p.kind == Plan::Color) {
         auto r = buildColorAttribute(p.spec, *support, geo, opt.tileTolerance, nans, opt);
+        if (extrapolate) extrapolateApron(*r.tree, *density);
         auto g = openvdb::Vec3SGrid::create(r.tree);
         g->setVectorType(openvdb::VEC_INVARIANT);
         gs.type = "vec3s";
@@ -42,12 +47,16 @@ AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Pt
         grid = g;
       } else {
         auto r = buildFloatAttribute(p.spec, *support, geo, opt.tileTolerance, nans, opt);
+        if (extrapolate) extrapolateApron(*r.tree, *density);
         auto g = openvdb::FloatGrid::create(r.tree);
         gs.type = "float";
         gs.evaluations = r.evaluations;
         out.intervals += r.intervals;
         grid = g;
       }
+      grid->insertMeta(fileio::kMetaAttributeApron,
+                       openvdb::StringMetadata(extrapolate ? fileio::kApronExtrapolated
+                                                           : fileio::kApronField));
     }
     grid->setName(p.name);
     grid->setTransform(xform);

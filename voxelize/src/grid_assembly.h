@@ -2,7 +2,9 @@
 // on one transform (private to voxelize/src). The density as a FOG_VOLUME; the colour
 // and the other attributes (attributes.h) on the attribute support: the density
 // topology (tiles included) dilated by one voxel (26-neighbourhood, tiles preserved),
-// so trilinear interpolation never reads an unsampled voxel.
+// so trilinear interpolation never reads an unsampled voxel; their apron extrapolated
+// from matter (attribute_apron.h) except for the geometry and the view grids, each
+// grid's choice in its metadata (fileio/grid_contract.h, kMetaAttributeApron).
 #pragma once
 #include "field_plan.h"
 #include "lattice.h"

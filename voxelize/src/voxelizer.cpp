@@ -29,6 +29,10 @@
 //     interval-checked for constancy (else split down to leaves); its leaves are grouped
 //     by 64^3 block, the programs are shortened per block and per leaf, constant leaves
 //     need no samples, and other leaves are evaluated at their active voxels only.
+//     Then the apron (the support's voxels outside matter) of the colour and of every
+//     attribute but the geometry is set to the density-weighted mean of its neighbours
+//     in matter (attribute_apron.h), in parallel over the leaves, tiles over the apron
+//     split first: plain trilinear clients see no fringe of another object's attribute.
 //  5. The grids are written atomically: temporary file in the output directory, rename
 //     (fileio/vdb_write.h, shared with `vdbtools convert`).
 //
@@ -37,8 +41,8 @@
 // buildGrids steps 0-4, writeGrids step 5) for tolerance.cpp, which builds at several
 // resolutions, measures each (reconstruction_error.*) and writes one; field_plan.* which grids
 // (step 0), bounds.cpp deriveBounds, density_topology.* step 2, density_values.* step 3,
-// attributes.* and grid_assembly.* step 4, file_metadata.* the metadata of step 5;
-// lattice.h, programs.h and reporting.* the shared pieces.
+// attributes.*, attribute_apron.* and grid_assembly.* step 4, file_metadata.* the
+// metadata of step 5; lattice.h, programs.h and reporting.* the shared pieces.
 #include "voxel/voxelizer.h"
 
 #include "build.h"

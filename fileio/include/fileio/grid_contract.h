@@ -13,6 +13,15 @@
 //  - kColorGrid: vec3s (red, green, blue) = kColorComponents; other attributes as float
 //    grids named for the attribute (field/spatial_object.h's names), among them
 //    kGeometryGrid and the kShadingGrids the renderer's shading reads.
+//  - The colour and the other attributes are written on the density's support dilated by
+//    one voxel (what a trilinear stencil reads). On the apron, the voxels of that support
+//    outside matter (density 0), the colour and every attribute but `geometry` hold a
+//    value extrapolated from the matter beside them (its density-weighted mean), never
+//    the scene's field there, which is another object's on a CVG tie: so a plain
+//    trilinear client (Blender, Houdini, vdb_render, NanoVDB) shows no fringe of another
+//    object's colour. `geometry` (whose gradient gives the normals) and the view grids
+//    (densities) keep their fields there. Each such grid says which under
+//    kMetaAttributeApron.
 //  - Third-party files are read by the same names where they match (a fog `density`).
 //
 // The density mapping. A scene's opacity O is defined for the global sampling distance
@@ -55,6 +64,9 @@ inline constexpr double kMinVoxelSize = 1.5e-5;
 
 // The index of `name` in kViewGrids, or -1.
 int viewGridIndex(const std::string& name);
+// Whether voxelize extrapolates the apron of the grid `name` written on the attribute
+// support: the colour and every attribute but kGeometryGrid; not the view grids.
+bool apronExtrapolated(const std::string& name);
 
 // --- metadata keys (on the file and on every grid) ---------------------------------------
 inline constexpr const char* kMetaCreator = "creator";  // OpenVDB's own key
@@ -70,6 +82,11 @@ inline constexpr const char* kMetaVoxelSize = "fieldvol_voxel_size";            
 inline constexpr const char* kMetaBoundsMin = "fieldvol_bounds_min";            // vec3d
 inline constexpr const char* kMetaBoundsMax = "fieldvol_bounds_max";            // vec3d
 inline constexpr const char* kMetaVoxelCentres = "fieldvol_voxel_centres";      // string
+// On each grid written on the attribute support (not `density`), per grid: what its
+// apron voxels hold, kApronExtrapolated or kApronField (files before this key: the field).
+inline constexpr const char* kMetaAttributeApron = "fieldvol_attribute_apron";  // string
+inline constexpr const char* kApronExtrapolated = "extrapolated from matter";
+inline constexpr const char* kApronField = "field";
 // Written by `voxelize --tolerance E` only (voxel/voxelizer.h, "voxelising to an error"):
 inline constexpr const char* kMetaTolerance = "fieldvol_tolerance";            // double: E
 inline constexpr const char* kMetaToleranceCriterion = "fieldvol_tolerance_criterion";  // string

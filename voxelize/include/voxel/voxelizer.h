@@ -9,7 +9,10 @@
 //  - `color`: Vec3s from red/green/blue (defaults for unset components), written when the
 //    scene sets any of them; other set attributes as float grids under their own names.
 //    Attributes are sampled where O > 0 plus a one-voxel apron (26-neighbourhood), so
-//    trilinear interpolation never mixes in unsampled values.
+//    trilinear interpolation never mixes in unsampled values. The apron voxels (O = 0)
+//    of the colour and of every attribute but `geometry` hold the density-weighted mean
+//    of their neighbours in matter, not the scene's field (on a CVG tie another
+//    object's), so plain trilinear clients such as Blender show no fringe of it.
 //  - One shared linear transform with cubic voxels of size h: voxel (i, j, k) has its
 //    centre at world (i*h, j*h, k*h) (OpenVDB's convention: index coordinates are voxel
 //    centres; the world origin is a voxel centre) and covers [(i-1/2)h, (i+1/2)h] etc.

@@ -1,0 +1,147 @@
+// The apron of an attribute grid, extrapolated from matter (attribute_apron.h): step 4b
+// of the voxeliser.
+#include "attribute_apron.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <vector>
+
+namespace voxel {
+
+namespace {
+
+using DensityAccessor = openvdb::tree::ValueAccessor<const FloatTree>;
+
+// The side of a tile at VDB tree level 1, 2, 3 (8^3, 128^3, 4096^3).
+constexpr int kTileDim[4] = {1, 8, 128, 4096};
+
+// Whether the density is > 0 throughout the aligned box of `level` at o: a density tile
+// of that level or above, or (level 1) a density leaf with every voxel > 0.
+bool allMatter(const DensityAccessor& d, const Coord& o, int level) {
+  const int depth = d.getValueDepth(o);
+  if (depth < 0) return false;  // background
+  const int valueLevel = int(FloatTree::DEPTH) - 1 - depth;
+  if (valueLevel >= level) {
+    float v = 0.f;
+    return d.probeValue(o, v) && v > 0.f;
+  }
+  if (level > 1) return false;  // finer structure: the caller looks closer
+  const FloatLeaf* leaf = d.probeConstLeaf(o);
+  if (!leaf || !leaf->isDense()) return false;
+  for (const float* v = leaf->buffer().data(), *e = v + FloatLeaf::SIZE; v != e; ++v)
+    if (!(*v > 0.f)) return false;
+  return true;
+}
+
+// Leaves for the 8^3 blocks of the tile of `level` at o that are not all matter (the
+// rest stay tiles, of the same value).
+template <class TreeT>
+void splitOffApron(TreeT& attr, const DensityAccessor& d, const Coord& o, int level) {
+  if (allMatter(d, o, level)) return;
+  if (level == 1) {
+    attr.touchLeaf(o);  // the tile's value, active throughout
+    return;
+  }
+  const int dim = kTileDim[level], sub = kTileDim[level - 1];
+  for (int x = 0; x < dim; x += sub)
+    for (int y = 0; y < dim; y += sub)
+      for (int z = 0; z < dim; z += sub) splitOffApron(attr, d, o.offsetBy(x, y, z), level - 1);
+}
+
+// Accumulation in double, one value type at a time.
+struct Sum1 {
+  double s = 0;
+  void add(float v, double w) { s += w * v; }
+  float mean(double W) const { return float(s / W); }
+};
+struct Sum3 {
+  double s[3] = {0, 0, 0};
+  void add(const openvdb::Vec3s& v, double w) {
+    for (int k = 0; k < 3; ++k) s[k] += w * v[k];
+  }
+  openvdb::Vec3s mean(double W) const {
+    return openvdb::Vec3s(float(s[0] / W), float(s[1] / W), float(s[2] / W));
+  }
+};
+template <class V> struct SumOf;
+template <> struct SumOf<float> { using type = Sum1; };
+template <> struct SumOf<openvdb::Vec3s> { using type = Sum3; };
+
+template <class TreeT>
+uint64_t extrapolate(TreeT& attr, const FloatTree& density) {
+  using LeafT = typename TreeT::LeafNodeType;
+  using V = typename TreeT::ValueType;
+  using Sum = typename SumOf<V>::type;
+
+  // Tiles over anything but matter become leaves (serial: it changes the tree).
+  {
+    std::vector<std::pair<Coord, int>> tiles;
+    auto it = attr.cbeginValueOn();
+    it.setMaxDepth(TreeT::ValueOnCIter::LEAF_DEPTH - 1);
+    for (; it; ++it) tiles.emplace_back(it.getCoord(), int(it.getLevel()));
+    DensityAccessor d(density);
+    for (auto& t : tiles) {
+      const Coord o(t.first[0] & ~(kTileDim[t.second] - 1), t.first[1] & ~(kTileDim[t.second] - 1),
+                    t.first[2] & ~(kTileDim[t.second] - 1));
+      splitOffApron(attr, d, o, t.second);
+    }
+  }
+
+  std::vector<LeafT*> leaves;
+  leaves.reserve(attr.leafCount());
+  attr.getNodes(leaves);
+  std::vector<uint64_t> written(leaves.size(), 0);
+  // 1 / |offset|^2 for 1, 2, 3 non-zero offsets (face, edge, corner neighbours).
+  constexpr double kInvDist2[4] = {0.0, 1.0, 1.0 / 2, 1.0 / 3};
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 16),
+                    [&](const tbb::blocked_range<size_t>& rg) {
+    DensityAccessor d(density);
+    openvdb::tree::ValueAccessor<const TreeT> a(attr);  // reads matter voxels only
+    for (size_t i = rg.begin(); i != rg.end(); ++i) {
+      LeafT& leaf = *leaves[i];
+      if (allMatter(d, leaf.origin(), 1)) continue;
+      // Without a density leaf the block's density is one value (a tile or the background).
+      const FloatLeaf* dl = d.probeConstLeaf(leaf.origin());
+      const float dBlock = dl ? 0.f : d.getValue(leaf.origin());
+      for (auto on = leaf.cbeginValueOn(); on; ++on) {
+        const openvdb::Index pos = on.pos();
+        const float dv = dl ? dl->getValue(pos) : dBlock;
+        if (dv > 0.f) continue;  // matter: the object's own value
+        const Coord c = on.getCoord();
+        Sum sum;
+        double W = 0;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz) {
+              const int n = (dx != 0) + (dy != 0) + (dz != 0);
+              if (n == 0) continue;
+              const Coord q = c.offsetBy(dx, dy, dz);
+              const float dq = d.getValue(q);
+              if (!(dq > 0.f)) continue;
+              const double w = double(dq) * kInvDist2[n];
+              sum.add(a.getValue(q), w);
+              W += w;
+            }
+        if (W > 0) {
+          leaf.setValueOnly(pos, sum.mean(W));
+          ++written[i];
+        }
+      }
+    }
+  });
+  uint64_t total = 0;
+  for (uint64_t w : written) total += w;
+  return total;
+}
+
+}  // namespace
+
+uint64_t extrapolateApron(FloatTree& attribute, const FloatTree& density) {
+  return extrapolate(attribute, density);
+}
+uint64_t extrapolateApron(Vec3Tree& attribute, const FloatTree& density) {
+  return extrapolate(attribute, density);
+}
+
+}  // namespace voxel
