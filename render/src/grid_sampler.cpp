@@ -1,8 +1,8 @@
 // GridSource's sampler: opacity and optical depth from the density grid (or this class
 // of rays' view grid), shading attributes interpolated with density-weighted trilinear
-// weights (so apron voxels never bleed another object's value into a surface), normals
-// from the gradient of the geometry grid's interpolant, and the fallback source for
-// every attribute the file lacks.
+// weights (so apron voxels never bleed another object's value into a surface, whatever
+// the file holds there), normals from the gradient of the geometry grid's interpolant,
+// and the fallback source for every attribute the file lacks.
 #include "grid_channel.h"
 #include "grid_source_impl.h"
 
@@ -73,9 +73,11 @@ class GridSampler : public FieldSampler {
       }
     }
     // Attributes are interpolated with weights trilinear x density of each of the 8
-    // voxels: the apron voxels voxelize writes around an object (density 0) hold
-    // whatever the scene's field is there — another object's colour, a CVG tie — and
-    // plain trilinear interpolation would bleed it into the object's surface.
+    // voxels, so voxels without density (apron voxels) never reach a surface. voxelize
+    // now extrapolates its aprons from the matter beside them (kMetaAttributeApron), but
+    // in older files and other writers' they hold whatever the scene's field is there —
+    // another object's colour, a CVG tie — which plain trilinear interpolation would
+    // bleed into the object's surface.
     float* dst[kNumAttr] = {o.ka, o.kd, o.ks, o.shin, o.refl, o.refr, o.ior, o.recv};
     bool anyAttr = bool(color_);
     for (int a = 0; a < kNumAttr; ++a) anyAttr |= bool(attr_[a]);

@@ -1,13 +1,17 @@
-# Headless Blender check of a .vdb written by voxelize (run by tests/blender/run.sh):
+# Headless Blender check of a .vdb written by voxelize (run by tests/cli/blender.sh):
 #   blender -b --factory-startup --python check_vdb.py -- FILE.vdb OUT.png x0,y0,z0,x1,y1,z1 VOXEL
 # Imports the file, checks grid names/types and the object's bounds against the scene,
 # renders it with Cycles on the CPU through a Principled Volume that reads `density`
 # and `color`, and checks the image is not empty and shows the scene's colours
 # (fig1a: red on the left blob, green on the right). Exits 1 on any failed check.
-import sys
 import math
+import os
+import sys
 
 import bpy
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fieldvol_blender  # noqa: E402
 
 args = sys.argv[sys.argv.index("--") + 1:]
 vdb_path, out_png, bounds_s, voxel_s = args
@@ -23,12 +27,7 @@ def check(cond, what):
         failures.append(what)
 
 
-# Start from an empty scene.
-for obj in list(bpy.data.objects):
-    bpy.data.objects.remove(obj, do_unlink=True)
-
-bpy.ops.object.volume_import(filepath=vdb_path, align="WORLD", location=(0, 0, 0))
-vol_obj = bpy.context.selected_objects[0]
+vol_obj = fieldvol_blender.import_vdb(vdb_path)
 volume = vol_obj.data
 volume.grids.load()
 grids = {g.name: g.data_type for g in volume.grids}
@@ -49,53 +48,14 @@ for i, axis in enumerate("xyz"):
           f"object {axis} extent covers most of the scene's {axis} extent")
 
 # A Principled Volume reading density and color.
-mat = bpy.data.materials.new("fieldvol")
-mat.use_nodes = True
-nt = mat.node_tree
-for n in list(nt.nodes):
-    nt.nodes.remove(n)
-out = nt.nodes.new("ShaderNodeOutputMaterial")
-pv = nt.nodes.new("ShaderNodeVolumePrincipled")
-# Blender 3.x: the attribute names are string inputs of the node.
-pv.inputs["Density Attribute"].default_value = "density"
-pv.inputs["Density"].default_value = 1.0
-pv.inputs["Color Attribute"].default_value = "color"
-pv.inputs["Color"].default_value = (1, 1, 1, 1)
-nt.links.new(pv.outputs["Volume"], out.inputs["Volume"])
-vol_obj.data.materials.clear()
-vol_obj.data.materials.append(mat)
+fieldvol_blender.principled_volume(vol_obj)
 
 # Camera as in fig1a.cvg: at (cx, cy, 4.2) looking down -z with y up, 40 degrees.
 cx, cy = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
-cam_data = bpy.data.cameras.new("cam")
-cam_data.sensor_fit = "VERTICAL"
-cam_data.angle = math.radians(40)
-cam = bpy.data.objects.new("cam", cam_data)
-cam.location = (cx, cy, 4.2)
-cam.rotation_euler = (0, 0, 0)
-bpy.context.scene.collection.objects.link(cam)
-bpy.context.scene.camera = cam
-sun_data = bpy.data.lights.new("sun", type="SUN")
-sun_data.energy = 3.0
-sun = bpy.data.objects.new("sun", sun_data)
-sun.rotation_euler = (math.radians(20), math.radians(-20), 0)
-bpy.context.scene.collection.objects.link(sun)
+fieldvol_blender.camera_and_sun((cx, cy, 4.2), (0, 0, 0), 40,
+                                (math.radians(20), math.radians(-20), 0))
 
-scene = bpy.context.scene
-scene.render.engine = "CYCLES"
-scene.cycles.device = "CPU"
-scene.cycles.samples = 16
-scene.cycles.use_denoising = False
-scene.cycles.volume_step_rate = 1.0
-scene.render.resolution_x = 160
-scene.render.resolution_y = 160
-scene.render.film_transparent = True
-scene.render.image_settings.file_format = "PNG"
-scene.render.image_settings.color_mode = "RGBA"
-scene.render.filepath = out_png
-bpy.ops.render.render(write_still=True)
-
-img = bpy.data.images.load(out_png)
+img = fieldvol_blender.render_png(out_png, 160, 16)
 W, H = img.size
 px = list(img.pixels)
 alpha_sum = 0.0

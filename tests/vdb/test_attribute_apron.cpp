@@ -4,9 +4,9 @@
 // a grid). Wherever the plain-trilinear density is above a small threshold and only one
 // object has matter within reach of the cell, the plain-trilinear colour (and a float
 // attribute) is that object's own, with no fringe of the other. Also: the apron holds an
-// extrapolation of the matter beside it, the geometry and view grids keep their fields,
-// the metadata says which grids were extrapolated, tiles lie over matter, and the grids
-// are the same bits for 1 and 2 threads.
+// extrapolation of the matter beside it (in tiles too), the geometry and view grids keep
+// their fields, the metadata says which grids were extrapolated, and the grids are the
+// same bits for 1 and 2 threads.
 #include "fileio/grid_contract.h"
 #include "voxel/voxelizer.h"
 
@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -100,11 +101,13 @@ struct FringeResult {
 };
 
 // Plain-trilinear colour and `attr` (a float attribute; "" for none) against each point's own object (live fields), at
-// `samples` uniform points in the bounds where the trilinear opacity exceeds 1e-3. A
+// `samples` uniform points in the bounds where the trilinear opacity exceeds 1e-3 (and
+// `skip`, if given, is false). A
 // cell's reach is the 4^3 voxels its corners and their neighbours cover: what its
 // trilinear stencil reads, and what the apron voxels among them are extrapolated from.
 FringeResult fringe(const Voxelised& v, const std::vector<std::string>& objects,
-                    const std::string& attr, int samples) {
+                    const std::string& attr, int samples,
+                    const std::function<bool(const openvdb::Vec3d&)>& skip = nullptr) {
   const field::Dag& dag = *v.scene.dag;
   auto density = v.grid<openvdb::FloatGrid>(fileio::kDensityGrid);
   auto color = v.grid<openvdb::Vec3SGrid>(fileio::kColorGrid);
@@ -142,7 +145,7 @@ FringeResult fringe(const Voxelised& v, const std::vector<std::string>& objects,
   FringeResult r;
   for (int s = 0; s < samples; ++s) {
     const openvdb::Vec3d p(ux(rng), uy(rng), uz(rng));
-    if (!(fileio::densityToOpacity(ds.wsSample(p), delta) > 1e-3)) continue;
+    if ((skip && skip(p)) || !(fileio::densityToOpacity(ds.wsSample(p), delta) > 1e-3)) continue;
     const openvdb::Coord c = openvdb::Coord::floor(density->worldToIndex(p));
     std::vector<size_t> near;
     for (size_t k = 0; k < objects.size(); ++k) {
@@ -288,15 +291,17 @@ TEST(AttributeApron, ApronContinuesMatterGeometryAndViewsKeepTheirFields) {
   EXPECT_GT(apronVoxels, 1000u);
 }
 
-TEST(AttributeApron, TilesLieOverMatter) {
+TEST(AttributeApron, TheRuleHoldsInTilesToo) {
   // A slab exactly six voxels thick inside one leaf (x index 1..6 at voxel size 1/32):
   // its support fills the leaf, which the dilation prunes to a tile, two voxels of apron
-  // included. And a fog ball with a constant interior: density and colour tiles next to
-  // leaves.
+  // included; its colour is constant in each 8^3 block but changes at y = 0, so the
+  // apron of the blocks beside y = 0 must be split off their tiles and come out
+  // different. And a fog ball with a constant interior: density and colour tiles next
+  // to leaves.
   Voxelised v = voxelise(
       "object slab {\n"
       "  opacity = x > 0.5 / 32 && x < 6.5 / 32 && abs(y) < 0.5 && abs(z) < 0.5 ? 1 : 0\n"
-      "  red = 0.1  green = 0.8  blue = 0.1\n"
+      "  red = y < 0 ? 0.2 : 0.6  green = 0.8  blue = 0.1\n"
       "}\n"
       "object ball {\n"
       "  opacity = 0.5 * clamp((0.7 - length(p - vec3(-1.2, 0, 0))) / 0.1, 0, 1)\n"
@@ -310,17 +315,43 @@ TEST(AttributeApron, TilesLieOverMatter) {
   auto color = v.grid<openvdb::Vec3SGrid>(fileio::kColorGrid);
   ASSERT_TRUE(density && color);
   EXPECT_GT(color->tree().activeTileCount(), 0u);
+  // Every apron voxel of the colour, in leaves and in tiles, is the mean of its
+  // neighbours in matter weighted by density / |offset|^2.
   auto dacc = density->getConstAccessor();
-  auto it = color->cbeginValueOn();
-  it.setMaxDepth(openvdb::Vec3SGrid::ValueOnCIter::LEAF_DEPTH - 1);
-  uint64_t apronInTiles = 0;
-  for (; it; ++it) {
+  auto cacc = color->getConstAccessor();
+  uint64_t apron = 0, inTiles = 0, wrong = 0;
+  for (auto it = color->cbeginValueOn(); it; ++it) {
     openvdb::CoordBBox bb;
     it.getBoundingBox(bb);
-    for (auto c = bb.begin(); c; ++c) apronInTiles += !(dacc.getValue(*c) > 0.f);
+    for (auto ci = bb.begin(); ci; ++ci) {
+      const openvdb::Coord c = *ci;
+      if (dacc.getValue(c) > 0.f) continue;
+      ++apron;
+      inTiles += !it.isVoxelValue();
+      double sum[3] = {0, 0, 0}, W = 0;
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const openvdb::Coord q = c.offsetBy(dx, dy, dz);
+            const int n = (dx != 0) + (dy != 0) + (dz != 0);
+            if (n == 0 || !(dacc.getValue(q) > 0.f)) continue;
+            const double w = dacc.getValue(q) / double(n);
+            for (int k = 0; k < 3; ++k) sum[k] += w * cacc.getValue(q)[k];
+            W += w;
+          }
+      bool ok = W > 0;
+      for (int k = 0; k < 3 && ok; ++k) ok = std::fabs(cacc.getValue(c)[k] - sum[k] / W) < 1e-6;
+      wrong += !ok;
+      if (!ok && wrong < 5) ADD_FAILURE() << "apron voxel " << c << " holds " << cacc.getValue(c);
+    }
   }
-  EXPECT_EQ(apronInTiles, 0u);
-  FringeResult r = fringe(v, {"slab", "ball"}, "", 40000);
+  EXPECT_GT(apron, 3000u);
+  EXPECT_GT(inTiles, 0u);  // blocks of constant colour made tiles again
+  EXPECT_EQ(wrong, 0u) << "of " << apron << " apron voxels";
+  // Not within the reach (two voxels) of the slab's own step in colour at y = 0.
+  FringeResult r = fringe(v, {"slab", "ball"}, "", 40000, [](const openvdb::Vec3d& p) {
+    return std::fabs(p[1]) < 2.0 / 32;
+  });
   EXPECT_GT(r.boundary, 300u) << where(r);
   EXPECT_LT(r.colorError, 1e-5) << where(r);
 }

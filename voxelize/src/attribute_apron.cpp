@@ -35,18 +35,48 @@ bool allMatter(const DensityAccessor& d, const Coord& o, int level) {
 }
 
 // Leaves for the 8^3 blocks of the tile of `level` at o that are not all matter (the
-// rest stay tiles, of the same value).
+// rest stay tiles, of the same value); their origins are appended to `split`.
 template <class TreeT>
-void splitOffApron(TreeT& attr, const DensityAccessor& d, const Coord& o, int level) {
+void splitOffApron(TreeT& attr, const DensityAccessor& d, const Coord& o, int level,
+                   std::vector<Coord>& split) {
   if (allMatter(d, o, level)) return;
   if (level == 1) {
     attr.touchLeaf(o);  // the tile's value, active throughout
+    split.push_back(o);
     return;
   }
   const int dim = kTileDim[level], sub = kTileDim[level - 1];
   for (int x = 0; x < dim; x += sub)
     for (int y = 0; y < dim; y += sub)
-      for (int z = 0; z < dim; z += sub) splitOffApron(attr, d, o.offsetBy(x, y, z), level - 1);
+      for (int z = 0; z < dim; z += sub)
+        splitOffApron(attr, d, o.offsetBy(x, y, z), level - 1, split);
+}
+
+// The values of the 10^3 voxels [o - 1, o + 8]^3 around the leaf at o, x slowest
+// (index (x + 1) * 100 + (y + 1) * 10 + z + 1): one look-up per 8^3 block of the 27 it
+// meets, then copies from its leaf buffer (or its tile's or the background's value).
+constexpr int kPad = 10;
+inline int padIndex(int x, int y, int z) { return ((x + 1) * kPad + (y + 1)) * kPad + z + 1; }
+
+template <class TreeT>
+void gather(const openvdb::tree::ValueAccessor<const TreeT>& acc, const Coord& o,
+            typename TreeT::ValueType* out) {
+  using LeafT = typename TreeT::LeafNodeType;
+  for (int bx = -1; bx <= 1; ++bx)
+    for (int by = -1; by <= 1; ++by)
+      for (int bz = -1; bz <= 1; ++bz) {
+        const Coord b = o.offsetBy(8 * bx, 8 * by, 8 * bz);
+        const LeafT* leaf = acc.probeConstLeaf(b);
+        const typename TreeT::ValueType tile = leaf ? typename TreeT::ValueType() : acc.getValue(b);
+        // The part of block b inside the padded box, in b's local coordinates.
+        const int x0 = bx < 0 ? 7 : 0, x1 = bx > 0 ? 0 : 7, y0 = by < 0 ? 7 : 0,
+                  y1 = by > 0 ? 0 : 7, z0 = bz < 0 ? 7 : 0, z1 = bz > 0 ? 0 : 7;
+        for (int x = x0; x <= x1; ++x)
+          for (int y = y0; y <= y1; ++y)
+            for (int z = z0; z <= z1; ++z)
+              out[padIndex(8 * bx + x, 8 * by + y, 8 * bz + z)] =
+                  leaf ? leaf->getValue((x << 6) | (y << 3) | z) : tile;
+      }
 }
 
 // Accumulation in double, one value type at a time.
@@ -75,6 +105,7 @@ uint64_t extrapolate(TreeT& attr, const FloatTree& density) {
   using Sum = typename SumOf<V>::type;
 
   // Tiles over anything but matter become leaves (serial: it changes the tree).
+  std::vector<Coord> split;
   {
     std::vector<std::pair<Coord, int>> tiles;
     auto it = attr.cbeginValueOn();
@@ -82,9 +113,9 @@ uint64_t extrapolate(TreeT& attr, const FloatTree& density) {
     for (; it; ++it) tiles.emplace_back(it.getCoord(), int(it.getLevel()));
     DensityAccessor d(density);
     for (auto& t : tiles) {
-      const Coord o(t.first[0] & ~(kTileDim[t.second] - 1), t.first[1] & ~(kTileDim[t.second] - 1),
-                    t.first[2] & ~(kTileDim[t.second] - 1));
-      splitOffApron(attr, d, o, t.second);
+      const int mask = ~(kTileDim[t.second] - 1);
+      splitOffApron(attr, d, Coord(t.first[0] & mask, t.first[1] & mask, t.first[2] & mask),
+                    t.second, split);
     }
   }
 
@@ -98,29 +129,27 @@ uint64_t extrapolate(TreeT& attr, const FloatTree& density) {
                     [&](const tbb::blocked_range<size_t>& rg) {
     DensityAccessor d(density);
     openvdb::tree::ValueAccessor<const TreeT> a(attr);  // reads matter voxels only
+    float dp[kPad * kPad * kPad];
+    V ap[kPad * kPad * kPad];
     for (size_t i = rg.begin(); i != rg.end(); ++i) {
       LeafT& leaf = *leaves[i];
       if (allMatter(d, leaf.origin(), 1)) continue;
-      // Without a density leaf the block's density is one value (a tile or the background).
-      const FloatLeaf* dl = d.probeConstLeaf(leaf.origin());
-      const float dBlock = dl ? 0.f : d.getValue(leaf.origin());
+      gather(d, leaf.origin(), dp);
+      gather(a, leaf.origin(), ap);
       for (auto on = leaf.cbeginValueOn(); on; ++on) {
         const openvdb::Index pos = on.pos();
-        const float dv = dl ? dl->getValue(pos) : dBlock;
-        if (dv > 0.f) continue;  // matter: the object's own value
-        const Coord c = on.getCoord();
+        const int x = int(pos >> 6), y = int((pos >> 3) & 7), z = int(pos & 7);
+        if (dp[padIndex(x, y, z)] > 0.f) continue;  // matter: the object's own value
         Sum sum;
         double W = 0;
         for (int dx = -1; dx <= 1; ++dx)
           for (int dy = -1; dy <= 1; ++dy)
             for (int dz = -1; dz <= 1; ++dz) {
               const int n = (dx != 0) + (dy != 0) + (dz != 0);
-              if (n == 0) continue;
-              const Coord q = c.offsetBy(dx, dy, dz);
-              const float dq = d.getValue(q);
-              if (!(dq > 0.f)) continue;
-              const double w = double(dq) * kInvDist2[n];
-              sum.add(a.getValue(q), w);
+              const int q = padIndex(x + dx, y + dy, z + dz);
+              if (n == 0 || !(dp[q] > 0.f)) continue;
+              const double w = double(dp[q]) * kInvDist2[n];
+              sum.add(ap[q], w);
               W += w;
             }
         if (W > 0) {
@@ -130,6 +159,14 @@ uint64_t extrapolate(TreeT& attr, const FloatTree& density) {
       }
     }
   });
+  // A split leaf whose apron came out as the tile's value (a constant field beside
+  // constant matter) is a tile again.
+  for (const Coord& o : split) {
+    const LeafT* leaf = attr.probeConstLeaf(o);
+    V first;
+    bool on = false;
+    if (leaf && leaf->isConstant(first, on) && on) attr.addTile(1, o, first, true);
+  }
   uint64_t total = 0;
   for (uint64_t w : written) total += w;
   return total;

@@ -13,10 +13,11 @@
 //
 // Every apron voxel depends only on matter voxels, which the pass never writes, so the
 // leaves are filled in parallel with the same bits for any thread count and order.
-// Active tiles of the attribute grid lie over matter (the support keeps the density's
-// tiles): they are left as they are, and apron voxels next to them read their constant.
-// A tile that is not over matter throughout (not made by the voxeliser, but handled) is
-// split into leaves first.
+// Active tiles of the attribute grid over matter (the density's tiles, and leaves
+// whose voxels all hold matter) are left as they are; apron voxels next to them read
+// their constant. A tile over apron too (the dilation of the support prunes every leaf
+// it fills into a tile, e.g. a slab 6 voxels thick in a leaf 8 wide) is split into
+// leaves first, and made a tile again where its values came out all the same.
 #pragma once
 #include "lattice.h"
 
