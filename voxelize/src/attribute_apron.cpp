@@ -55,27 +55,32 @@ void splitOffApron(TreeT& attr, const DensityAccessor& d, const Coord& o, int le
 // The values of the 10^3 voxels [o - 1, o + 8]^3 around the leaf at o, x slowest
 // (index (x + 1) * 100 + (y + 1) * 10 + z + 1): one look-up per 8^3 block of the 27 it
 // meets, then copies from its leaf buffer (or its tile's or the background's value).
+// With `where`, only the voxels where it is > 0 (matter: other threads write the rest
+// of their leaves meanwhile); the others are left as they are.
 constexpr int kPad = 10;
 inline int padIndex(int x, int y, int z) { return ((x + 1) * kPad + (y + 1)) * kPad + z + 1; }
 
 template <class TreeT>
 void gather(const openvdb::tree::ValueAccessor<const TreeT>& acc, const Coord& o,
-            typename TreeT::ValueType* out) {
+            typename TreeT::ValueType* out, const float* where = nullptr) {
   using LeafT = typename TreeT::LeafNodeType;
+  using V = typename TreeT::ValueType;
   for (int bx = -1; bx <= 1; ++bx)
     for (int by = -1; by <= 1; ++by)
       for (int bz = -1; bz <= 1; ++bz) {
         const Coord b = o.offsetBy(8 * bx, 8 * by, 8 * bz);
         const LeafT* leaf = acc.probeConstLeaf(b);
-        const typename TreeT::ValueType tile = leaf ? typename TreeT::ValueType() : acc.getValue(b);
+        const V tile = leaf ? openvdb::zeroVal<V>() : acc.getValue(b);
         // The part of block b inside the padded box, in b's local coordinates.
         const int x0 = bx < 0 ? 7 : 0, x1 = bx > 0 ? 0 : 7, y0 = by < 0 ? 7 : 0,
                   y1 = by > 0 ? 0 : 7, z0 = bz < 0 ? 7 : 0, z1 = bz > 0 ? 0 : 7;
         for (int x = x0; x <= x1; ++x)
           for (int y = y0; y <= y1; ++y)
-            for (int z = z0; z <= z1; ++z)
-              out[padIndex(8 * bx + x, 8 * by + y, 8 * bz + z)] =
-                  leaf ? leaf->getValue((x << 6) | (y << 3) | z) : tile;
+            for (int z = z0; z <= z1; ++z) {
+              const int i = padIndex(8 * bx + x, 8 * by + y, 8 * bz + z);
+              if (!where || where[i] > 0.f)
+                out[i] = leaf ? leaf->getValue((x << 6) | (y << 3) | z) : tile;
+            }
       }
 }
 
@@ -135,7 +140,7 @@ uint64_t extrapolate(TreeT& attr, const FloatTree& density) {
       LeafT& leaf = *leaves[i];
       if (allMatter(d, leaf.origin(), 1)) continue;
       gather(d, leaf.origin(), dp);
-      gather(a, leaf.origin(), ap);
+      gather(a, leaf.origin(), ap, dp);
       for (auto on = leaf.cbeginValueOn(); on; ++on) {
         const openvdb::Index pos = on.pos();
         const int x = int(pos >> 6), y = int((pos >> 3) & 7), z = int(pos & 7);

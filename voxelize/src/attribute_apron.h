@@ -11,8 +11,9 @@
 // however low) keep their values: they are the object's own field, and they are all our
 // renderer's density-weighted interpolation reads.
 //
-// Every apron voxel depends only on matter voxels, which the pass never writes, so the
-// leaves are filled in parallel with the same bits for any thread count and order.
+// Every apron voxel depends only on matter voxels, which the pass never writes (and it
+// reads nothing else of other leaves), so the leaves are filled in parallel with the
+// same bits for any thread count and order.
 // Active tiles of the attribute grid over matter (the density's tiles, and leaves
 // whose voxels all hold matter) are left as they are; apron voxels next to them read
 // their constant. A tile over apron too (the dilation of the support prunes every leaf
