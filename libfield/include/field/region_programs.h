@@ -6,24 +6,25 @@
 // that node's program: the same enclosure as the whole program's there (decisions and
 // constants over a box hold over every box inside it), at the cost of the operations
 // that reach the region only. A sum of compact kernels costs the kernels near the box;
-// a union of objects the objects there. Each distinct program has its tape, for batch
-// evaluation of points inside the region.
+// a union of objects the objects there. The leaves (and the root) also have their
+// tapes, for batch evaluation of points.
 //
 // The octree is loose: each node's program holds over its core (its parent's core
 // halved) widened by kLoose of the core on every side, so a small box across a core's
 // face still finds a deep node (the child holding its centre) instead of the parent of
 // both sides; a box at most kLoose of a core wide always fits in that level's child.
 //
-// Built once, serially and top-down (each node evaluates its parent's shortened
+// Built once, top-down and breadth-first (each node evaluates its parent's shortened
 // program, so a program of millions of instructions is evaluated whole only at the
 // root); read-only afterwards, so any number of threads may share it. A node whose
-// enclosure is provably at most 0 (an opacity: nothing there) is not split (its program is the constant it folds
-// to, or its parent's). Nodes share their parent's program when shortening saves less
-// than a tenth of it. The octree stops a level early when the programs stored would pass
-// kBudgetFactor times the whole program's size (plus kBudgetExtra instructions): a
-// program of millions of instructions cannot take gigabytes. A field that is only asked for where another is not zero (an
-// object's colour, where its opacity is) takes that field's octree as its `support`:
-// it splits exactly the nodes the support split.
+// enclosure is provably at most 0 (an opacity: nothing there) is not split (its program
+// is the constant it folds to, or its parent's). Nodes share their parent's program
+// when shortening saves less than a tenth of it. The octree stops a level early when
+// the programs stored would pass kBudgetFactor times the whole program's size (plus
+// kBudgetExtra instructions), so a program of millions of instructions cannot take
+// gigabytes. A field that is only asked for where another is not zero (an object's
+// colour, where its opacity is) takes that field's octree as its `support`: it splits
+// exactly the nodes the support split.
 #pragma once
 #include "field/interval_eval.h"
 #include "field/program.h"
