@@ -1,5 +1,5 @@
 // trialReadVdbFile (vdb_trial_read.h): fork, read in the child under limits, report
-// through a pipe.
+// through a pipe; a child that never starts (stuck from the fork) is tried once more.
 #include "fileio/vdb_trial_read.h"
 
 #include <openvdb/openvdb.h>
@@ -47,8 +47,11 @@ void writeAll(int fd, const std::string& s) {
   }
 }
 
-// The child: lines "G name" before each grid, "E message" on an exception.
+// The child: "S" as its first act, lines "G name" before each grid, "E message" on an
+// exception.
 [[noreturn]] void child(const std::string& path, int out, unsigned long long memLimit) {
+  static const char kStarted[] = "S\n";  // no allocation before it: see trialReadVdbFile
+  if (::write(out, kStarted, sizeof kStarted - 1) < 0) ::_exit(3);
   // A crash here must end this process and be seen by the parent as a signal, whatever
   // handlers the process installed (a host application's crash reporter, libFuzzer's,
   // a sanitizer's), and a sanitizer's report must not run the host's death callback
@@ -118,45 +121,57 @@ void trialReadVdbFile(const std::string& path) {
     std::fclose(f);
   }
 
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) return;  // cannot sandbox: the real read still checks
-  pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(fds[0]);
-    ::close(fds[1]);
-    return;
-  }
-  if (pid == 0) {
-    ::close(fds[0]);
-    child(path, fds[1], mapped + memLimit);
-  }
-  ::close(fds[1]);
-
+  // A child that never says "S" has not begun to read: it is stuck from the fork itself
+  // (a lock another thread held at the fork: seen rarely under the sanitizers and heavy
+  // load), not by the file. It is tried once more before anything is said.
   std::string report;
-  auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   bool timedOut = false;
-  for (;;) {
-    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-        deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      timedOut = true;
-      break;
-    }
-    pollfd p{fds[0], POLLIN, 0};
-    int r = ::poll(&p, 1, int(std::min<long long>(left.count(), 1000)));
-    if (r < 0 && errno == EINTR) continue;
-    if (r <= 0) continue;
-    char buf[4096];
-    ssize_t n = ::read(fds[0], buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;  // EOF: the child has exited (or closed the pipe)
-    if (report.size() < (1u << 20)) report.append(buf, size_t(n));
-  }
-  ::close(fds[0]);
-  if (timedOut) ::kill(pid, SIGKILL);
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    int fds[2];
+    if (::pipe2(fds, O_CLOEXEC) != 0) return;  // cannot sandbox: the real read still checks
+    pid_t pid = ::fork();
+    if (pid < 0) {
+      ::close(fds[0]);
+      ::close(fds[1]);
+      return;
+    }
+    if (pid == 0) {
+      ::close(fds[0]);
+      child(path, fds[1], mapped + memLimit);
+    }
+    ::close(fds[1]);
+
+    report.clear();
+    timedOut = false;
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    for (;;) {
+      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+          deadline - std::chrono::steady_clock::now());
+      if (left.count() <= 0) {
+        timedOut = true;
+        break;
+      }
+      pollfd p{fds[0], POLLIN, 0};
+      int r = ::poll(&p, 1, int(std::min<long long>(left.count(), 1000)));
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) continue;
+      char buf[4096];
+      ssize_t n = ::read(fds[0], buf, sizeof buf);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;  // EOF: the child has exited (or closed the pipe)
+      if (report.size() < (1u << 20)) report.append(buf, size_t(n));
+    }
+    ::close(fds[0]);
+    if (timedOut) ::kill(pid, SIGKILL);
+    status = 0;
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!(timedOut && report.rfind("S\n", 0) != 0)) break;  // it began: its verdict stands
   }
+  if (timedOut && report.rfind("S\n", 0) != 0)
+    throw std::runtime_error("'" + path + "': the trial read's child process did not start "
+                             "within " + std::to_string(int(seconds)) + " s (twice)");
 
   std::string grid, message;
   bool outOfMemory = false;
