@@ -125,7 +125,7 @@ void trialReadVdbFile(const std::string& path) {
   // (a lock another thread held at the fork: seen rarely under the sanitizers and heavy
   // load), not by the file. It is tried once more before anything is said.
   std::string report;
-  bool timedOut = false;
+  bool timedOut = false, neverStarted = false;
   int status = 0;
   for (int attempt = 0; attempt < 2; ++attempt) {
     int fds[2];
@@ -167,9 +167,10 @@ void trialReadVdbFile(const std::string& path) {
     status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
-    if (!(timedOut && report.rfind("S\n", 0) != 0)) break;  // it began: its verdict stands
+    neverStarted = timedOut && report.rfind("S\n", 0) != 0;
+    if (!neverStarted) break;  // it began: its verdict stands
   }
-  if (timedOut && report.rfind("S\n", 0) != 0)
+  if (neverStarted)
     throw std::runtime_error("'" + path + "': the trial read's child process did not start "
                              "within " + std::to_string(int(seconds)) + " s (twice)");
 

@@ -109,14 +109,7 @@ class LiveSampler : public FieldSampler {
       std::fill(out, out + n, std::clamp(op_.value, 0.f, 1.f));
       return;
     }
-    if (!op_.regions) {
-      opacity_[0].eval(x, y, z, out, n);
-    } else {
-      forEachRun(*op_.regions, x, y, z, n, [&](const field::Tape& t, size_t i, size_t j) {
-        opacity_[0].bind(t);
-        opacity_[0].eval(x + i, y + i, z + i, out + i, j - i);
-      });
-    }
+    eval(op_, opacity_[0], x, y, z, out, n);
     for (size_t i = 0; i < n; ++i) out[i] = std::clamp(out[i], 0.f, 1.f);
   }
 
