@@ -46,6 +46,7 @@ add_compile_definitions(FIELDVOL_VERSION="${PROJECT_VERSION}")
 find_package(CLI11 CONFIG REQUIRED)
 include(cmake/openvdb.cmake)  # the OpenVDB::openvdb target
 include(cmake/gdcm.cmake)     # FIELDVOL_HAVE_GDCM, the gdcmMSFF target (DICOM)
+include(cmake/nanovdb.cmake)  # FIELDVOL_HAVE_NANOVDB, FIELDVOL_NANOVDB_INCLUDE (.nvdb output)
 
 # Bottom up: each library links only those above it in this list.
 add_subdirectory(fileio)

@@ -1,6 +1,6 @@
 # fileio: the file-I/O layer at the bottom of the tree. Image codecs (OpenEXR, libpng),
 # the structural .vdb check and the trial read in a child process, reading and
-# atomically writing .vdb files (OpenVDB), the
+# atomically writing .vdb files (OpenVDB) and writing .nvdb files (NanoVDB, optional), the
 # checks on grids read from files, grid selectors (NAME#K), and the grid contract between voxelize and the
 # renderer. Links no other fieldvol library: libfield's field_vdb, libvoxel, librender
 # and vdbtools link down to it.
@@ -8,9 +8,12 @@ find_package(TBB REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(PNG REQUIRED)
 add_library(fileio STATIC
+  src/atomic_write.cpp
+  src/grid_file_write.cpp
   src/grid_contract.cpp
   src/grid_select.cpp
   src/image.cpp
+  src/nanovdb_write.cpp
   src/output_path.cpp
   src/page_buffer.cpp
   src/temp_file_guard.cpp
@@ -24,3 +27,12 @@ target_include_directories(fileio PUBLIC include)
 # OpenVDB is PUBLIC: vdb_read.h, vdb_write.h and vdb_checks.h expose its types (the
 # translation units that include them already use OpenVDB).
 target_link_libraries(fileio PUBLIC OpenVDB::openvdb PRIVATE TBB::tbb OpenEXR::OpenEXR PNG::PNG)
+# NanoVDB (cmake/nanovdb.cmake): header-only, in src/nanovdb_write.cpp only.
+if(FIELDVOL_HAVE_NANOVDB)
+  set_property(SOURCE src/nanovdb_write.cpp APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_NANOVDB=1)
+  if(FIELDVOL_NANOVDB_INCLUDES)
+    set_property(SOURCE src/nanovdb_write.cpp APPEND PROPERTY INCLUDE_DIRECTORIES ${FIELDVOL_NANOVDB_INCLUDES})
+  endif()
+else()
+  set_property(SOURCE src/nanovdb_write.cpp APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_NANOVDB=0)
+endif()

@@ -4,9 +4,14 @@
 //   render ANY.vdb -o OUT              a third-party file, framed automatically
 // The defaults per input kind (steps, shadows, framing) are librender's policy
 // (render/render_policy.h); option values are parsed by cliutil (cli/cli_args.h).
+// --frames A-B renders a sequence, the scene's `frame` param set per frame, through
+// cliutil's frame runner (cli/frame_runner.h: several frames at once when cores are free).
 #include "cli/cli_args.h"
+#include "cli/frame_runner.h"
+#include "cli/frames.h"
 #include "field/file_formats.h"
 #include "field/scene.h"
+#include "fileio/nanovdb_write.h"
 #include "fileio/output_path.h"
 #include "render/camera.h"
 #include "render/grid_source.h"
@@ -85,7 +90,9 @@ int main(int argc, char** argv) {
       "  render ANY.vdb -o OUT.png                   a .vdb file, framed automatically\n"
       "Camera, lights and render settings come from the scene; options override them.\n"
       "Output: .exr (float RGBA, premultiplied, optional Z) or .png (8-bit sRGB + alpha)."};
-  std::string input, output, resStr, eyeS, lookS, upS, modeS = "dvr", volume, gridName;
+  std::string input, outputArg, resStr, eyeS, lookS, upS, modeS = "dvr", volumeArg, gridName;
+  std::string framesStr;
+  int jobs = 0;
   double stepVoxels = 0, absorb = 0.1, scatter = 1.5;
   std::vector<std::string> sets, lightSpecs;
   int spp = 0, threads = 0;
@@ -99,14 +106,16 @@ int main(int argc, char** argv) {
   double shadowStep = 0;
   double shadowSpread = -1;  // -1: the default for the input
   app.add_option("input", input, "Scene file (.cvg) or grid file (.vdb)")->required();
-  app.add_option("--volume", volume, "With a scene: render the grids voxelize wrote (indirect path)");
+  app.add_option("--volume", volumeArg,
+                 "With a scene: render the grids voxelize wrote (indirect path); with --frames "
+                 "a name with #s (out_####.vdb) pairs each frame with its file");
   app.add_option("--grid", gridName, "Grid to render from a .vdb (default: density, else the first float grid)");
   app.add_option("--step-voxels", stepVoxels, "March the fixed lattice of this step in voxels of the grid instead of the cell walk (--fixed-steps alone: 2 for a .vdb input, with shadow rays at the same step)");
   app.add_option("--absorb", absorb, "Third-party fog: absorption per unit density per voxel (vdb_render's -absorb)")
       ->capture_default_str();
   app.add_option("--scatter", scatter, "Third-party fog: scattering per unit density per voxel (vdb_render's -scatter)")
       ->capture_default_str();
-  app.add_option("-o,--output", output, "Output image (.exr or .png)")->required();
+  app.add_option("-o,--output", outputArg, "Output image (.exr or .png)")->required();
   app.add_option("--res", resStr, "Image size WxH (default: the scene's render block, else 512x512)");
   app.add_option("--spp", spp, "Samples per pixel in every pixel (default: scene, else 1, at the pixel's centre)");
   app.add_option("--tolerance", tolerance,
@@ -153,15 +162,32 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--set", sets, "Override a scene param: name=value (repeatable)");
   app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
+  app.add_option("--frames", framesStr,
+                 "A sequence: A-B, A-B:STEP or N; each frame rendered with the scene's param "
+                 "'frame' set to its number (the scene must declare it) to -o's name with the "
+                 "number: img.png -> img_0001.png ... (4 digits, more when needed; img_##.png "
+                 "pads to the #s). Frames run several at once when cores are free (--jobs), "
+                 "each image the same as alone. A failing frame stops the run with its number: "
+                 "it leaves no file; frames finished (or running) by then keep theirs. At most "
+                 "100000 frames")
+      ->type_name("RANGE");
+  app.add_option("--jobs", jobs,
+                 "With --frames: frames at once (default: auto, the first frame alone, then as "
+                 "many as --threads and the memory the first took allow; at most 16)");
   CLI11_PARSE(app, argc, argv);
 
-  try {
+  // One image: the input with the overrides `ov`, the grids of `volume` (indirect; "":
+  // none), written to `output`. Returns the summary lines ("" when quiet); `progressBar`:
+  // the progress bar.
+  auto renderOne = [&](const field::ParamOverrides& ov, const std::string& output,
+                       const std::string& volume, bool progressBar) -> std::string {
     fileio::checkImageOutputPath(output);  // refuse a bad output path before any work
     fileio::checkNotAnInput(output, {input, volume});
     fileio::checkInputFile(input);
     if (!volume.empty()) fileio::checkInputFile(volume);
-    field::ParamOverrides ov;
-    for (const auto& s : sets) field::parseOverride(s, ov);
+    if (fileio::isNanoVdbPath(volume.empty() ? input : volume))
+      throw std::runtime_error("'" + (volume.empty() ? input : volume) +
+                               "': render reads OpenVDB (.vdb) files, not NanoVDB (.nvdb)");
     const render::InputKind kind = render::inputKind(input, volume);
     const bool vdbInput = kind == render::InputKind::GridFile;
     field::Scene scene;
@@ -172,7 +198,7 @@ int main(int argc, char** argv) {
       std::vector<std::string> inputs = scene.files;
       inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());
       fileio::checkNotAnInput(output, inputs);
-    } else if (!sets.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
+    } else if (!ov.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
     if (vdbInput && !volume.empty()) throw std::runtime_error("--volume needs a scene (.cvg) input");
     render::IntegratorSettings st;
     st.width = scene.render.width;
@@ -310,7 +336,7 @@ int main(int argc, char** argv) {
     if (!upS.empty()) view.up = toVec(cli::parseVec3("--up", upS));
     render::Camera cam(view.eye, view.lookAt, view.up, camFov, st.width, st.height);
 
-    bool tty = !quiet && ::isatty(2);
+    bool tty = progressBar;
     std::mutex mu;
     int lastPct = -1;
     if (tty)
@@ -330,13 +356,15 @@ int main(int argc, char** argv) {
     fileio::writeImage(img, output);
     const auto tEnd = std::chrono::steady_clock::now();
     auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+    std::string summary;
     if (!quiet) {
       char stepText[64];
       if (stats.cellWalk) std::snprintf(stepText, sizeof stepText, "cell walk");
       else if (stats.intervalBisection)
         std::snprintf(stepText, sizeof stepText, "interval bisection of step %g", st.step);
       else std::snprintf(stepText, sizeof stepText, "step %g", st.step > 0 ? st.step : source.defaultStep());
-      std::fprintf(stderr,
+      char line[8192];
+      std::snprintf(line, sizeof line,
                    "render: wrote %s (%dx%d, %d spp, %s, %s) in %.2f s: %llu rays, "
                    "%llu opacity + %llu shading + %llu shadow samples, %.1f%% of space occupied; "
                    "loading %.3f s, rendering %.3f s, writing %.3f s\n",
@@ -347,13 +375,68 @@ int main(int argc, char** argv) {
                    (unsigned long long)stats.shadingSamples,
                    (unsigned long long)stats.shadowSamples, 100 * stats.occupiedFraction,
                    secs(tLoad, tRender), secs(tRender, tWrite), secs(tWrite, tEnd));
-      if (st.adaptivePixels)
-        std::fprintf(stderr,
+      summary += line;
+      if (st.adaptivePixels) {
+        std::snprintf(line, sizeof line,
                      "render: anti-aliasing to tolerance %g: %llu pixels refined (%llu at the "
                      "cap of %d spp), estimated RMS error %.2g\n",
                      st.tolerance, (unsigned long long)stats.refinedPixels,
                      (unsigned long long)stats.cappedPixels, st.maxSpp, stats.pixelErrorRms);
+        summary += line;
+      }
     }
+    return summary;
+  };
+
+  try {
+    field::ParamOverrides ov;
+    for (const auto& s : sets) field::parseOverride(s, ov);
+    if (!app.count("--frames")) {
+      if (app.count("--jobs")) throw std::runtime_error("--jobs needs --frames");
+      std::fputs(renderOne(ov, outputArg, volumeArg, !quiet && ::isatty(2)).c_str(), stderr);
+      return 0;
+    }
+    // A sequence: a scene with the param the frames set.
+    const cli::FrameRange frames = cli::parseFrameRange("--frames", framesStr);
+    if (jobs < 0 || jobs > cli::kMaxJobs)
+      throw std::runtime_error("--jobs must be 0 (auto) to " + std::to_string(cli::kMaxJobs));
+    if (render::inputKind(input, volumeArg) == render::InputKind::GridFile)
+      throw std::runtime_error("--frames needs a scene (.cvg) input");
+    if (ov.count("frame"))
+      throw std::runtime_error("--frames sets the param 'frame' of each frame; drop --set frame=...");
+    fileio::checkInputFile(input);
+    const field::Scene scene = field::loadScene(input, ov);
+    if (!scene.params.count("frame")) {
+      std::string names;
+      for (const auto& [name, value] : scene.params) names += (names.empty() ? "" : ", ") + name;
+      throw std::runtime_error("--frames: the scene '" + input + "' has no param 'frame' "
+                               "(declare `param frame = 1` and use it; its params: " +
+                               (names.empty() ? std::string("none") : names) + ")");
+    }
+    const bool volumePerFrame = cli::hasFramePattern(volumeArg);
+    cli::FrameRunOptions run;
+    run.threads = threads > 4096 ? 4096 : threads;
+    run.jobs = jobs;
+    threads = 0;  // each frame: the runner holds the run to --threads
+    const cli::FrameRunStats rs = cli::runFrames(frames.frames(), run, [&](long f) {
+      field::ParamOverrides frameOv = ov;
+      frameOv["frame"] = std::to_string(f);
+      return cli::FrameWork([&, f, frameOv] {
+        const std::string summary =
+            renderOne(frameOv, cli::framePath(outputArg, f),
+                      volumePerFrame ? cli::framePath(volumeArg, f) : volumeArg, false);
+        // "render: wrote ..." -> "render: frame N: wrote ..."
+        const std::string tag = "render: ";
+        return summary.rfind(tag, 0) == 0
+                   ? tag + "frame " + std::to_string(f) + ": " + summary.substr(tag.size())
+                   : summary;
+      });
+    });
+    if (!quiet)
+      std::fprintf(stderr, "render: %zu frame(s) written, %d at once, in %.2f s\n", rs.frames,
+                   rs.jobs, rs.seconds);
+  } catch (const cli::FrameFailure& e) {
+    return cli::printFrameFailure("render", e);
   } catch (const std::exception& e) {
     return cli::printError("render", e);
   }

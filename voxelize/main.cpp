@@ -1,12 +1,17 @@
-// voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids). A thin layer over libvoxel;
-// option values are parsed by cliutil (cli/cli_args.h). --tolerance E hands the choice of
-// the voxel size to voxel::voxelizeToTolerance (voxelize/src/tolerance.cpp), which checks
-// E itself (the single place of that check).
+// voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids; OUT.nvdb: NanoVDB). A thin layer
+// over libvoxel; option values are parsed by cliutil (cli/cli_args.h). --tolerance E hands
+// the choice of the voxel size to voxel::voxelizeToTolerance (voxelize/src/tolerance.cpp),
+// which checks E itself (the single place of that check). --frames A-B voxelises a
+// sequence, the scene's `frame` param set per frame, through cliutil's frame runner
+// (cli/frame_runner.h: several frames at once when cores are free).
 #include "cli/cli_args.h"
+#include "cli/frame_runner.h"
+#include "cli/frames.h"
 #include "field/file_formats.h"
 #include "voxel/voxelizer.h"
 
 #include "field/scene.h"
+#include "fileio/nanovdb_write.h"
 #include "fileio/output_path.h"
 
 #include <CLI/CLI.hpp>
@@ -14,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <sstream>
 #include <unistd.h>
 
 namespace {
@@ -26,13 +32,18 @@ int main(int argc, char** argv) {
   field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{"voxelize: sample a CVG scene onto sparse OpenVDB grids (density, color, "
                "attributes), ready for Blender and vdb_render"};
-  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr;
-  int res = 128, threads = 0, maxRes = 2048;
+  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr, framesStr;
+  int res = 128, threads = 0, maxRes = 2048, jobs = 0;
   double voxelSize = 0;
   bool half = false, quiet = false, allowNan = false;
   std::vector<std::string> sets;
   app.add_option("scene", scenePath, "scene file (.cvg)")->required();
-  app.add_option("-o,--output", outPath, "output .vdb file (written atomically)")->required();
+  app.add_option("-o,--output", outPath,
+                 "output .vdb file (written atomically); a name ending in .nvdb writes NanoVDB: "
+                 "the same grids, names, types and transform, without the file's and the "
+                 "grids' metadata (fieldvol_* keys: scene, params, sampling distance, opacity "
+                 "mapping, bounds, tolerance; fieldvol_attribute_apron), as 32-bit floats")
+      ->required();
   auto* resOpt = app.add_option("--res", res, "voxels along the longest side of the bounds")
                      ->capture_default_str();
   app.add_option("--voxel-size", voxelSize, "voxel size in world units (instead of --res)")
@@ -65,6 +76,19 @@ int main(int argc, char** argv) {
   app.add_flag("--allow-nonfinite", allowNan,
                "write NaN/inf produced by expressions as 0/+-FLT_MAX instead of failing");
   app.add_flag("-q,--quiet", quiet, "no progress bar and no summary");
+  app.add_option("--frames", framesStr,
+                 "a sequence: A-B, A-B:STEP or N; each frame is voxelised with the scene's "
+                 "param 'frame' set to its number (the scene must declare it) and written to "
+                 "-o's name with the number: out.vdb -> out_0001.vdb ... (4 digits, more when "
+                 "needed; out_##.vdb pads to the #s), which Blender imports as a sequence. "
+                 "Frames run several at once when cores are free (--jobs), each as it would "
+                 "alone. A failing frame stops the run with its number: it leaves no file; "
+                 "frames finished (or running) by then keep theirs. At most 100000 frames")
+      ->type_name("RANGE");
+  app.add_option("--jobs", jobs,
+                 "with --frames: frames at once (default: auto, the first frame alone, then "
+                 "as many as --threads and the memory the first took allow; at most 16); "
+                 "each frame's --max-memory is its own");
 
   try {
     app.parse(argc, argv);
@@ -107,11 +131,20 @@ int main(int argc, char** argv) {
   if (!app.count("--voxel-size") && res <= 0)
     return fail("--res must be a positive number of voxels, got " + std::to_string(res));
   if (threads < 0) return fail("--threads must be >= 0");
+  const bool sequence = app.count("--frames") > 0;
+  if (!sequence && app.count("--jobs")) return fail("--jobs needs --frames");
+  if (jobs < 0 || jobs > cli::kMaxJobs)
+    return fail("--jobs must be 0 (auto) to " + std::to_string(cli::kMaxJobs));
+  if (half && fileio::isNanoVdbPath(outPath))
+    return fail("--half: NanoVDB (.nvdb) output stores 32-bit floats; write a .vdb for half "
+                "floats");
+  cli::FrameRange frames;
   if (threads > 4096) {  // harmless to clamp: more threads than work only wait
     std::fprintf(stderr, "voxelize: warning: --threads %d clamped to 4096\n", threads);
     opt.threads = 4096;
   }
   try {
+    if (sequence) frames = cli::parseFrameRange("--frames", framesStr);
     if (!boundsStr.empty()) {
       cli::parseBounds("--bounds", boundsStr, opt.boundsMin, opt.boundsMax);
       opt.hasBounds = true;
@@ -124,7 +157,7 @@ int main(int argc, char** argv) {
     return fail(e.what());
   }
 
-  bool tty = !quiet && ::isatty(STDERR_FILENO);
+  bool tty = !quiet && !sequence && ::isatty(STDERR_FILENO);
   if (tty) {
     opt.progress = [](const char* stage, double f) {
       int w = 30, n = int(f * w + 0.5);
@@ -135,33 +168,81 @@ int main(int argc, char** argv) {
     };
   }
 
+  // One voxelisation to `out`: the summary (quiet: the warnings only) as text; the
+  // tolerance search's lines go to `log` (stderr when null).
+  auto voxelizeOne = [&](const field::Scene& scene, const voxel::Options& o,
+                         const std::string& out, std::string* log) {
+    std::ostringstream report;
+    voxel::Stats st;
+    voxel::ToleranceStats ts;
+    if (byTolerance) {
+      if (tty) std::fprintf(stderr, "\n");
+      voxel::ToleranceOptions t = topt;
+      if (log && t.log) t.log = [log](const std::string& line) { *log += line + "\n"; };
+      ts = voxel::voxelizeToTolerance(scene, o, t, out);
+      st = ts.stats;
+    } else {
+      st = voxel::voxelizeScene(scene, o, out);
+    }
+    if (!quiet) {
+      report << "wrote " << out << "\n" << voxel::formatSummary(st);
+      if (byTolerance) report << voxel::formatToleranceSummary(ts);
+    } else {
+      if (byTolerance && !ts.met)  // the warning, even when quiet
+        report << "voxelize: warning: --tolerance " << toleranceStr << " not met: "
+               << ts.capReason << "; wrote the finest grid built (resolution "
+               << st.resolution << ")\n";
+      for (auto& r : st.nonFinite)
+        report << "voxelize: warning: field '" << r.field << "' produced " << r.count
+               << " non-finite values; " << r.replacement << "\n";
+    }
+    return report.str();
+  };
+
   try {
     field::ParamOverrides overrides;
     for (auto& s : sets) field::parseOverride(s, overrides);
     fileio::checkInputFile(scenePath);  // a FIFO or a device would block or never end
     field::Scene scene = field::loadScene(scenePath, overrides);
-    for (const std::string& w : scene.warnings) std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
-    voxel::Stats st;
-    voxel::ToleranceStats ts;
-    if (byTolerance) {
-      if (tty) std::fprintf(stderr, "\n");
-      ts = voxel::voxelizeToTolerance(scene, opt, topt, outPath);
-      st = ts.stats;
-    } else {
-      st = voxel::voxelizeScene(scene, opt, outPath);
+    if (!sequence) {
+      for (const std::string& w : scene.warnings) std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
+      std::cerr << voxelizeOne(scene, opt, outPath, nullptr);
+      return 0;
     }
-    if (!quiet) {
-      std::cerr << "wrote " << outPath << "\n" << voxel::formatSummary(st);
-      if (byTolerance) std::cerr << voxel::formatToleranceSummary(ts);
-    } else {
-      if (byTolerance && !ts.met)  // the warning, even when quiet
-        std::cerr << "voxelize: warning: --tolerance " << toleranceStr << " not met: "
-                  << ts.capReason << "; wrote the finest grid built (resolution "
-                  << st.resolution << ")\n";
-      for (auto& r : st.nonFinite)
-        std::cerr << "voxelize: warning: field '" << r.field << "' produced " << r.count
-                  << " non-finite values; " << r.replacement << "\n";
+    // A sequence: the scene must have the param the frames set.
+    if (overrides.count("frame"))
+      return fail("--frames sets the param 'frame' of each frame; drop --set frame=...");
+    if (!scene.params.count("frame")) {
+      std::string names;
+      for (const auto& [name, value] : scene.params) names += (names.empty() ? "" : ", ") + name;
+      return fail("--frames: the scene '" + scenePath + "' has no param 'frame' (declare "
+                  "`param frame = 1` and use it; its params: " +
+                  (names.empty() ? std::string("none") : names) + ")");
     }
+    voxel::Options frameOpt = opt;
+    frameOpt.threads = 0;  // the runner holds the run to --threads
+    cli::FrameRunOptions run;
+    run.threads = opt.threads;
+    run.jobs = jobs;
+    run.memoryBudget = opt.maxMemoryBytes;
+    const cli::FrameRunStats rs = cli::runFrames(frames.frames(), run, [&](long f) {
+      field::ParamOverrides ov = overrides;
+      ov["frame"] = std::to_string(f);
+      auto frameScene = std::make_shared<field::Scene>(field::loadScene(scenePath, ov));
+      return cli::FrameWork([&, f, frameScene] {
+        std::string text, log;
+        for (const std::string& w : frameScene->warnings)
+          text += "voxelize: warning: frame " + std::to_string(f) + ": " + w + "\n";
+        const std::string summary = voxelizeOne(*frameScene, frameOpt, cli::framePath(outPath, f), &log);
+        if (!quiet) text += "frame " + std::to_string(f) + ": ";
+        return text + log + summary;
+      });
+    });
+    if (!quiet)
+      std::fprintf(stderr, "voxelize: %zu frame(s) written, %d at once, in %.2f s\n", rs.frames,
+                   rs.jobs, rs.seconds);
+  } catch (const cli::FrameFailure& e) {
+    return cli::printFrameFailure("voxelize", e);
   } catch (const std::exception& e) {
     if (tty && !dynamic_cast<const field::SceneError*>(&e)) std::fprintf(stderr, "\n");
     return cli::printError("voxelize", e);

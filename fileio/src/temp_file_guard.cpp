@@ -1,10 +1,15 @@
-// TempFileGuard (temp_file_guard.h): the path in a static buffer and an async-signal-safe
-// handler (unlink, restore the default action, re-raise).
+// TempFileGuard (temp_file_guard.h): the paths in a static table of slots and an
+// async-signal-safe handler (unlink every active slot, restore the default action,
+// re-raise); the handlers are installed by the first live guard and restored by the
+// last, under a mutex (never in the handler).
 #include "fileio/temp_file_guard.h"
 
 #include <atomic>
+#include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
 
 #include <unistd.h>
 
@@ -12,26 +17,30 @@ namespace fileio {
 
 namespace {
 
-char gTempPath[4096];
-std::atomic<bool> gTempActive{false};
-const int kGuarded[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGXFSZ};
+constexpr int kSignals = 5;  // INT, TERM, HUP, QUIT, XFSZ
+const int kGuarded[kSignals] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGXFSZ};
+
+char gTempPath[TempFileGuard::kMaxGuards][4096];
+std::atomic<bool> gActive[TempFileGuard::kMaxGuards];
+
+std::mutex gMutex;  // the slots' claims, the count and the saved handlers
+std::condition_variable gSlotFreed;
+int gLive = 0;
+struct sigaction gOld[kSignals];
 
 extern "C" void onSignal(int sig) {
-  if (gTempActive.load()) ::unlink(gTempPath);
+  for (int i = 0; i < TempFileGuard::kMaxGuards; ++i)
+    if (gActive[i].load()) ::unlink(gTempPath[i]);
   std::signal(sig, SIG_DFL);
   std::raise(sig);
 }
 
-}  // namespace
-
-TempFileGuard::TempFileGuard(const std::string& tempPath) {
-  std::snprintf(gTempPath, sizeof gTempPath, "%s", tempPath.c_str());
-  gTempActive = true;
+void installHandlers() {
   for (int i = 0; i < kSignals; ++i) {
-    sigaction(kGuarded[i], nullptr, &old_[i]);
+    sigaction(kGuarded[i], nullptr, &gOld[i]);
     // A signal the process was started with ignored (nohup, a background job of a
     // shell without job control) stays ignored: the run must not die of it now.
-    if (old_[i].sa_handler == SIG_IGN) continue;
+    if (gOld[i].sa_handler == SIG_IGN) continue;
     struct sigaction sa;
     std::memset(&sa, 0, sizeof sa);
     sa.sa_handler = kGuarded[i] == SIGXFSZ ? SIG_IGN : onSignal;
@@ -40,9 +49,30 @@ TempFileGuard::TempFileGuard(const std::string& tempPath) {
   }
 }
 
+void restoreHandlers() {
+  for (int i = 0; i < kSignals; ++i) sigaction(kGuarded[i], &gOld[i], nullptr);
+}
+
+}  // namespace
+
+TempFileGuard::TempFileGuard(const std::string& tempPath) : slot_(-1) {
+  std::unique_lock<std::mutex> lock(gMutex);
+  for (;;) {
+    for (int i = 0; i < kMaxGuards && slot_ < 0; ++i)
+      if (!gActive[i].load()) slot_ = i;
+    if (slot_ >= 0) break;
+    gSlotFreed.wait(lock);
+  }
+  std::snprintf(gTempPath[slot_], sizeof gTempPath[slot_], "%s", tempPath.c_str());
+  gActive[slot_] = true;  // after the path: the handler reads the path of an active slot
+  if (gLive++ == 0) installHandlers();
+}
+
 TempFileGuard::~TempFileGuard() {
-  for (int i = 0; i < kSignals; ++i) sigaction(kGuarded[i], &old_[i], nullptr);
-  gTempActive = false;
+  std::lock_guard<std::mutex> lock(gMutex);
+  gActive[slot_] = false;
+  if (--gLive == 0) restoreHandlers();
+  gSlotFreed.notify_one();
 }
 
 }  // namespace fileio

@@ -1,18 +1,35 @@
-# What the Blender scripts of the tests share (check_vdb.py, render_vdb.py): an empty
-# scene with a .vdb imported, a Principled Volume reading `density` and `color` as a
-# Blender user sets it up, a camera and a sun, and a Cycles CPU render (denoising off,
-# transparent film) to a PNG. Run inside Blender (`import bpy`).
+# What the Blender scripts of the tests share (check_vdb.py, render_vdb.py,
+# check_sequence.py): an empty scene with a .vdb (or a sequence of them) imported, a
+# Principled Volume reading `density` and `color` as a Blender user sets it up, a
+# camera and a sun, and a Cycles CPU render (denoising off, transparent film) to a PNG.
+# Run inside Blender (`import bpy`).
 import math
+import os
 
 import bpy
 
 
-def import_vdb(path):
-    """Empties the scene, imports the file at the world origin; returns the object."""
+def _empty_scene():
     for obj in list(bpy.data.objects):
         bpy.data.objects.remove(obj, do_unlink=True)
+
+
+def import_vdb(path):
+    """Empties the scene, imports the file at the world origin; returns the object."""
+    _empty_scene()
     bpy.ops.object.volume_import(filepath=path, align="WORLD", location=(0, 0, 0))
     return bpy.context.selected_objects[0]
+
+
+def import_vdb_sequence(paths):
+    """Empties the scene, imports the files together, as a user selecting them all in
+    the file browser does (Blender's sequence detection on); returns the objects made."""
+    _empty_scene()
+    directory = os.path.dirname(os.path.abspath(paths[0]))
+    bpy.ops.object.volume_import(filepath=os.path.abspath(paths[0]), directory=directory,
+                                 files=[{"name": os.path.basename(p)} for p in paths],
+                                 align="WORLD", location=(0, 0, 0))
+    return list(bpy.context.selected_objects)
 
 
 def principled_volume(vol_obj):

@@ -1,5 +1,5 @@
 // vdbtools convert IN.vdb -o OUT.vdb (or IN OUT): precision, compression and grid
-// selection of a grid file (libvdbtools' convert.h).
+// selection of a grid file, or its grids as NanoVDB (OUT.nvdb) (libvdbtools' convert.h).
 #include "command.h"
 
 #include "vdbtools/convert.h"
@@ -22,9 +22,11 @@ Command addConvert(CLI::App& app) {
                  "another compression, only some grids. Transforms, grid classes, grid and "
                  "file metadata are kept. The input is checked first; the output is written "
                  "to a temporary file and renamed (never left half-written; IN and OUT may be "
-                 "the same file)");
+                 "the same file). An output named .nvdb gets the grids as NanoVDB: names, "
+                 "types, classes, transforms and values, as 32-bit floats, uncompressed; the "
+                 "file's and the grids' metadata are lost (NanoVDB has no place for them)");
   convert->add_option("in", a->in, "Input .vdb file")->required();
-  addOutput(convert, a->out, "Output .vdb file");
+  addOutput(convert, a->out, "Output .vdb file (or .nvdb: NanoVDB)");
   auto* halfFlag = convert->add_flag(
       "--half", a->half, "Store float grids (float, double, vec3s, ...) as half floats: about "
                          "half the size, 11 significant bits (relative error <= 2^-11)");

@@ -1,8 +1,9 @@
 #include "vdbtools/convert.h"
 
+#include "fileio/grid_file_write.h"
 #include "fileio/grid_select.h"
+#include "fileio/nanovdb_write.h"
 #include "fileio/vdb_read.h"
-#include "fileio/vdb_write.h"
 
 #include <openvdb/io/Compression.h>
 #include <openvdb/openvdb.h>
@@ -59,6 +60,14 @@ ConvertOptions::Codec parseCodec(const std::string& name) {
 
 ConvertResult convertVdb(const std::string& in, const std::string& out,
                          const ConvertOptions& opt) {
+  // A NanoVDB output: the grids only, as 32-bit floats, uncompressed (nanovdb_write.h).
+  const bool nano = fileio::isNanoVdbPath(out);
+  if (nano && opt.precision == ConvertOptions::Precision::Half)
+    throw std::runtime_error("--half: NanoVDB (.nvdb) output stores 32-bit floats; write a "
+                             ".vdb for half floats");
+  if (nano && (opt.codec != ConvertOptions::Codec::Default || !opt.activeMask))
+    throw std::runtime_error("--compression and --no-active-mask apply to .vdb output, not "
+                             "NanoVDB (.nvdb), which is written uncompressed");
   // The compression first: a codec this build lacks is an error before any work.
   uint32_t flags = openvdb::io::Archive::DEFAULT_COMPRESSION_FLAGS;
   if (opt.codec != ConvertOptions::Codec::Default) {
@@ -78,7 +87,7 @@ ConvertResult convertVdb(const std::string& in, const std::string& out,
     }
   }
   if (!opt.activeMask) flags &= ~uint32_t(openvdb::io::COMPRESS_ACTIVE_MASK);
-  fileio::checkVdbWritable(out);  // (IN may be OUT: an in-place conversion, written atomically)
+  fileio::checkGridFileWritable(out);  // (IN may be OUT: an in-place conversion, written atomically)
 
   fileio::VdbContents contents = fileio::readVdbFile(in);
   ConvertResult res;
@@ -129,13 +138,14 @@ ConvertResult convertVdb(const std::string& in, const std::string& out,
       if (opt.precision == ConvertOptions::Precision::Half) g->setSaveFloatAsHalf(true);
       else if (opt.precision == ConvertOptions::Precision::Float) g->setSaveFloatAsHalf(false);
     }
-    res.grids.push_back({g->getName(), g->valueType(), isFloatingPoint(*g) && g->saveFloatAsHalf()});
+    res.grids.push_back({g->getName(), g->valueType(), !nano && isFloatingPoint(*g) && g->saveFloatAsHalf()});
   }
 
   openvdb::MetaMap meta;
   if (contents.metadata) meta = *contents.metadata;
-  fileio::writeVdbAtomically(grids, meta, out, flags);
-  res.compression = describeCompression(flags);
+  if (nano) fileio::writeGridFileAtomically(grids, meta, out);
+  else fileio::writeGridFileAtomically(grids, meta, out, flags);
+  res.compression = nano ? "NanoVDB, uncompressed" : describeCompression(flags);
   res.bytesOut = std::filesystem::file_size(out, ec);
   return res;
 }

@@ -36,7 +36,8 @@
 //     in matter (attribute_apron.h), in parallel over the leaves, tiles over the apron
 //     split first: plain trilinear clients see no fringe of another object's attribute.
 //  5. The grids are written atomically: temporary file in the output directory, rename
-//     (fileio/vdb_write.h, shared with `vdbtools convert`).
+//     (fileio/grid_file_write.h, shared with `vdbtools convert`: a .vdb, or NanoVDB
+//     for an output named .nvdb).
 //
 // Files: this one runs the steps (checks, bounds, the lattice and its local frame, the
 // memory check with a resolution that fits, the statistics), split in two (build.h:
@@ -59,7 +60,7 @@
 
 #include "fileio/grid_contract.h"
 #include "fileio/output_path.h"
-#include "fileio/vdb_write.h"
+#include "fileio/grid_file_write.h"
 
 #include <openvdb/openvdb.h>
 
@@ -130,7 +131,7 @@ ProgPtr compileInFrame(const field::Scene& scene, const Geometry& g,
 void checkOutputPath(const field::Scene& scene, const Options& opt, const std::string& outPath) {
   if (opt.skipWrite) return;
   try {
-    fileio::checkVdbWritable(outPath);
+    fileio::checkGridFileWritable(outPath);  // a .nvdb needs NanoVDB support
     // Not the scene, an included file or a data file the scene read.
     std::vector<std::string> inputs = scene.files;
     inputs.push_back(scene.path);
@@ -372,7 +373,7 @@ Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
   stampGrids(b.grids, meta);
   if (!opt.skipWrite) {
     try {
-      fileio::writeVdbAtomically(b.grids, meta, outPath);
+      fileio::writeGridFileAtomically(b.grids, meta, outPath);  // .vdb, or .nvdb by the name
     } catch (const std::runtime_error& e) {
       throw VoxelizeError(e.what());
     }

@@ -1,11 +1,10 @@
-// Writing a .vdb file atomically: shared by `voxelize`, `vdbtools convert` and `import`.
+// Writing a .vdb file atomically: shared by `voxelize`, `vdbtools convert` and `import`
+// (through grid_file_write.h, which also writes .nvdb).
 //
-// The grids go to a temporary file in the output's directory (".NAME.tmp.XXXXXX", mode
-// 0666 & ~umask like any file the user writes), which is checked for write errors
-// (disk full, file size limit: SIGXFSZ is ignored while writing so they surface as
-// errors), flushed to disk and renamed over `outPath`. On any error, and on SIGINT,
-// SIGTERM, SIGHUP or SIGQUIT while writing (temp_file_guard.h), the temporary file is
-// removed: `outPath` is either the complete new file or untouched.
+// The grids go to a temporary file in the output's directory, which is checked for
+// write errors, flushed to disk and renamed over `outPath` (atomic_write.h). On any
+// error, and on SIGINT, SIGTERM, SIGHUP or SIGQUIT while writing (temp_file_guard.h),
+// the temporary file is removed: `outPath` is either the complete new file or untouched.
 //
 // OpenVDB types: include only from translation units that already use OpenVDB
 // (voxelizer.h stays free of them).

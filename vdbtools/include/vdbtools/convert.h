@@ -1,12 +1,13 @@
 // `vdbtools convert`: rewrite a .vdb file with another storage precision or
-// compression, optionally keeping only some of its grids.
+// compression, optionally keeping only some of its grids, or write its grids as NanoVDB
+// (an output named .nvdb: fileio/nanovdb_write.h says what a .nvdb keeps).
 //
 // The input is read with fileio::readVdbFile (the structural check of
 // vdb_file_check.h first, then OpenVDB; every leaf buffer is loaded before writing, so
 // a corrupt input is reported as such). Grids keep their transforms, classes and
-// metadata; the file metadata is kept. The output is written by
-// fileio::writeVdbAtomically (temporary file, checks, rename): on any error it is left
-// untouched. Input and output may be the same file.
+// metadata; the file metadata is kept (not in a .nvdb). The output is written by
+// fileio::writeGridFileAtomically (temporary file, checks, rename): on any error it is
+// left untouched. Input and output may be the same file.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -41,7 +42,8 @@ ConvertOptions::Codec parseCodec(const std::string& name);
 
 // Throws std::runtime_error naming the file: unreadable or corrupt input, a requested
 // grid that is not in the file (the message lists the grids that are), a codec this
-// OpenVDB build lacks, an unwritable output.
+// OpenVDB build lacks, an unwritable output; for a .nvdb output also half precision, a
+// codec or no active mask (options of .vdb files), a build without NanoVDB support.
 ConvertResult convertVdb(const std::string& in, const std::string& out,
                          const ConvertOptions& options);
 
