@@ -3,8 +3,10 @@
 # Cycles CPU render through a Principled Volume). Then a red box beside a blue box
 # (issue 16): Cycles samples the colour with plain trilinear weights, so where the blue
 # box's apron held the scene's field there (the red box's colour, CVG's union on a tie)
-# the box rendered purple; its half of the image must be blue, the other red. Skips (77)
-# when Blender is absent.
+# the box rendered purple; its half of the image must be blue, the other red. Then a
+# sequence (issue 16): `voxelize --frames 1-3` of the moving ball, imported in one go,
+# must be one volume object, a sequence of 3 frames reading each file in turn, the ball
+# moving (check_sequence.py; no render). Skips (77) when Blender is absent.
 set -u
 BIN=$1
 SRC=$2
@@ -53,6 +55,17 @@ if [ $rc -ne 0 ] || ! awk '$1 == "half" { n++; r[$2] = $4; b[$2] = $6 }
   exit 1
 fi
 echo "ok   two boxes: red left, blue right, no fringe of the other colour"
+mkdir -p "$tmp/seq"
+"$BIN/voxelize" -q "$SRC/tests/data/moving_ball.cvg" --res 40 --frames 1-3 -o "$tmp/seq/ball.vdb" || exit 1
+timeout 300 blender -b --factory-startup --python "$SRC/tests/blender/check_sequence.py" -- 0.4 \
+  "$tmp/seq/ball_0001.vdb" "$tmp/seq/ball_0002.vdb" "$tmp/seq/ball_0003.vdb" > "$tmp/seq.txt" 2>&1
+rc=$?
+grep -E '^(ok|FAIL|sequence|bounds)' "$tmp/seq.txt"
+if [ $rc -ne 0 ] || ! grep -q "all Blender sequence checks passed" "$tmp/seq.txt"; then
+  echo "Blender sequence check failed (exit $rc); log:"
+  tail -30 "$tmp/seq.txt"
+  exit 1
+fi
 mkdir -p "$BIN/../test-output" &&
   cp "$tmp/fig1a_blender.png" "$tmp/boxes_blender.png" "$BIN/../test-output/" 2>/dev/null
 exit 0

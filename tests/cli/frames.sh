@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Frame sequences (voxelize --frames, render --frames): bash frames.sh BIN_DIR SOURCE_DIR
 #  - the moving ball (tests/data/moving_ball.cvg) over frames 1-3: three files
-#    ball_0001.vdb ... whose density bounding boxes move 5 voxels along +x a frame;
+#    ball_0001.vdb ... whose density bounding boxes move 8 voxels along +x a frame;
 #  - frames run together (--jobs 2) give the same grids (vdbtools diff --tolerance 0)
 #    and metadata as each frame run alone, and as `--set frame=N` without --frames;
 #  - `#` patterns and steps name the files; render --frames gives the images of single
@@ -58,9 +58,9 @@ files=$(cd "$TMP/par" && ls -A)
 prev=""
 for f in 1 2 3; do
   read -r lo hi < <(density_min_x "$TMP/par/ball_000$f.vdb")
-  # centre -0.5 + 0.25 (f - 1), radius 0.3, voxel 0.05: matter (opacity > 0, inside
-  # the radius) from voxel -15 + 5 (f - 1) to -5 + 5 (f - 1) along x
-  want_lo=$((-15 + 5 * (f - 1))); want_hi=$((-5 + 5 * (f - 1)))
+  # centre -0.5 + 0.4 (f - 1), radius 0.28, voxel 0.05: matter (opacity > 0, inside
+  # the radius) from voxel -15 + 8 (f - 1) to -5 + 8 (f - 1) along x
+  want_lo=$((-15 + 8 * (f - 1))); want_hi=$((-5 + 8 * (f - 1)))
   [ "$lo" = "$want_lo" ] && [ "$hi" = "$want_hi" ] ||
     fail "frame $f: density x index range [$lo, $hi], expected [$want_lo, $want_hi]"
 done
@@ -97,18 +97,19 @@ R=(--res 32x32 -q)
 for f in 1 2 3; do
   "$BIN/render" "$SCENE" "${R[@]}" --set frame=$f -o "$TMP/live1.png" || fail "render frame $f failed"
   cmp -s "$TMP/live1.png" "$TMP/img/live_000$f.png" || fail "render --frames: frame $f differs from --set frame=$f"
-  "$BIN/render" "$SCENE" "${R[@]}" --set frame=$f --volume "$TMP/par/ball_000$f.vdb" -o "$TMP/grid1.png" ||
+  "$BIN/render" "$SCENE" "${R[@]}" --set frame=$f --volume "$TMP/par/ball_000$f.vdb" -o "$TMP/grid1.png" 2>/dev/null ||
     fail "render --volume frame $f failed"
   cmp -s "$TMP/grid1.png" "$TMP/img/grid_000$f.png" || fail "render --frames --volume: frame $f differs"
 done
 cmp -s "$TMP/img/live_0001.png" "$TMP/img/live_0003.png" && fail "frames 1 and 3 render the same image"
 
-# --- a frame that fails: sampling_distance 0 at frame 3
+# --- a frame that fails: sampling_distance 0 at frame 3 (and only there: frame 4 would
+# be written if the run went on)
 cat >"$TMP/fails.cvg" <<'CVG'
 param frame = 1
 object ball { opacity = length(p - vec3(0.1 * frame, 0, 0)) < 0.4 ? 0.5 : 0 }
 scene = ball
-render { sampling_distance = 0.01 * (3 - frame)  bounds = (-1, -1, -1, 1, 1, 1) }
+render { sampling_distance = frame == 3 ? 0 : 0.01  bounds = (-1, -1, -1, 1, 1, 1) }
 CVG
 mkdir -p "$TMP/fail"
 expect_error "failing frame" voxelize "frame 3 failed" "$TMP/fails.cvg" --res 16 --frames 1-4 --jobs 1 -o "$TMP/fail/f.vdb"

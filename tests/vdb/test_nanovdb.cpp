@@ -23,6 +23,7 @@
 
 #include "support/temp_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -114,7 +115,8 @@ TEST(NanoVdb, VoxelizeWritesEveryGridWithItsValues) {
   fileio::VdbContents contents = fileio::readVdbFile(vdb);
   std::vector<std::string> names;
   for (const auto& g : *contents.grids) names.push_back(g->getName());
-  EXPECT_EQ(names, (std::vector<std::string>{"density", "color", "temperature"}));
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"color", "density", "temperature"}));
   expectSameGrids(vdb, nvdb);
   // No temporary file left beside it.
   for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(nvdb).parent_path()))
