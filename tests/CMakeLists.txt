@@ -29,7 +29,7 @@ target_link_libraries(fieldvol_write_volumes PRIVATE fieldvol_test_volumes)
 file(GLOB FIELDVOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 list(APPEND FIELDVOL_TEST_SOURCES ${FIELDVOL_STABILITY_SOURCES})
 add_executable(fieldvol_tests ${FIELDVOL_TEST_SOURCES})
-target_link_libraries(fieldvol_tests PRIVATE field fileio renderlib fieldvol_test_volumes ZLIB::ZLIB GTest::gtest GTest::gtest_main)
+target_link_libraries(fieldvol_tests PRIVATE field fileio renderlib cliutil fieldvol_test_volumes ZLIB::ZLIB GTest::gtest GTest::gtest_main)
 # Shared test helpers: tests/support/*.h ("support/NAME.h"); those needing OpenVDB
 # (vdb_support.h/.cpp) only in fieldvol_vdb_tests.
 target_include_directories(fieldvol_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
