@@ -17,6 +17,7 @@ packages=(
   libpng-dev                       # libpng: 8-bit image output
   zlib1g-dev                       # zlib: gzip-encoded NRRD, compressed MetaImage and VTK volumes
   libgdcm-dev                      # GDCM: DICOM series (optional at build time; without it, no DICOM)
+  libnanovdb-dev                   # NanoVDB headers: .nvdb output (optional at build time; without it, no .nvdb)
   libcli11-dev                     # CLI11: command-line parsing
   libgtest-dev libbenchmark-dev    # GoogleTest, Google Benchmark
   libopenvdb-tools                 # vdb_print, vdb_render, vdb_tool: peers and file checks
@@ -25,6 +26,7 @@ if [ "${1:-}" = "--test" ]; then
   packages+=(blender)              # the Blender import/render test
   packages+=(povray)               # POV-Ray 3.7: the peer renderer of tests/cli/povray.sh (Figure 5(b))
   packages+=(python3)              # the corrupt-file sweep (tests/cli/corrupt_vdb.sh), fuzz seeds, JSON checks
+  packages+=(libnanovdb-tools)     # nanovdb_print: checks the .nvdb files (tests/cli/nanovdb.sh)
 fi
 export DEBIAN_FRONTEND=noninteractive
 missing=()

@@ -125,7 +125,7 @@ void checkVdbFile(const std::string& path) {
   const int64_t kNanoVdbMagic = 0x304244566f6e614eLL;  // "NanoVDB0": a .nvdb (nanovdb_write.h)
   const int64_t magic = r.get<int64_t>("the header");
   if (magic == kNanoVdbMagic)
-    r.fail("a NanoVDB file, not OpenVDB: fieldvol reads .vdb files only (NanoVDB is an output)");
+    r.fail("it is a NanoVDB file; fieldvol writes .nvdb but reads only .vdb");
   if (magic != kMagic) r.fail("no VDB magic number");
   uint32_t version = r.get<uint32_t>("the header");
   // Only the layout of current files (format 222 and later, every OpenVDB since 3.0)

@@ -97,7 +97,7 @@ expect_error "convert --half" vdbtools "stores 32-bit floats" convert "$TMP/ball
 expect_error "convert --compression" vdbtools "apply to .vdb output" convert "$TMP/ball.vdb" "$TMP/x.nvdb" --compression zip
 expect_error "render a .nvdb" render "not NanoVDB (.nvdb)" "$TMP/ball.nvdb" -o "$TMP/x.png"
 expect_error "render --volume a .nvdb" render "not NanoVDB (.nvdb)" "$SCENE" --volume "$TMP/ball.nvdb" -o "$TMP/x.png"
-expect_error "vdbtools info a .nvdb" vdbtools "a NanoVDB file, not OpenVDB" info "$TMP/ball.nvdb"
+expect_error "vdbtools info a .nvdb" vdbtools "it is a NanoVDB file" info "$TMP/ball.nvdb"
 ls "$TMP" | grep -q -e '^x' -e '\.tmp' && fail "misuses left files: $(ls -A "$TMP")"
 
 if [ $fails -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
