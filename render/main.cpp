@@ -413,6 +413,7 @@ int main(int argc, char** argv) {
                                "(declare `param frame = 1` and use it; its params: " +
                                (names.empty() ? std::string("none") : names) + ")");
     }
+    if (threads < 0) throw std::runtime_error("--threads must be 0 (all cores) or a positive count");
     const bool volumePerFrame = cli::hasFramePattern(volumeArg);
     cli::FrameRunOptions run;
     run.threads = threads > 4096 ? 4096 : threads;
