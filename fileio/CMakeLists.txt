@@ -1,6 +1,6 @@
 # fileio: the file-I/O layer at the bottom of the tree. Image codecs (OpenEXR, libpng),
 # the structural .vdb check and the trial read in a child process, reading and
-# atomically writing .vdb files (OpenVDB), the
+# atomically writing .vdb files (OpenVDB), the axes of voxelize's files, the
 # checks on grids read from files, grid selectors (NAME#K), and the grid contract between voxelize and the
 # renderer. Links no other fieldvol library: libfield's field_vdb, libvoxel, librender
 # and vdbtools link down to it.
@@ -13,6 +13,7 @@ add_library(fileio STATIC
   src/image.cpp
   src/output_path.cpp
   src/page_buffer.cpp
+  src/scene_axes.cpp
   src/temp_file_guard.cpp
   src/vdb_file_check.cpp
   src/vdb_read.cpp

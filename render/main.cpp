@@ -127,7 +127,11 @@ int main(int argc, char** argv) {
                "fields: the interval bisection)");
   app.add_option("--eye", eyeS, "Camera position x,y,z");
   app.add_option("--look-at", lookS, "Camera target x,y,z");
-  app.add_option("--up", upS, "Camera up vector x,y,z");
+  app.add_option("--up", upS,
+                 "camera up vector x,y,z; for a .vdb on its own also the up axis it is "
+                 "framed with (default: voxelize's recorded scene up; +z for files written "
+                 "by Blender; +y for Houdini, Maya, Bifrost, EmberGen; else +z if the volume "
+                 "is tallest along z, else +y)");
   app.add_option("--fov", fov, "Vertical field of view, degrees");
   app.add_option("--light", lightSpecs,
                  "Replace the scene's lights (repeatable): dir=x,y,z[,color=r,g,b][,intensity=k] "
@@ -304,10 +308,23 @@ int main(int argc, char** argv) {
     render::checkWork(render::estimateWork(source, st), st, maxSamples);
 
     double camFov = fov > 0 ? fov : scene.camera.fov;
-    render::View view = render::defaultView(kind, scene, source.bounds(), camFov);
+    // A grid file is framed with its up axis (render_policy.h: recorded, by its creator,
+    // by its shape), or --up's.
+    render::dvec3 frameUp{0, 1, 0};
+    if (!upS.empty()) {
+      frameUp = toVec(cli::parseVec3("--up", upS));
+      if (!(glm::length(frameUp) > 0)) throw std::runtime_error("--up must not be the zero vector");
+    } else if (vdbInput) {
+      const render::UpAxis ua = render::fileUpAxis(grids->axesFacts(), source.bounds());
+      frameUp = ua.up;
+      if (!quiet && eyeS.empty())
+        std::fprintf(stderr, "render: framing '%s' with up %s (--up overrides)\n", input.c_str(),
+                     ua.reason.c_str());
+    }
+    render::View view = render::defaultView(kind, scene, source.bounds(), camFov, frameUp);
     if (!eyeS.empty()) view.eye = toVec(cli::parseVec3("--eye", eyeS));
     if (!lookS.empty()) view.lookAt = toVec(cli::parseVec3("--look-at", lookS));
-    if (!upS.empty()) view.up = toVec(cli::parseVec3("--up", upS));
+    if (!upS.empty()) view.up = frameUp;
     render::Camera cam(view.eye, view.lookAt, view.up, camFov, st.width, st.height);
 
     bool tty = !quiet && ::isatty(2);

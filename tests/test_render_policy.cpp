@@ -94,31 +94,56 @@ TEST(RenderPolicy, FramingPutsTheBoundsInViewAndFillsIt) {
   b.extend({-3, 1, 10});
   b.extend({5, 2.5, 14});
   for (double fov : {20.0, 40.0, 90.0}) {
-    View v = defaultView(InputKind::GridFile, field::Scene(), b, fov);
-    EXPECT_EQ(v.lookAt, b.center());
-    EXPECT_EQ(v.up, dvec3(0, 1, 0));
-    EXPECT_GT(v.eye.z, b.hi.z);  // looking along -z from outside
-    EXPECT_EQ(v.eye.x, b.center().x);
-    EXPECT_EQ(v.eye.y, b.center().y);
-    // Every corner projects into the image; the widest reaches past a third of it.
-    const int w = 64, h = 64;
-    Camera cam(v.eye, v.lookAt, v.up, fov, w, h);
-    const double halfH = std::tan(fov * M_PI / 360.0);
-    const dvec3 fwd = cam.forward(), right = glm::normalize(glm::cross(fwd, v.up)),
-                up = glm::cross(right, fwd);
-    double widest = 0;
-    for (int c = 0; c < 8; ++c) {
-      const dvec3 p((c & 1) ? b.hi.x : b.lo.x, (c & 2) ? b.hi.y : b.lo.y, (c & 4) ? b.hi.z : b.lo.z);
-      const dvec3 d = p - v.eye;
-      const double z = glm::dot(d, fwd);
-      ASSERT_GT(z, 0) << "corner " << c << " behind the camera";
-      const double sx = glm::dot(d, right) / z / halfH, sy = glm::dot(d, up) / z / halfH;
-      EXPECT_LE(std::fabs(sx), 1.0) << "corner " << c << " fov " << fov;
-      EXPECT_LE(std::fabs(sy), 1.0) << "corner " << c << " fov " << fov;
-      widest = std::max({widest, std::fabs(sx), std::fabs(sy)});
+    for (const dvec3 upAxis : {dvec3(0, 1, 0), dvec3(0, 0, 1)}) {
+      View v = defaultView(InputKind::GridFile, field::Scene(), b, fov, upAxis);
+      EXPECT_EQ(v.lookAt, b.center());
+      EXPECT_EQ(v.up, upAxis);
+      // A three-quarter view: from the front (+z for Y-up, -y for Z-up) and +x, 30 degrees
+      // above the horizontal.
+      const dvec3 front = upAxis.y > 0 ? dvec3(0, 0, 1) : dvec3(0, -1, 0);
+      const dvec3 dir = glm::normalize(v.eye - v.lookAt);
+      EXPECT_NEAR(glm::dot(dir, upAxis), 0.5, 1e-12);
+      EXPECT_NEAR(glm::dot(dir, front), glm::dot(dir, dvec3(1, 0, 0)), 1e-12);
+      EXPECT_GT(glm::dot(dir, front), 0.5);
+      // Every corner projects into the image; the widest reaches past a third of it.
+      const int w = 64, h = 64;
+      Camera cam(v.eye, v.lookAt, v.up, fov, w, h);
+      const double halfH = std::tan(fov * M_PI / 360.0);
+      const dvec3 fwd = cam.forward(), right = glm::normalize(glm::cross(fwd, v.up)),
+                  up = glm::cross(right, fwd);
+      double widest = 0;
+      for (int c = 0; c < 8; ++c) {
+        const dvec3 p((c & 1) ? b.hi.x : b.lo.x, (c & 2) ? b.hi.y : b.lo.y, (c & 4) ? b.hi.z : b.lo.z);
+        const dvec3 d = p - v.eye;
+        const double z = glm::dot(d, fwd);
+        ASSERT_GT(z, 0) << "corner " << c << " behind the camera";
+        const double sx = glm::dot(d, right) / z / halfH, sy = glm::dot(d, up) / z / halfH;
+        EXPECT_LE(std::fabs(sx), 1.0) << "corner " << c << " fov " << fov;
+        EXPECT_LE(std::fabs(sy), 1.0) << "corner " << c << " fov " << fov;
+        widest = std::max({widest, std::fabs(sx), std::fabs(sy)});
+      }
+      EXPECT_GT(widest, 1.0 / 3) << "fov " << fov << ": the bounds are a speck";
     }
-    EXPECT_GT(widest, 1.0 / 3) << "fov " << fov << ": the bounds are a speck";
   }
+}
+
+TEST(RenderPolicy, AFileIsFramedWithItsUpAxis) {
+  Aabb cube, tall;
+  cube.extend({-1, -1, -1});
+  cube.extend({1, 1, 1});
+  tall.extend({-3.4, -3.3, -1.3});
+  tall.extend({3.4, 3.3, 9.3});  // the Blender smoke of ../shared/data
+  FileAxesFacts f;
+  EXPECT_EQ(fileUpAxis(f, cube).up, dvec3(0, 1, 0));
+  EXPECT_EQ(fileUpAxis(f, tall).up, dvec3(0, 0, 1));
+  f.creator = "Blender/Smoke";
+  EXPECT_EQ(fileUpAxis(f, cube).up, dvec3(0, 0, 1));
+  f.creator = "Houdini 20.5.654/GEO_VDBTranslator";
+  EXPECT_EQ(fileUpAxis(f, tall).up, dvec3(0, 1, 0));
+  f.recorded = true;
+  f.sceneUp = {-1, 0, 0};
+  EXPECT_EQ(fileUpAxis(f, tall).up, dvec3(-1, 0, 0));
+  EXPECT_NE(fileUpAxis(f, tall).reason.find("recorded"), std::string::npos);
 }
 
 TEST(RenderPolicy, ScenesKeepTheirCameraAndAnEmptyGridFileToo) {

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr;
   int res = 128, threads = 0, maxRes = 2048;
   double voxelSize = 0;
-  bool half = false, quiet = false, allowNan = false;
+  bool half = false, quiet = false, allowNan = false, sceneAxes = false;
   std::vector<std::string> sets;
   app.add_option("scene", scenePath, "scene file (.cvg)")->required();
   app.add_option("-o,--output", outPath, "output .vdb file (written atomically)")->required();
@@ -59,6 +59,13 @@ int main(int argc, char** argv) {
                  "comma-separated grids to write (default: density, color and every other "
                  "attribute the scene sets)");
   app.add_flag("--half", half, "store float grids as half floats");
+  app.add_flag("--scene-axes", sceneAxes,
+               "keep the scene's own axes in the file. By default the scene's up axis (its "
+               "camera's up, snapped to the nearest axis; +y in the bundled scenes) is turned "
+               "onto +z, so Blender (z up) shows the grids upright: a y-up scene's (x, y, z) "
+               "is the file's (x, -z, y). The rotation is in the grids' transform and the "
+               "metadata (fieldvol_axes), and render, volume(\"x.vdb\") and vdbtools diff undo "
+               "it");
   app.add_option("--set", sets, "override a scene parameter: name=value (repeatable)");
   app.add_option("--threads", threads, "worker threads (default: all cores)");
   app.add_option("--max-memory", maxMem, "memory limit, e.g. 4G or 512M (default: half the RAM)");
@@ -85,6 +92,7 @@ int main(int argc, char** argv) {
   opt.threads = threads;
   opt.quiet = quiet;
   opt.allowNonFinite = allowNan;
+  opt.sceneAxes = sceneAxes;
   const bool byTolerance = app.count("--tolerance") > 0;
   if (byTolerance && (app.count("--res") || app.count("--voxel-size")))
     return fail(std::string("--tolerance chooses the voxel size; it cannot be combined with ") +

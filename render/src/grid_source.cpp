@@ -5,6 +5,7 @@
 
 #include "fileio/vdb_checks.h"
 #include "fileio/vdb_read.h"
+#include "fileio/scene_axes.h"
 #include "grid_source_impl.h"
 
 #include <tbb/task_group.h>
@@ -27,9 +28,19 @@ GridSource::GridSource(const std::string& path, const GridSourceOptions& opt)
   openvdb::GridPtrVecPtr grids = contents.grids;
   openvdb::MetaMap::Ptr fileMeta = contents.metadata;
   if (!grids || grids->empty()) throw std::runtime_error("'" + path + "': the file holds no grids");
+  // Our files are turned so Blender shows them upright (fileio/scene_axes.h): back to
+  // the scene's axes, which the scene's camera and lights are given in.
+  fileio::SceneAxes axes;
+  m.axesRecorded = fileio::undoSceneAxes(*grids, fileMeta.get(), path, &axes);
+  m.sceneUp = {axes.sceneUp().x(), axes.sceneUp().y(), axes.sceneUp().z()};
   m.infos = describeGrids(*grids);
   m.density = chooseDensityGrid(*grids, opt.gridName, path);
   m.levelSet = m.density->getGridClass() == openvdb::GRID_LEVEL_SET;
+  // Who wrote it (the file's "creator", else the grid's): a hint at its up axis.
+  if (fileMeta)
+    if (auto c = fileMeta->getMetadata<openvdb::StringMetadata>(fileio::kMetaCreator))
+      m.creator = c->value();
+  if (m.creator.empty()) m.creator = m.density->getCreator();
   admitFinite(m, *m.density);
   openvdb::Vec3d vs = m.density->transform().voxelSize();
   m.voxel = std::min(vs[0], std::min(vs[1], vs[2]));
@@ -128,6 +139,9 @@ double GridSource::voxelSize() const { return impl_->voxel; }
 const std::vector<GridInfo>& GridSource::grids() const { return impl_->infos; }
 const std::vector<std::string>& GridSource::warnings() const { return impl_->warnings; }
 const GridProvenance& GridSource::provenance() const { return impl_->provenance; }
+FileAxesFacts GridSource::axesFacts() const {
+  return {impl_->axesRecorded, impl_->sceneUp, impl_->creator};
+}
 
 bool GridSource::fillOccupancy(const dvec3& origin, const dvec3& cell, const int* n,
                                unsigned char* occ) const {

@@ -42,6 +42,9 @@ struct GridSource::Impl {
   dvec3 origin{0, 0, 0};  // of the samplers' local frame
   std::vector<GridInfo> infos;
   GridProvenance provenance;          // our files: the scene and params voxelised
+  bool axesRecorded = false;          // our files: the axes are in the metadata
+  dvec3 sceneUp{0, 1, 0};             // then the scene's up axis (after the undo)
+  std::string creator;                // the file's (else the density grid's) creator
   bool strict = false;                // non-finite values refused, not read as 0
   std::vector<std::string> warnings;  // for the CLI: non-finite values read as 0
   const FieldSource* fallback = nullptr;

@@ -60,18 +60,53 @@ void applyStepPolicy(InputKind kind, const InputScales& scales, const StepReques
                                                          : 0.3;
 }
 
-View frameBounds(const Aabb& bounds, double fovDegrees) {
-  View v;
+UpAxis fileUpAxis(const FileAxesFacts& facts, const Aabb& bounds) {
+  if (facts.recorded) {
+    const dvec3& u = facts.sceneUp;
+    const int a = std::fabs(u.x) > 0 ? 0 : std::fabs(u.y) > 0 ? 1 : 2;
+    const double sgn = a == 0 ? u.x : a == 1 ? u.y : u.z;
+    return {u, std::string(sgn < 0 ? "-" : "+") + "xyz"[a] +
+                   ": the scene's up axis, recorded by voxelize"};
+  }
+  auto names = [&facts](std::initializer_list<const char*> tools) {
+    std::string c = facts.creator;
+    for (char& ch : c) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+    for (const char* t : tools)
+      if (c.find(t) != std::string::npos) return true;
+    return false;
+  };
+  if (names({"blender"}))
+    return {{0, 0, 1}, "+z: written by '" + facts.creator + "' (Blender is Z-up)"};
+  if (names({"houdini", "maya", "bifrost", "embergen"}))
+    return {{0, 1, 0}, "+y: written by '" + facts.creator + "' (a Y-up tool)"};
+  if (!bounds.empty()) {
+    const dvec3 e = bounds.size();
+    if (e.z > 1.25 * e.x && e.z > 1.25 * e.y)
+      return {{0, 0, 1}, "+z: no known creator, and the volume is tallest along z"};
+  }
+  return {{0, 1, 0}, "+y: no known creator (OpenVDB's convention)"};
+}
+
+View frameBounds(const Aabb& bounds, double fovDegrees, const dvec3& upIn) {
+  const double len = glm::length(upIn);
+  const dvec3 up = len > 0 && std::isfinite(len) ? upIn / len : dvec3(0, 1, 0);
+  // The front: +z, unless up is (nearly) along z, then -y.
+  const dvec3 front = std::fabs(up.z) < 0.9 ? glm::normalize(dvec3(0, 0, 1) - up * up.z)
+                                            : glm::normalize(dvec3(0, -1, 0) - up * -up.y);
+  const dvec3 side = glm::cross(up, front);
+  const double az = M_PI / 4, el = M_PI / 6;
+  const dvec3 dir = std::cos(el) * (std::cos(az) * front + std::sin(az) * side) + std::sin(el) * up;
   const double r = 0.5 * glm::length(bounds.size());
+  View v;
   v.lookAt = bounds.center();
-  v.eye = v.lookAt + dvec3(0, 0, 1) * (r / std::sin(fovDegrees * M_PI / 360.0));
-  v.up = {0, 1, 0};
+  v.eye = v.lookAt + dir * (r / std::sin(fovDegrees * M_PI / 360.0));
+  v.up = up;
   return v;
 }
 
 View defaultView(InputKind kind, const field::Scene& scene, const Aabb& bounds,
-                 double fovDegrees) {
-  if (kind == InputKind::GridFile && !bounds.empty()) return frameBounds(bounds, fovDegrees);
+                 double fovDegrees, const dvec3& up) {
+  if (kind == InputKind::GridFile && !bounds.empty()) return frameBounds(bounds, fovDegrees, up);
   return {toDvec3(scene.camera.eye), toDvec3(scene.camera.lookAt), toDvec3(scene.camera.up)};
 }
 

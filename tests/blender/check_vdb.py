@@ -35,7 +35,10 @@ print("grids:", grids)
 check(grids.get("density") == "FLOAT", "density is a float grid")
 check(grids.get("color") in ("VECTOR_FLOAT", "FLOAT3"), "color is a vec3 float grid")
 
-# Bounds of the imported object in world space against the scene's bounds.
+# Bounds of the imported object in world space against the scene's bounds turned into
+# Blender's axes, as voxelize writes the file (the scene's +y up onto Blender's +z).
+slo, shi = fieldvol_blender.scene_to_blender(lo), fieldvol_blender.scene_to_blender(hi)
+lo, hi = [min(a, b) for a, b in zip(slo, shi)], [max(a, b) for a, b in zip(slo, shi)]
 corners = [vol_obj.matrix_world @ __import__("mathutils").Vector(c) for c in vol_obj.bound_box]
 blo = [min(c[i] for c in corners) for i in range(3)]
 bhi = [max(c[i] for c in corners) for i in range(3)]
@@ -50,10 +53,11 @@ for i, axis in enumerate("xyz"):
 # A Principled Volume reading density and color.
 fieldvol_blender.principled_volume(vol_obj)
 
-# Camera as in fig1a.cvg: at (cx, cy, 4.2) looking down -z with y up, 40 degrees.
-cx, cy = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])
-fieldvol_blender.camera_and_sun((cx, cy, 4.2), (0, 0, 0), 40,
-                                (math.radians(20), math.radians(-20), 0))
+# Camera as in fig1a.cvg: at (cx, cy, 4.2) looking down -z with y up, 40 degrees; in
+# Blender's axes at (cx, -4.2, cz) looking along +y with z up.
+cx, cz = 0.5 * (lo[0] + hi[0]), 0.5 * (lo[2] + hi[2])
+fieldvol_blender.camera_and_sun((cx, -4.2, cz), (math.radians(90), 0, 0), 40,
+                                (math.radians(110), math.radians(-20), 0))
 
 img = fieldvol_blender.render_png(out_png, 160, 16)
 W, H = img.size

@@ -7,6 +7,22 @@ import math
 import bpy
 
 
+def scene_to_blender(v):
+    """A Y-up scene's point or direction in the file's (Blender's, Z-up) axes, as
+    voxelize writes them by default (fileio/scene_axes.h): (x, y, z) -> (x, -z, y)."""
+    return (v[0], -v[2], v[1])
+
+
+def look_rotation(eye, look_at, up=(0, 0, 1)):
+    """The Euler rotation of a Blender camera at `eye` looking at `look_at` with `up`
+    (a camera looks along its local -Z with +Y up)."""
+    from mathutils import Matrix, Vector
+    fwd = (Vector(look_at) - Vector(eye)).normalized()
+    right = fwd.cross(Vector(up)).normalized()
+    cam_up = right.cross(fwd)
+    return Matrix((right, cam_up, -fwd)).transposed().to_euler()
+
+
 def import_vdb(path):
     """Empties the scene, imports the file at the world origin; returns the object."""
     for obj in list(bpy.data.objects):

@@ -2,7 +2,8 @@
 # as in a scene file, and the colour of the object's pixels per image half:
 #   blender -b --factory-startup --python render_vdb.py -- FILE.vdb OUT.png \
 #       EYE LOOK_AT FOV_DEG LIGHT_DIR [SIZE [SAMPLES]]
-# (vectors as x,y,z). Cycles on the CPU, denoising off, a Principled Volume reading
+# (vectors as x,y,z, in the Y-up scene's axes; the file is in Blender's, as voxelize
+# writes it by default). Cycles on the CPU, denoising off, a Principled Volume reading
 # `density` and `color` as Blender users set it up (fieldvol_blender.py): Cycles samples
 # both grids with plain trilinear weights. Prints, for the pixels with alpha > 0.05 in
 # the left and the right half, the count and the mean red, green and blue:
@@ -13,7 +14,7 @@ import os
 import sys
 
 import bpy
-from mathutils import Matrix, Vector
+from mathutils import Vector
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import fieldvol_blender  # noqa: E402
@@ -29,12 +30,10 @@ samples = int(args[7]) if len(args) > 7 else 16
 vol_obj = fieldvol_blender.import_vdb(vdb_path)
 fieldvol_blender.principled_volume(vol_obj)
 
-# The scene's frame as it is (y up, as in the .cvg; Blender's own is z up): the camera
-# looks along -Z with Y up, as the scene's camera does.
-fwd = (look_at - eye).normalized()
-right = fwd.cross(Vector((0, 1, 0))).normalized()
-up = right.cross(fwd)
-fieldvol_blender.camera_and_sun(eye, Matrix((right, up, -fwd)).transposed().to_euler(), fov,
+# The scene's vectors (y up) in the file's axes (voxelize's default: z up, Blender's).
+eye, look_at, light_dir = (Vector(fieldvol_blender.scene_to_blender(v))
+                           for v in (eye, look_at, light_dir))
+fieldvol_blender.camera_and_sun(eye, fieldvol_blender.look_rotation(eye, look_at), fov,
                                 light_dir.to_track_quat("-Z", "Y").to_euler())
 
 img = fieldvol_blender.render_png(out_png, size, samples)

@@ -47,6 +47,32 @@ if command -v vdb_render >/dev/null; then
     || { fail "vdb_render cannot render the density"; cat "$TMP/vr.log"; }
   [ -s "$TMP/vr.exr" ] || fail "vdb_render wrote no image"
 fi
+# The file's axes (issue 16): the scene's +y up onto the file's +z (Blender's up), in the
+# transform and the metadata; --scene-axes keeps the scene's. Our readers undo it: the
+# two files diff to zero and give the same image, bit for bit.
+grep -q "axes: file +x = scene +x, file +y = scene -z, file +z = scene +y" "$TMP/stderr" ||
+  fail "the summary does not give the file's axes"
+"$BIN" -q "$SCENE" -o "$TMP/kept.vdb" --res 48 --scene-axes || fail "--scene-axes run failed"
+VT="$1/vdbtools"
+"$VT" info "$OUT" >"$TMP/info_turned" 2>&1 || fail "vdbtools info of the output"
+"$VT" info "$TMP/kept.vdb" >"$TMP/info_kept" 2>&1 || fail "vdbtools info of the --scene-axes output"
+grep -q "A = \[0.0458333 0 0; 0 0 -0.0458333; 0 0.0458333 0\]" "$TMP/info_turned" ||
+  { fail "the transform is not the scale then y -> z"; grep transform "$TMP/info_turned" | head -1; }
+grep -q "fieldvol_scene_up = \[0, 1, 0\]" "$TMP/info_turned" || fail "no fieldvol_scene_up"
+grep -q "fieldvol_axes = file +x = scene +x, file +y = scene +y" "$TMP/info_kept" ||
+  fail "--scene-axes does not record the identity"
+grep -q "UniformScaleMap" "$TMP/info_kept" || fail "--scene-axes: the transform is not the plain scale"
+"$VT" diff "$OUT" "$TMP/kept.vdb" --tolerance 0 >"$TMP/diff" 2>&1 ||
+  { fail "the turned and kept files differ in the scene's axes"; cat "$TMP/diff"; }
+R="$1/render"
+"$R" -q "$SCENE" --volume "$OUT" --res 40x40 -o "$TMP/turned.exr" &&
+  "$R" -q "$SCENE" --volume "$TMP/kept.vdb" --res 40x40 -o "$TMP/kept.exr" &&
+  "$VT" compare "$TMP/turned.exr" "$TMP/kept.exr" --tolerance 0 >/dev/null ||
+  fail "render --volume: the turned and kept files give different images"
+# The file on its own is framed with the scene's up.
+"$R" "$OUT" --res 24x24 -o "$TMP/own.png" 2>"$TMP/own.log" || fail "render of the file alone"
+grep -q "with up +y: the scene's up axis, recorded by voxelize" "$TMP/own.log" ||
+  { fail "render of the file alone is not framed with the scene's up"; cat "$TMP/own.log"; }
 # the output has ordinary permissions (not mkstemp's 0600)
 perm=$(stat -c %a "$OUT")
 [ "$perm" = "$(printf '%o' $(( 0666 & ~0$(umask) )))" ] || fail "output mode $perm, expected 0666 & ~umask"

@@ -8,6 +8,7 @@
 // their fields, the metadata says which grids were extrapolated, and the grids are the
 // same bits for 1 and 2 threads.
 #include "fileio/grid_contract.h"
+#include "fileio/scene_axes.h"
 #include "voxel/voxelizer.h"
 
 #include "field/scene.h"
@@ -85,6 +86,9 @@ Voxelised voxelise(field::Scene scene, int res, int threads = 0) {
   openvdb::io::File f(out.path);
   f.open();
   v.grids = f.getGrids();
+  // In the scene's axes, where the live fields are (Blender samples the file's rotated
+  // world; the same voxels either way).
+  fileio::undoSceneAxes(*v.grids, f.getMetadata().get(), out.path);
   f.close();
   return v;
 }

@@ -1,5 +1,6 @@
 // Tests of the voxeliser: accuracy, support, the density mapping, empty scenes,
 // non-finite values, bad input and atomic output.
+#include "fileio/scene_axes.h"
 #include "fileio/grid_contract.h"
 #include "voxel/voxelizer.h"
 
@@ -57,6 +58,8 @@ openvdb::GridPtrVecPtr readGrids(const std::string& path) {
   openvdb::io::File f(path);
   f.open();
   auto grids = f.getGrids();
+  // In the scene's axes, as our readers see the file (fileio/scene_axes.h).
+  fileio::undoSceneAxes(*grids, f.getMetadata().get(), path);
   f.close();
   return grids;
 }

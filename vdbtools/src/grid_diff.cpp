@@ -1,6 +1,10 @@
+// diffVdbFiles (grid_diff.h): the two files read (voxelize's axes undone on each, so a
+// file written with --scene-axes compares equal to one without), their grids matched by
+// label, and each pair's error over the union of the active regions.
 #include "vdbtools/grid_diff.h"
 
 #include "fileio/grid_select.h"
+#include "fileio/scene_axes.h"
 #include "fileio/vdb_checks.h"
 #include "fileio/vdb_read.h"
 
@@ -91,6 +95,10 @@ GridDiffReport diffVdbFiles(const std::string& fileA, const std::string& fileB,
                             const std::string& gridName) {
   fileio::VdbContents ca = fileio::readVdbFile(fileA);
   fileio::VdbContents cb = fileio::readVdbFile(fileB);
+  // Compared in the scenes' axes (fileio/scene_axes.h): the same scene voxelised with
+  // and without --scene-axes is the same data.
+  fileio::undoSceneAxes(*ca.grids, ca.metadata.get(), fileA);
+  fileio::undoSceneAxes(*cb.grids, cb.metadata.get(), fileB);
   GridDiffReport r;
   r.fileA = fileA;
   r.fileB = fileB;

@@ -47,6 +47,7 @@ std::string formatSummary(const Stats& st) {
       << std::setprecision(6) << ") (far from the world origin)\n";
   s << "resolution: " << st.resolution << " (voxel size " << fmtDouble(st.voxelSize) << ", bounds "
     << boundsString(st.boundsMin, st.boundsMax) << ")\n";
+  if (!st.axes.empty()) s << "axes: " << st.axes << "\n";
   s << "active voxels: " << st.activeVoxels << ", active tiles: " << st.activeTiles << "\n";
   s << "memory: " << fmtBytes(double(st.memoryBytes)) << " (estimated beforehand: "
     << fmtBytes(double(st.estimatedBytes)) << ")\n";

@@ -35,8 +35,9 @@
 //     attribute but the geometry is set to the density-weighted mean of its neighbours
 //     in matter (attribute_apron.h), in parallel over the leaves, tiles over the apron
 //     split first: plain trilinear clients see no fringe of another object's attribute.
-//  5. The grids are written atomically: temporary file in the output directory, rename
-//     (fileio/vdb_write.h, shared with `vdbtools convert`).
+//  5. The grids are turned into the file's axes (the scene's up onto +Z, Blender's;
+//     fileio/scene_axes.h) and written atomically: temporary file in the output
+//     directory, rename (fileio/vdb_write.h, shared with `vdbtools convert`).
 //
 // Files: this one runs the steps (checks, bounds, the lattice and its local frame, the
 // memory check with a resolution that fits, the statistics), split in two (build.h:
@@ -59,6 +60,7 @@
 
 #include "fileio/grid_contract.h"
 #include "fileio/output_path.h"
+#include "fileio/scene_axes.h"
 #include "fileio/vdb_write.h"
 
 #include <openvdb/openvdb.h>
@@ -369,6 +371,13 @@ Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
   openvdb::MetaMap meta = fileMetadata(scene, b.delta, b.stats.resolution, b.geo.h, b.lo, b.hi);
   for (auto it = extraMeta.beginMeta(); it != extraMeta.endMeta(); ++it)
     meta.insertMeta(it->first, *it->second);
+  // The file's axes: the scene's up onto +Z (Blender's), unless kept. Composed into the
+  // transforms only now: every step before (the tolerance's measurement included) works
+  // in the scene's axes.
+  const double up[3] = {scene.camera.up.x, scene.camera.up.y, scene.camera.up.z};
+  const fileio::SceneAxes axes = opt.sceneAxes ? fileio::SceneAxes() : fileio::sceneAxesForUp(up);
+  fileio::applySceneAxes(b.grids, axes);
+  fileio::writeSceneAxes(meta, axes);
   stampGrids(b.grids, meta);
   if (!opt.skipWrite) {
     try {
@@ -378,6 +387,7 @@ Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
     }
   }
   Stats st = b.stats;
+  st.axes = axes.describe();
   st.seconds = steadySeconds() - b.startSeconds;
   return st;
 }

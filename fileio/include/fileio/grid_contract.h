@@ -5,7 +5,8 @@
 // Plain C++ (no OpenVDB types), so any translation unit may include it.
 //
 // Grids (one shared linear transform, cubic voxels of size h, voxel (i, j, k) centred at
-// world (i, j, k) h; docs in voxel/voxelizer.h):
+// scene (i, j, k) h, the scene's up axis turned onto the file's +Z unless written with
+// --scene-axes (scene_axes.h); docs in voxel/voxelizer.h):
 //  - kDensityGrid: float FOG_VOLUME, sigma = opacityToDensity(O, Delta) below: the
 //    extinction per world unit that Blender's Principled Volume reads too. With effect
 //    flags it is what any class of rays sees, and kViewGrids[c] what class c sees (only
@@ -82,6 +83,12 @@ inline constexpr const char* kMetaVoxelSize = "fieldvol_voxel_size";            
 inline constexpr const char* kMetaBoundsMin = "fieldvol_bounds_min";            // vec3d
 inline constexpr const char* kMetaBoundsMax = "fieldvol_bounds_max";            // vec3d
 inline constexpr const char* kMetaVoxelCentres = "fieldvol_voxel_centres";      // string
+// The file's axes against the scene's (scene_axes.h): the rotation composed into every
+// grid's transform (row vectors, file = scene * M), the scene's up axis, and a sentence.
+// Files without the key are in the scene's axes.
+inline constexpr const char* kMetaSceneToFile = "fieldvol_scene_to_file";       // mat4d
+inline constexpr const char* kMetaSceneUp = "fieldvol_scene_up";                // vec3d
+inline constexpr const char* kMetaAxes = "fieldvol_axes";                       // string
 // On each grid written on the attribute support (not `density`), per grid: what its
 // apron voxels hold, kApronExtrapolated or kApronField (files before this key: the field).
 inline constexpr const char* kMetaAttributeApron = "fieldvol_attribute_apron";  // string

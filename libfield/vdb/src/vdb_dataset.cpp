@@ -3,6 +3,7 @@
 #include "field/reconstruction.h"
 #include "fileio/grid_select.h"
 #include "fileio/grid_contract.h"
+#include "fileio/scene_axes.h"
 #include "fileio/vdb_checks.h"
 #include "fileio/vdb_read.h"
 
@@ -298,6 +299,8 @@ std::vector<DatasetPtr> loadVdbDataset(const std::string& path, const DatasetOpt
   fileio::VdbContents vc;
   try {
     vc = fileio::readVdbFile(path);
+    // A file voxelize wrote: back in the axes of the scene it came from.
+    fileio::undoSceneAxes(*vc.grids, vc.metadata.get(), path);
   } catch (const std::exception& e) {
     throw VolumeFileError(e.what());
   }

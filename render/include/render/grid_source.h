@@ -9,6 +9,10 @@
 // attribute the file lacks comes from a fallback (the live scene when rendering with
 // --volume, else the defaults).
 //
+// Files written by voxelize are turned so Blender shows them upright (the scene's up
+// axis onto +Z, fileio/scene_axes.h); the source undoes that, so its coordinates are
+// the scene's, whichever way the file was written.
+//
 // Third-party fog volumes: the grid's values are densities per voxel as vdb_render
 // reads them: the extinction over one voxel step is (absorb + scatter) * density, so
 // O = 1 - exp(-(absorb + scatter) * density) for Delta = one voxel (the smallest voxel
@@ -49,6 +53,13 @@ struct GridProvenance {
   std::map<std::string, double> params;  // every param's value
 };
 
+// What a file says about its up axis (render_policy.h's fileUpAxis decides).
+struct FileAxesFacts {
+  bool recorded = false;    // our files: the scene's up axis is in the metadata
+  dvec3 sceneUp{0, 1, 0};   // then that axis
+  std::string creator;      // the file's "creator" metadata (else the density grid's)
+};
+
 class GridSource : public FieldSource {
  public:
   // Throws std::runtime_error with the file and grid named on every problem: missing
@@ -82,6 +93,7 @@ class GridSource : public FieldSource {
   double voxelSize() const;        // smallest voxel dimension
   const std::vector<GridInfo>& grids() const;
   const GridProvenance& provenance() const;
+  FileAxesFacts axesFacts() const;
   // One line per grid in which NaN or inf values were read as 0.
   const std::vector<std::string>& warnings() const;
 

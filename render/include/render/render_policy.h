@@ -3,11 +3,13 @@
 // (a scene's live fields, a scene with voxelize's grids, a .vdb file on its own): the
 // stepping (adaptive, or the fixed lattice when a step is asked for) and its step, the
 // shadow-ray step, the light cache's spacing and exact-ray threshold, the default view
-// (the scene's camera, or a grid file framed automatically), and the estimate of the
+// (the scene's camera, or a grid file framed automatically from a three-quarter view
+// with the file's up axis), and the estimate of the
 // work a render asks for, by which absurd requests are refused before they start.
 #pragma once
 #include "field/scene.h"
 #include "render/geometry.h"
+#include "render/grid_source.h"
 #include "render/integrator.h"
 
 #include <string>
@@ -74,13 +76,28 @@ struct View {
   dvec3 eye, lookAt, up;
 };
 
-// Automatic framing: looking at the bounds' centre along -z from where the bounding
-// sphere fills a vertical field of view of fovDegrees (up +y).
-View frameBounds(const Aabb& bounds, double fovDegrees);
+// The up axis a grid file is framed with, and why (for the CLI's report):
+//  - our files: the scene's up axis, recorded by voxelize (fileio/scene_axes.h);
+//  - a creator naming Blender (Z-up): +z; Houdini, Maya, Bifrost, EmberGen (Y-up): +y;
+//  - otherwise, from the shape: +z when the active bounds are taller along z than 1.25
+//    times both other extents (a plume rising in a Z-up tool: the Blender smoke of
+//    ../shared/data, which carries no creator), else +y, OpenVDB's and most tools' up.
+// `render --up` overrides it.
+struct UpAxis {
+  dvec3 up{0, 1, 0};
+  std::string reason;
+};
+UpAxis fileUpAxis(const FileAxesFacts& facts, const Aabb& bounds);
+
+// Automatic framing: a three-quarter view of the bounds' centre from where the bounding
+// sphere fills a vertical field of view of fovDegrees, `up` up. The eye lies 45 degrees
+// round from the front (+z for a Y-up file, -y for a Z-up one: Blender's front view)
+// towards +x, and 30 degrees above the horizontal plane.
+View frameBounds(const Aabb& bounds, double fovDegrees, const dvec3& up = {0, 1, 0});
 
 // The default view: the scene's camera; a grid file with active voxels (bounds not
-// empty) framed automatically.
+// empty) framed automatically with `up`.
 View defaultView(InputKind kind, const field::Scene& scene, const Aabb& bounds,
-                 double fovDegrees);
+                 double fovDegrees, const dvec3& up = {0, 1, 0});
 
 }  // namespace render

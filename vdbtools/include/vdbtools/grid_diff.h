@@ -2,7 +2,8 @@
 //
 // Grids are matched by name. Float and Vec3s grids are compared (|a - b|, for vectors
 // the length of the difference) over the union of their active regions (active tiles
-// count voxel by voxel; an inactive voxel reads the grid's background). When the two
+// count voxel by voxel; an inactive voxel reads the grid's background). Files voxelize
+// wrote are compared in their scenes' axes (fileio/scene_axes.h undone). When the two
 // transforms differ, B is resampled trilinearly (world space) into A's transform first
 // and the statistics are over A's voxels. Grids present in only one file, grids whose
 // value types differ and grids of other types are listed with a note, without numbers.

@@ -14,9 +14,12 @@
 //    of their neighbours in matter, not the scene's field (on a CVG tie another
 //    object's), so plain trilinear clients such as Blender show no fringe of it.
 //  - One shared linear transform with cubic voxels of size h: voxel (i, j, k) has its
-//    centre at world (i*h, j*h, k*h) (OpenVDB's convention: index coordinates are voxel
-//    centres; the world origin is a voxel centre) and covers [(i-1/2)h, (i+1/2)h] etc.
-//    The index box is every voxel whose cell meets the bounds.
+//    centre at scene (i*h, j*h, k*h) (OpenVDB's convention: index coordinates are voxel
+//    centres; the scene's origin is a voxel centre) and covers [(i-1/2)h, (i+1/2)h] etc.
+//    The index box is every voxel whose cell meets the bounds. The file's world is the
+//    scene turned so that its up axis is +Z (Blender's up): the transform is the scale
+//    followed by that signed permutation of the axes (fileio/scene_axes.h), recorded in
+//    the metadata; Options::sceneAxes keeps the scene's axes.
 //  - Far from the world origin (the bounds' centre farther than 16 times their longest
 //    side) the fields are evaluated in a local frame centred on a voxel near the bounds'
 //    centre, so float coordinates keep the object's detail; the grids and their
@@ -57,6 +60,10 @@ struct Options {
   bool allowNonFinite = false;
   // Benchmarks: build the grids and the statistics, write nothing (outPath is ignored).
   bool skipWrite = false;
+  // Write the grids in the scene's own axes. By default the scene's up axis (its
+  // camera's `up`, snapped to the nearest axis) is turned onto the file's +Z, Blender's
+  // up (fileio/scene_axes.h); the rotation is recorded and undone by our readers.
+  bool sceneAxes = false;
   // Called from worker threads, serialised, at most a few hundred times:
   // (stage name, fraction done in [0, 1]).
   std::function<void(const char* stage, double fraction)> progress;
@@ -98,6 +105,8 @@ struct Stats {
   // the bounds lie far from the world origin (voxelizer.cpp, step 1).
   double localOrigin[3] = {0, 0, 0};
   std::vector<NonFiniteReport> nonFinite;
+  // The file's axes against the scene's ("file +x = scene +x, file +y = scene -z, ...").
+  std::string axes;
 };
 
 // The field names a scene can write: "density", "color" (if red/green/blue set), and

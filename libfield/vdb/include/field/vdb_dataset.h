@@ -3,7 +3,9 @@
 // own transform (non-cubic voxels included) with nearest, trilinear or tricubic
 // reconstruction; the interval rule takes the value range of a region from per-leaf and
 // per-block min/max tables over the tree, so empty space in a grid is skipped like
-// empty space in an expression. The grid's background is the value outside.
+// empty space in an expression. The grid's background is the value outside. A file
+// voxelize wrote is sampled in the axes of the scene it came from (the rotation onto
+// Blender's Z-up, fileio/scene_axes.h, undone).
 //
 // The only translation unit of this library includes OpenVDB; this header does not.
 #pragma once
