@@ -35,9 +35,10 @@
 //     attribute but the geometry is set to the density-weighted mean of its neighbours
 //     in matter (attribute_apron.h), in parallel over the leaves, tiles over the apron
 //     split first: plain trilinear clients see no fringe of another object's attribute.
-//  5. The grids are written atomically: temporary file in the output directory, rename
-//     (fileio/grid_file_write.h, shared with `vdbtools convert`: a .vdb, or NanoVDB
-//     for an output named .nvdb).
+//  5. The grids are turned into the file's axes (the scene's up onto +Z, Blender's;
+//     fileio/scene_axes.h) and written atomically: temporary file in the output
+//     directory, rename (fileio/grid_file_write.h, shared with `vdbtools convert`: a
+//     .vdb, or NanoVDB for an output named .nvdb).
 //
 // Files: this one runs the steps (checks, bounds, the lattice and its local frame, the
 // memory check with a resolution that fits, the statistics), split in two (build.h:
@@ -61,6 +62,7 @@
 #include "fileio/grid_contract.h"
 #include "fileio/output_path.h"
 #include "fileio/grid_file_write.h"
+#include "fileio/scene_axes.h"
 
 #include <openvdb/openvdb.h>
 
@@ -370,6 +372,13 @@ Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
   openvdb::MetaMap meta = fileMetadata(scene, b.delta, b.stats.resolution, b.geo.h, b.lo, b.hi);
   for (auto it = extraMeta.beginMeta(); it != extraMeta.endMeta(); ++it)
     meta.insertMeta(it->first, *it->second);
+  // The file's axes: the scene's up onto +Z (Blender's), unless kept. Composed into the
+  // transforms only now: every step before (the tolerance's measurement included) works
+  // in the scene's axes.
+  const double up[3] = {scene.camera.up.x, scene.camera.up.y, scene.camera.up.z};
+  const fileio::SceneAxes axes = opt.sceneAxes ? fileio::SceneAxes() : fileio::sceneAxesForUp(up);
+  fileio::applySceneAxes(b.grids, axes);
+  fileio::writeSceneAxes(meta, axes);
   stampGrids(b.grids, meta);
   if (!opt.skipWrite) {
     try {
@@ -379,6 +388,7 @@ Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
     }
   }
   Stats st = b.stats;
+  st.axes = axes.describe();
   st.seconds = steadySeconds() - b.startSeconds;
   return st;
 }
