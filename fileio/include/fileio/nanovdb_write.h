@@ -11,8 +11,9 @@
 // box) and checksum. What it cannot carry is lost: the file metadata (voxelize's
 // fieldvol_* keys: scene, params, sampling distance, opacity mapping, bounds, axes
 // (fieldvol_axes, _scene_to_file, _scene_up: the rotation itself is in the transform,
-// which is kept), tolerance) and each grid's own metadata (fieldvol_attribute_apron, creator, ...); half-float
-// storage (values are written as 32-bit floats) and OpenVDB's compression.
+// which is kept), tolerance) and each grid's own metadata (fieldvol_attribute_apron,
+// creator, ...); half-float storage (values are written as 32-bit floats) and
+// OpenVDB's compression.
 //
 // OpenVDB types: include only from translation units that already use OpenVDB.
 #pragma once
