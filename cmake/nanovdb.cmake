@@ -3,7 +3,8 @@
 # Optional: without the headers (or with -DFIELDVOL_NANOVDB=OFF) fieldvol is built
 # without NanoVDB support and refuses .nvdb outputs with "built without NanoVDB support".
 # Sets FIELDVOL_HAVE_NANOVDB and FIELDVOL_NANOVDB_INCLUDES (the include directory, empty
-# when it is the compiler's own, e.g. /usr/include: -I there breaks #include_next).
+# when it is the compiler's own, e.g. /usr/include: -I there breaks #include_next), and
+# defines fieldvol_nanovdb_source(SRC) for the few sources that include NanoVDB.
 option(FIELDVOL_NANOVDB "Write .nvdb files through NanoVDB when its headers are installed" ON)
 set(FIELDVOL_HAVE_NANOVDB OFF)
 if(FIELDVOL_NANOVDB)
@@ -21,3 +22,16 @@ if(FIELDVOL_HAVE_NANOVDB)
 else()
   message(STATUS "fieldvol: no NanoVDB headers (libnanovdb-dev): built without NanoVDB support")
 endif()
+
+# fieldvol_nanovdb_source(SRC): SRC (of the calling directory) is compiled with
+# FIELDVOL_HAVE_NANOVDB=1 and NanoVDB's include directory, or FIELDVOL_HAVE_NANOVDB=0.
+function(fieldvol_nanovdb_source src)
+  if(FIELDVOL_HAVE_NANOVDB)
+    set_property(SOURCE ${src} APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_NANOVDB=1)
+    if(FIELDVOL_NANOVDB_INCLUDES)
+      set_property(SOURCE ${src} APPEND PROPERTY INCLUDE_DIRECTORIES ${FIELDVOL_NANOVDB_INCLUDES})
+    endif()
+  else()
+    set_property(SOURCE ${src} APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_NANOVDB=0)
+  endif()
+endfunction()

@@ -30,11 +30,4 @@ target_include_directories(fileio PUBLIC include)
 # translation units that include them already use OpenVDB).
 target_link_libraries(fileio PUBLIC OpenVDB::openvdb PRIVATE TBB::tbb OpenEXR::OpenEXR PNG::PNG)
 # NanoVDB (cmake/nanovdb.cmake): header-only, in src/nanovdb_write.cpp only.
-if(FIELDVOL_HAVE_NANOVDB)
-  set_property(SOURCE src/nanovdb_write.cpp APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_NANOVDB=1)
-  if(FIELDVOL_NANOVDB_INCLUDES)
-    set_property(SOURCE src/nanovdb_write.cpp APPEND PROPERTY INCLUDE_DIRECTORIES ${FIELDVOL_NANOVDB_INCLUDES})
-  endif()
-else()
-  set_property(SOURCE src/nanovdb_write.cpp APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_NANOVDB=0)
-endif()
+fieldvol_nanovdb_source(src/nanovdb_write.cpp)

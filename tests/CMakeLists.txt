@@ -54,14 +54,7 @@ if(FIELDVOL_VDB_TEST_SOURCES AND TARGET voxel)
     FIELDVOL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(fieldvol_vdb_tests DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "${FIELDVOL_TEST_ENV}")
   # vdb/test_nanovdb.cpp reads .nvdb files back with NanoVDB's reader (cmake/nanovdb.cmake).
-  if(FIELDVOL_HAVE_NANOVDB)
-    set_property(SOURCE vdb/test_nanovdb.cpp APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_NANOVDB=1)
-    if(FIELDVOL_NANOVDB_INCLUDES)
-      set_property(SOURCE vdb/test_nanovdb.cpp APPEND PROPERTY INCLUDE_DIRECTORIES ${FIELDVOL_NANOVDB_INCLUDES})
-    endif()
-  else()
-    set_property(SOURCE vdb/test_nanovdb.cpp APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_NANOVDB=0)
-  endif()
+  fieldvol_nanovdb_source(vdb/test_nanovdb.cpp)
 endif()
 
 # End-to-end checks of the command-line tools (exit codes, messages, no output files).

@@ -16,13 +16,7 @@ import fieldvol_blender  # noqa: E402
 args = sys.argv[sys.argv.index("--") + 1:]
 step_x = float(args[0])
 paths = args[1:]
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
+check = fieldvol_blender.Checks()
 
 
 objects = fieldvol_blender.import_vdb_sequence(paths)
@@ -55,7 +49,4 @@ for k in range(1, len(lows)):
     check(abs(moved - step_x) < 0.2 * step_x,
           f"frame {k + 1}: the ball moved {moved:.3f} along x (expected {step_x})")
 
-if failures:
-    print(f"{len(failures)} check(s) failed")
-    sys.exit(1)
-print("all Blender sequence checks passed")
+check.finish("all Blender sequence checks passed")

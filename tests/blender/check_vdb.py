@@ -18,13 +18,7 @@ vdb_path, out_png, bounds_s, voxel_s = args
 lo_hi = [float(v) for v in bounds_s.split(",")]
 lo, hi = lo_hi[:3], lo_hi[3:]
 voxel = float(voxel_s)
-failures = []
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what)
-    if not cond:
-        failures.append(what)
+check = fieldvol_blender.Checks()
 
 
 vol_obj = fieldvol_blender.import_vdb(vdb_path)
@@ -84,7 +78,4 @@ check(covered > 0.05 * W * H, "the render is not empty")
 check(red_left > 1.3 * red_right, "red where the scene is red (left blob)")
 check(green_right > 1.3 * green_left, "green where the scene is green (right blob)")
 
-if failures:
-    print(f"{len(failures)} check(s) failed")
-    sys.exit(1)
-print("all Blender checks passed")
+check.finish("all Blender checks passed")

@@ -1,12 +1,32 @@
 # What the Blender scripts of the tests share (check_vdb.py, render_vdb.py,
 # check_sequence.py): an empty scene with a .vdb (or a sequence of them) imported, a
 # Principled Volume reading `density` and `color` as a Blender user sets it up, a
-# camera and a sun, and a Cycles CPU render (denoising off, transparent film) to a PNG.
-# Run inside Blender (`import bpy`).
+# camera and a sun, a Cycles CPU render (denoising off, transparent film) to a PNG,
+# and the checks' bookkeeping (Checks). Run inside Blender (`import bpy`).
 import math
 import os
+import sys
 
 import bpy
+
+
+class Checks:
+    """Named checks: each prints "ok   WHAT" or "FAIL WHAT"; finish() exits 1 when any
+    failed, else prints `passed` (the line the shell script looks for)."""
+
+    def __init__(self):
+        self.failures = []
+
+    def __call__(self, cond, what):
+        print(("ok   " if cond else "FAIL ") + what)
+        if not cond:
+            self.failures.append(what)
+
+    def finish(self, passed):
+        if self.failures:
+            print(f"{len(self.failures)} check(s) failed")
+            sys.exit(1)
+        print(passed)
 
 
 def scene_to_blender(v):

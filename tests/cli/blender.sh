@@ -16,19 +16,26 @@ if ! command -v blender >/dev/null 2>&1; then
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+# blender_check NAME LOG LINES PASSED SCRIPT ARGS...: runs tests/blender/SCRIPT in
+# headless Blender with ARGS, its output in LOG; prints the lines matching the regular
+# expression LINES; exits 1 (with the log's tail) unless it succeeds and prints PASSED.
+blender_check() {
+  local name="$1" log="$2" lines="$3" passed="$4" script="$5"; shift 5
+  timeout 600 blender -b --factory-startup --python "$SRC/tests/blender/$script" -- "$@" > "$log" 2>&1
+  local rc=$?
+  grep -E "$lines" "$log"
+  if [ $rc -ne 0 ] || ! grep -q "$passed" "$log"; then
+    echo "$name failed (exit $rc); log:"
+    tail -30 "$log"
+    exit 1
+  fi
+}
 "$BIN/voxelize" -q "$SRC/data/scenes/fig1a.cvg" -o "$tmp/fig1a.vdb" --res 96 || exit 1
 # Scene bounds and voxel size as voxelize recorded them.
 bounds="-0.8,-1.65,-0.55,0.8,0.55,0.55"
 voxel=$(python3 -c "print(2.2/96)")
-timeout 600 blender -b --factory-startup --python "$SRC/tests/blender/check_vdb.py" -- \
-  "$tmp/fig1a.vdb" "$tmp/fig1a_blender.png" "$bounds" "$voxel" > "$tmp/log.txt" 2>&1
-rc=$?
-grep -E '^(ok|FAIL|grids|object|covered|all|[0-9]+ check)' "$tmp/log.txt"
-if [ $rc -ne 0 ] || ! grep -q "all Blender checks passed" "$tmp/log.txt"; then
-  echo "Blender check failed (exit $rc); log:"
-  tail -30 "$tmp/log.txt"
-  exit 1
-fi
+blender_check "Blender check" "$tmp/log.txt" '^(ok|FAIL|grids|object|covered|all|[0-9]+ check)' \
+  "all Blender checks passed" check_vdb.py "$tmp/fig1a.vdb" "$tmp/fig1a_blender.png" "$bounds" "$voxel"
 cat > "$tmp/boxes.cvg" <<'EOF'
 object red_box {
   opacity = abs(x + 0.36) <= 0.26 && abs(y) <= 0.3 && abs(z) <= 0.3 ? 0.8 : 0
@@ -57,15 +64,9 @@ fi
 echo "ok   two boxes: red left, blue right, no fringe of the other colour"
 mkdir -p "$tmp/seq"
 "$BIN/voxelize" -q "$SRC/tests/data/moving_ball.cvg" --res 40 --frames 1-3 -o "$tmp/seq/ball.vdb" || exit 1
-timeout 300 blender -b --factory-startup --python "$SRC/tests/blender/check_sequence.py" -- 0.4 \
-  "$tmp/seq/ball_0001.vdb" "$tmp/seq/ball_0002.vdb" "$tmp/seq/ball_0003.vdb" > "$tmp/seq.txt" 2>&1
-rc=$?
-grep -E '^(ok|FAIL|sequence|bounds)' "$tmp/seq.txt"
-if [ $rc -ne 0 ] || ! grep -q "all Blender sequence checks passed" "$tmp/seq.txt"; then
-  echo "Blender sequence check failed (exit $rc); log:"
-  tail -30 "$tmp/seq.txt"
-  exit 1
-fi
+blender_check "Blender sequence check" "$tmp/seq.txt" '^(ok|FAIL|sequence|bounds)' \
+  "all Blender sequence checks passed" check_sequence.py 0.4 \
+  "$tmp/seq/ball_0001.vdb" "$tmp/seq/ball_0002.vdb" "$tmp/seq/ball_0003.vdb"
 mkdir -p "$BIN/../test-output" &&
   cp "$tmp/fig1a_blender.png" "$tmp/boxes_blender.png" "$BIN/../test-output/" 2>/dev/null
 exit 0

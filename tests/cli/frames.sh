@@ -15,21 +15,8 @@ SRC="$2"
 SCENE="$SRC/tests/data/moving_ball.cvg"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+source "$SRC/tests/support/cli_checks.sh"  # fail, expect_error
 V=(--res 40 -q)
-
-# expect_error NAME TOOL PATTERN ARGS...: non-zero exit, PATTERN in stderr, no crash
-expect_error() {
-  local name="$1" tool="$2" pattern="$3"; shift 3
-  "$BIN/$tool" "$@" >"$TMP/stdout" 2>"$TMP/stderr"
-  local rc=$?
-  if [ $rc -eq 0 ]; then fail "$name: exit status 0"; fi
-  if [ $rc -ge 128 ]; then fail "$name: crashed ($rc)"; fi
-  if ! grep -q -- "$pattern" "$TMP/stderr"; then
-    fail "$name: no '$pattern' in the message"; cat "$TMP/stderr"
-  fi
-}
 
 # density_min_x FILE: the density grid's active index bounding box, min x
 density_min_x() {

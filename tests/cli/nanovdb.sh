@@ -13,8 +13,7 @@ SRC="$2"
 SCENE="$SRC/tests/data/moving_ball.cvg"
 TMP=$(mktemp -d)
 trap 'rm -rf "$TMP"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+source "$SRC/tests/support/cli_checks.sh"  # fail, expect_error
 
 if ! "$BIN/voxelize" "$SCENE" --res 16 -q -o "$TMP/probe.nvdb" 2>"$TMP/stderr"; then
   if grep -q "built without NanoVDB support" "$TMP/stderr" && [ ! -e "$TMP/probe.nvdb" ]; then
@@ -27,16 +26,6 @@ if ! command -v nanovdb_print >/dev/null 2>&1; then
   echo "nanovdb_print not installed: skipped (scripts/install-deps.sh --test installs libnanovdb-tools)"
   exit 77
 fi
-
-# expect_error NAME TOOL PATTERN ARGS...: non-zero exit, PATTERN in stderr, no crash
-expect_error() {
-  local name="$1" tool="$2" pattern="$3"; shift 3
-  "$BIN/$tool" "$@" >"$TMP/stdout" 2>"$TMP/stderr"
-  local rc=$?
-  if [ $rc -eq 0 ]; then fail "$name: exit status 0"; fi
-  if [ $rc -ge 128 ]; then fail "$name: crashed ($rc)"; fi
-  grep -q -- "$pattern" "$TMP/stderr" || { fail "$name: no '$pattern' in the message"; cat "$TMP/stderr"; }
-}
 
 # same_grids VDB NVDB [GRID...]: nanovdb_print -l of NVDB lists the grids of VDB (or only
 # GRID...) in file order with the same name, type, class, voxel count and index bounds.
