@@ -44,6 +44,10 @@ openvdb::Vec3d SceneAxes::sceneUp() const {
   return up;
 }
 
+openvdb::Vec3d SceneAxes::toFile(const openvdb::Vec3d& v) const {
+  return {sign[0] * v[axis[0]], sign[1] * v[axis[1]], sign[2] * v[axis[2]]};
+}
+
 openvdb::Mat4d SceneAxes::matrix() const {
   // Row-vector convention: file_j = sum_i scene_i * m(i, j), and file_j = sign_j *
   // scene_{axis_j}, so m(axis_j, j) = sign_j.

@@ -1,10 +1,16 @@
 # What the Blender scripts of the tests share (check_vdb.py, render_vdb.py): an empty
-# scene with a .vdb imported, a Principled Volume reading `density` and `color` as a
-# Blender user sets it up, a camera and a sun, and a Cycles CPU render (denoising off,
+# scene with a .vdb imported, a Principled Volume reading `density` and `color` (the
+# add-on's, blender/fieldvol_import), a camera and a sun, and a Cycles CPU render (denoising off,
 # transparent film) to a PNG. Run inside Blender (`import bpy`).
 import math
+import os
+import sys
 
 import bpy
+
+# The add-on's Blender-side helpers (the material, the camera's rotation).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "blender"))
+from fieldvol_import import build  # noqa: E402
 
 
 def scene_to_blender(v):
@@ -14,13 +20,8 @@ def scene_to_blender(v):
 
 
 def look_rotation(eye, look_at, up=(0, 0, 1)):
-    """The Euler rotation of a Blender camera at `eye` looking at `look_at` with `up`
-    (a camera looks along its local -Z with +Y up)."""
-    from mathutils import Matrix, Vector
-    fwd = (Vector(look_at) - Vector(eye)).normalized()
-    right = fwd.cross(Vector(up)).normalized()
-    cam_up = right.cross(fwd)
-    return Matrix((right, cam_up, -fwd)).transposed().to_euler()
+    """The Euler rotation of a Blender camera at `eye` looking at `look_at` with `up`."""
+    return build.look_rotation(eye, look_at, up)
 
 
 def import_vdb(path):
@@ -32,22 +33,10 @@ def import_vdb(path):
 
 
 def principled_volume(vol_obj):
-    """A Principled Volume with the density and colour of the file's grids."""
-    mat = bpy.data.materials.new("fieldvol")
-    mat.use_nodes = True
-    nt = mat.node_tree
-    for n in list(nt.nodes):
-        nt.nodes.remove(n)
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    pv = nt.nodes.new("ShaderNodeVolumePrincipled")
-    # Blender 3.x: the attribute names are string inputs of the node.
-    pv.inputs["Density Attribute"].default_value = "density"
-    pv.inputs["Density"].default_value = 1.0
-    pv.inputs["Color Attribute"].default_value = "color"
-    pv.inputs["Color"].default_value = (1, 1, 1, 1)
-    nt.links.new(pv.outputs["Volume"], out.inputs["Volume"])
-    vol_obj.data.materials.clear()
-    vol_obj.data.materials.append(mat)
+    """A Principled Volume with the density and colour of the file's grids: the add-on's
+    material (blender/fieldvol_import/build.py), as a user who imports a .vdb gets it."""
+    vol_obj.data.grids.load()
+    build.volume_material(vol_obj, [g.name for g in vol_obj.data.grids])
 
 
 def camera_and_sun(location, rotation, fov_deg, sun_rotation):

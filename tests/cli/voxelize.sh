@@ -69,6 +69,14 @@ R="$1/render"
   "$R" -q "$SCENE" --volume "$TMP/kept.vdb" --res 40x40 -o "$TMP/kept.exr" &&
   "$VT" compare "$TMP/turned.exr" "$TMP/kept.exr" --tolerance 0 >/dev/null ||
   fail "render --volume: the turned and kept files give different images"
+# The scene's camera and lights in the file's axes, for the Blender add-on.
+"$VT" info "$OUT" --json | python3 -c '
+import json, sys
+v = json.loads(json.load(sys.stdin)["metadata"]["fieldvol_view"])
+assert v["camera"]["eye"] == [0, -4.2, -0.55], v["camera"]
+assert v["camera"]["up"] == [0, 0, 1] and v["camera"]["fov"] == 40, v["camera"]
+assert v["lights"] == [{"kind": "directional", "direction": [-1, 1, -1], "color": [1, 1, 1], "intensity": 1}], v["lights"]
+' || fail "fieldvol_view does not hold the scene's camera and light in the file's axes"
 # The file on its own is framed with the scene's up.
 "$R" "$OUT" --res 24x24 -o "$TMP/own.png" 2>"$TMP/own.log" || fail "render of the file alone"
 grep -q "with up +y: the scene's up axis, recorded by voxelize" "$TMP/own.log" ||

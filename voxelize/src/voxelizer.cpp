@@ -378,6 +378,7 @@ Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
   const fileio::SceneAxes axes = opt.sceneAxes ? fileio::SceneAxes() : fileio::sceneAxesForUp(up);
   fileio::applySceneAxes(b.grids, axes);
   fileio::writeSceneAxes(meta, axes);
+  meta.insertMeta(fileio::kMetaView, openvdb::StringMetadata(viewDescription(scene, axes)));
   stampGrids(b.grids, meta);
   if (!opt.skipWrite) {
     try {

@@ -89,6 +89,13 @@ inline constexpr const char* kMetaVoxelCentres = "fieldvol_voxel_centres";      
 inline constexpr const char* kMetaSceneToFile = "fieldvol_scene_to_file";       // mat4d
 inline constexpr const char* kMetaSceneUp = "fieldvol_scene_up";                // vec3d
 inline constexpr const char* kMetaAxes = "fieldvol_axes";                       // string
+// What a client needs to show the file as `render SCENE --volume` does (the Blender
+// add-on reads it through `vdbtools info --json`): a JSON object, every vector in the
+// file's axes: {"camera": {"eye", "look_at", "up": [x, y, z], "fov": degrees
+// (vertical)}, "lights": [{"kind": "directional" | "point", "direction" | "position":
+// [x, y, z], "color": [r, g, b], "intensity": I}] (the renderer's default light when the
+// scene has none), "background": [r, g, b], "width", "height": pixels}.
+inline constexpr const char* kMetaView = "fieldvol_view";                       // string
 // On each grid written on the attribute support (not `density`), per grid: what its
 // apron voxels hold, kApronExtrapolated or kApronField (files before this key: the field).
 inline constexpr const char* kMetaAttributeApron = "fieldvol_attribute_apron";  // string

@@ -31,6 +31,8 @@ struct SceneAxes {
   bool identity() const;
   // The scene's up axis, the one this maps onto the file's +Z: (0, 1, 0) for +Y.
   openvdb::Vec3d sceneUp() const;
+  // A scene point or direction in the file's axes: file[i] = sign[i] * scene[axis[i]].
+  openvdb::Vec3d toFile(const openvdb::Vec3d& scene) const;
   // OpenVDB's row-vector form: file = scene * matrix() (the transpose of M above).
   openvdb::Mat4d matrix() const;
   // "file +x = scene +x, file +y = scene -z, file +z = scene +y".
