@@ -83,6 +83,17 @@ cmp -s "$SRC/data/images/board.png" "$TMP/board.png" || fail "-o onto the scene'
 if [ -d "$DATA" ]; then
   "$BIN" "$DATA/openusd_smoke_000002.vdb" -o "$TMP/smoke.png" --res 64x64 -q || fail "non-cubic smoke failed"
   "$BIN" "$DATA/arnoldusd_torus01.vdb" -o "$TMP/torus.png" --res 32x32 -q || fail "grid not named density failed"
+  # Framing with the file's up axis: the Blender smoke (no creator, tallest along z) is
+  # Z-up, Houdini's grids Y-up; --up overrides and says nothing.
+  "$BIN" "$DATA/openusd_smoke_000002.vdb" -o "$TMP/smoke_up.png" --res 16x16 2>"$TMP/up.log" &&
+    grep -q "with up +z: no known creator, and the volume is tallest along z" "$TMP/up.log" ||
+    { fail "the Blender smoke is not framed Z-up"; cat "$TMP/up.log"; }
+  "$BIN" "$DATA/openusd_densityAndHeat.vdb" -o "$TMP/heat_up.png" --res 16x16 2>"$TMP/up.log" &&
+    grep -q "with up +z" "$TMP/up.log" || { fail "densityAndHeat is not framed Z-up"; cat "$TMP/up.log"; }
+  "$BIN" "$DATA/arnoldusd_grids.vdb" -o "$TMP/grids_up.png" --res 16x16 2>"$TMP/up.log" &&
+    grep -q "with up +y: written by 'Houdini" "$TMP/up.log" || { fail "Houdini's file is not framed Y-up"; cat "$TMP/up.log"; }
+  "$BIN" "$DATA/openusd_smoke_000002.vdb" -o "$TMP/smoke_up.png" --res 16x16 --up 0,1,0 2>"$TMP/up.log" &&
+    ! grep -q "framing" "$TMP/up.log" || fail "--up does not override the file's up axis"
   "$BIN" "$DATA/openusd_smoke_000001.vdb" -o "$TMP/empty.png" --res 16x16 2>"$TMP/stderr" || fail "empty grid failed"
   grep -q "no active voxels" "$TMP/stderr" || fail "empty grid: no warning"
   expect_error "points grid" "points grid" "$TMP/p.png" "$DATA/arnoldusd_pointgrid.vdb" -o "$TMP/p.png"
