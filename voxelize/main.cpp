@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
                  "output .vdb file (written atomically); a name ending in .nvdb writes NanoVDB: "
                  "the same grids, names, types and transform, without the file's and the "
                  "grids' metadata (fieldvol_* keys: scene, params, sampling distance, opacity "
-                 "mapping, bounds, axes, tolerance; fieldvol_attribute_apron; the axes' "
+                 "mapping, bounds, axes, the view for the Blender add-on, tolerance; "
+                 "fieldvol_attribute_apron; the axes' "
                  "rotation itself is in the transform), as 32-bit floats")
       ->required();
   auto* resOpt = app.add_option("--res", res, "voxels along the longest side of the bounds")
