@@ -103,6 +103,35 @@ TEST(Dicom, TheSliceStepComesFromThePositionsNotSliceThickness) {
   EXPECT_EQ(*std::max_element(v.values.begin(), v.values.end()), 3000);
 }
 
+TEST(Dicom, AMultiFrameFileIsOneVolume) {
+  if (!dicomSupported() || !haveDicomWriter()) GTEST_SKIP() << "built without GDCM";
+  for (const char* name : {"plain", "rotated"}) {
+    const MarkerGeometry g = markerGeometry(name);
+    const std::string path = writeMarkerDicomMultiFrame(dir().string(), std::string("multi-") + name, g);
+    VolumeData v = readDicom(path);
+    ASSERT_EQ(v.geometry.dims, (std::array<int, 3>{kMx, kMy, kMz})) << name;
+    for (int a = 0; a < 3; ++a)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(v.geometry.axis[a][c], g.axis[a][c], 1e-6) << name << " axis " << a << " " << c;
+    const auto o = g.world(0, 0, 0);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(v.geometry.origin[c], o[c], 1e-6) << name;
+    // Every frame in order, rescaled to the written Hounsfield units, markers included.
+    ASSERT_EQ(v.values.size(), size_t(kMx * kMy * kMz));
+    for (int k = 0; k < kMz; ++k)
+      for (int j = 0; j < kMy; ++j)
+        for (int i = 0; i < kMx; ++i)
+          ASSERT_EQ(v.values[(size_t(k) * kMy + j) * kMx + i], markerValue(i, j, k))
+              << name << " " << i << " " << j << " " << k;
+  }
+  // A multi-frame file dropped into a folder of slices is refused, naming it (it is
+  // another series).
+  const MarkerGeometry g = markerGeometry("plain");
+  const std::string series = writeMarkerDicom(dir().string(), "mixed", g);
+  writeMarkerDicomMultiFrame(series, "extra", g);
+  const std::string m = errorOf(series);
+  EXPECT_NE(m.find("extra.dcm"), std::string::npos) << m;
+}
+
 TEST(Dicom, RealFilesFromDebian) {
   if (!dicomSupported()) GTEST_SKIP() << "built without GDCM";
   if (!fs::exists(kSamples / "CT5N"))

@@ -371,8 +371,54 @@ std::string writeMarkerDicom(const std::string& dir, const std::string& name, co
   }
   return folder.string();
 }
+std::string writeMarkerDicomMultiFrame(const std::string& dir, const std::string& name,
+                                       const MarkerGeometry& g) {
+  gdcm::Trace::WarningOff();
+  gdcm::ImageWriter w;
+  gdcm::Image& im = w.GetImage();
+  im.SetNumberOfDimensions(3);
+  im.SetDimension(0, kMx);
+  im.SetDimension(1, kMy);
+  im.SetDimension(2, kMz);
+  im.SetPixelFormat(gdcm::PixelFormat::INT16);
+  im.SetPhotometricInterpretation(gdcm::PhotometricInterpretation::MONOCHROME2);
+  const auto ipp = g.world(0, 0, 0);
+  const auto row = g.direction(0), col = g.direction(1);
+  const double cosines[6] = {row[0], row[1], row[2], col[0], col[1], col[2]};
+  for (unsigned c = 0; c < 3; ++c) im.SetOrigin(c, ipp[c]);
+  im.SetDirectionCosines(cosines);
+  im.SetTransferSyntax(gdcm::TransferSyntax::ExplicitVRLittleEndian);
+  for (unsigned c = 0; c < 3; ++c) im.SetSpacing(c, g.spacing(int(c)));
+  im.SetIntercept(-1024);
+  im.SetSlope(2);
+  std::string px;
+  for (int k = 0; k < kMz; ++k)
+    for (int j = 0; j < kMy; ++j)
+      for (int i = 0; i < kMx; ++i) {
+        int16_t v = int16_t((markerValue(i, j, k) + 1024) / 2);
+        px.append(reinterpret_cast<const char*>(&v), 2);
+      }
+  gdcm::DataElement pixels(gdcm::Tag(0x7fe0, 0x0010));
+  pixels.SetByteValue(px.data(), uint32_t(px.size()));
+  im.SetDataElement(pixels);
+  gdcm::DataSet& ds = w.GetFile().GetDataSet();
+  gdcm::MediaStorage ms(gdcm::MediaStorage::EnhancedCTImageStorage);
+  gdcm::DataElement sop(gdcm::Tag(0x0008, 0x0016));
+  sop.SetByteValue(ms.GetString(), uint32_t(std::strlen(ms.GetString())));
+  ds.Replace(sop);
+  gdcm::Attribute<0x0008, 0x0060> modality = {"CT"};
+  ds.Replace(modality.GetAsDataElement());
+  fs::create_directories(dir);
+  const std::string p = (fs::path(dir) / (name + ".dcm")).string();
+  w.SetFileName(p.c_str());
+  if (!w.Write()) throw std::runtime_error("gdcm::ImageWriter could not write " + p);
+  return p;
+}
 #else
 bool haveDicomWriter() { return false; }
+std::string writeMarkerDicomMultiFrame(const std::string&, const std::string&, const MarkerGeometry&) {
+  throw std::runtime_error("built without GDCM: no DICOM writer");
+}
 std::string writeMarkerDicom(const std::string&, const std::string&, const MarkerGeometry&, const DicomFaults&) {
   throw std::runtime_error("built without GDCM: no DICOM writer");
 }

@@ -1,8 +1,8 @@
 // Test support: one small volume with asymmetric markers, written in every format the
 // volume readers take (NRRD, MetaImage .mha raw / compressed, .mhd + .raw, VTK
-// ImageData ascii / base64 / zlib / appended raw / appended base64, a DICOM series
-// through GDCM's own writer), in four geometries (axis-aligned, flipped, rotated,
-// sagittal).
+// ImageData ascii / base64 / zlib / appended raw / appended base64, a DICOM series and a
+// multi-frame DICOM file through GDCM's own writer), in four geometries (axis-aligned,
+// flipped, rotated, sagittal).
 // Values and world positions are known analytically, so each reader is checked against
 // what was written, not against another reader. No OpenVDB. Built into the test
 // library fieldvol_test_volumes (tests/CMakeLists.txt), also used by the CLI checks
@@ -57,6 +57,11 @@ struct DicomFaults {
   int drop = -1, duplicate = -1, otherSize = -1, tilt = -1, shift = -1;
 };
 bool haveDicomWriter();
+// The whole volume as one multi-frame file (Enhanced CT Image Storage: GDCM writes the
+// position, orientation and spacing as functional groups; the same rescale), written
+// as `name`.dcm in dir.
+std::string writeMarkerDicomMultiFrame(const std::string& dir, const std::string& name,
+                                       const MarkerGeometry& g);
 std::string writeMarkerDicom(const std::string& dir, const std::string& name, const MarkerGeometry& g,
                              const DicomFaults& faults = {});
 
