@@ -18,6 +18,7 @@ add_library(renderlib STATIC
   src/npr.cpp
   src/scene_setup.cpp
   src/render_policy.cpp
+  src/render_request.cpp
 )
 target_include_directories(renderlib PUBLIC include)
 # fileio is PUBLIC: the integrator's output is a fileio::Image.

@@ -2,18 +2,16 @@
 //   render SCENE.cvg -o OUT            direct: the live fields
 //   render SCENE.cvg --volume G.vdb    indirect: every field the grids hold from the grids
 //   render ANY.vdb -o OUT              a third-party file, framed automatically
-// The defaults per input kind (steps, shadows, framing) are librender's policy
-// (render/render_policy.h); option values are parsed by cliutil (cli/cli_args.h).
+// Option text is parsed here and by cliutil (cli/cli_args.h); librender checks the values
+// and sets the render up (render/render_request.h, shared with the Python module), with
+// the defaults per input kind (steps, shadows, framing) of its policy
+// (render/render_policy.h).
 #include "cli/cli_args.h"
 #include "field/file_formats.h"
 #include "field/scene.h"
 #include "fileio/output_path.h"
-#include "render/camera.h"
-#include "render/grid_source.h"
-#include "render/integrator.h"
-#include "render/live_source.h"
 #include "render/render_policy.h"
-#include "render/scene_setup.h"
+#include "render/render_request.h"
 
 #include <CLI/CLI.hpp>
 
@@ -162,8 +160,7 @@ int main(int argc, char** argv) {
     if (!volume.empty()) fileio::checkInputFile(volume);
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
-    const render::InputKind kind = render::inputKind(input, volume);
-    const bool vdbInput = kind == render::InputKind::GridFile;
+    const bool vdbInput = render::inputKind(input, volume) == render::InputKind::GridFile;
     field::Scene scene;
     if (!vdbInput) {
       scene = field::loadScene(input, ov);
@@ -174,141 +171,53 @@ int main(int argc, char** argv) {
       fileio::checkNotAnInput(output, inputs);
     } else if (!sets.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
     if (vdbInput && !volume.empty()) throw std::runtime_error("--volume needs a scene (.cvg) input");
-    render::IntegratorSettings st;
-    st.width = scene.render.width;
-    st.height = scene.render.height;
+    // The options' text into values; librender checks them (render/render_request.h).
+    render::RenderRequest rq;
+    rq.gridFile = vdbInput ? input : volume;
+    rq.gridName = gridName;
+    rq.overridesGiven = !sets.empty();
     if (!resStr.empty()) {
       const cli::Size size = cli::parseSize("--res", resStr, 32768);
-      st.width = size.width;
-      st.height = size.height;
+      rq.width = size.width;
+      rq.height = size.height;
     }
-    {  // the image's memory (float RGBA, and Z) against the machine's, before any work
-      const double bytes = double(st.width) * st.height * (depth ? 20 : 16);
-      const double ram = double(::sysconf(_SC_PHYS_PAGES)) * double(::sysconf(_SC_PAGESIZE));
-      if (ram > 0 && bytes > 0.75 * ram) {
-        char msg[256];
-        std::snprintf(msg, sizeof msg,
-                      "--res %dx%d: the image alone needs %.1f GiB, more than 3/4 of this "
-                      "machine's %.1f GiB of memory",
-                      st.width, st.height, bytes / 1073741824.0, ram / 1073741824.0);
-        throw std::runtime_error(msg);
-      }
-    }
-    st.spp = spp > 0 ? spp : scene.render.spp;
-    if (app.count("--spp") && spp <= 0) throw std::runtime_error("--spp must be at least 1");
-    if (!(tolerance > 0) || !std::isfinite(tolerance))
-      throw std::runtime_error("--tolerance must be a positive number (default 1/255 = 0.0039)");
-    if (tolerance < 1e-6)
-      throw std::runtime_error("--tolerance " + std::to_string(tolerance) +
-                               ": below 1e-6 the refinement's sample counts (error ~ 1 / "
-                               "samples) would exceed any cap; the smallest accepted is 1e-6");
-    if (maxSpp < 4 || maxSpp > 65536)
-      throw std::runtime_error("--max-spp must be in [4, 65536]");
-    st.tolerance = tolerance;
-    st.maxSpp = maxSpp;
-    st.adaptivePixels = antiAlias;
-    if (app.count("--tolerance") && (step > 0 || stepVoxels > 0 || fixedSteps))
-      throw std::runtime_error(
-          "--tolerance sets the adaptive stepping's error; --step, --step-voxels and "
-          "--fixed-steps ask for the fixed lattice instead: give one or the other");
-    if (app.count("--max-spp") && !antiAlias)
-      throw std::runtime_error("--max-spp caps --anti-alias: give --anti-alias too");
-    st.jitter = jitter;
-    // Option values a render cannot mean (issue 15): refused before any work.
-    if (app.count("--step") && !(step > 0 && std::isfinite(step)))
-      throw std::runtime_error("--step must be a positive number of world units");
-    if (app.count("--step-voxels") && !(stepVoxels > 0 && std::isfinite(stepVoxels)))
-      throw std::runtime_error("--step-voxels must be a positive number of voxels");
-    if (app.count("--shadow-step") && !(shadowStep > 0 && std::isfinite(shadowStep)))
-      throw std::runtime_error("--shadow-step must be a positive multiple of the step");
-    if (app.count("--fov") && !(fov > 0 && fov < 180))
-      throw std::runtime_error("--fov must be between 0 and 180 degrees (exclusive)");
-    if (!(absorb >= 0 && std::isfinite(absorb)) || !(scatter >= 0 && std::isfinite(scatter)))
-      throw std::runtime_error("--absorb and --scatter must be finite and >= 0");
-    if (threads < 0) throw std::runtime_error("--threads must be 0 (all cores) or a positive count");
-    if (threads > 4096) {  // harmless to clamp: more threads than work only wait
-      std::fprintf(stderr, "render: warning: --threads %d clamped to 4096\n", threads);
-      threads = 4096;
-    }
-    if (modeS == "dvr") st.mode = render::RenderMode::Dvr;
-    else if (modeS == "mip") st.mode = render::RenderMode::Mip;
+    if (app.count("--spp")) rq.spp = spp;
+    if (app.count("--tolerance")) rq.tolerance = tolerance;
+    rq.antiAlias = antiAlias;
+    if (app.count("--max-spp")) rq.maxSpp = maxSpp;
+    rq.jitter = jitter;
+    if (app.count("--step")) rq.step = step;
+    if (app.count("--step-voxels")) rq.stepVoxels = stepVoxels;
+    rq.fixedSteps = fixedSteps;
+    if (app.count("--shadow-step")) rq.shadowStep = shadowStep;
+    if (app.count("--shadow-spread")) rq.shadowSpread = shadowSpread;
+    if (app.count("--fov")) rq.fov = fov;
+    if (!eyeS.empty()) rq.eye = toVec(cli::parseVec3("--eye", eyeS));
+    if (!lookS.empty()) rq.lookAt = toVec(cli::parseVec3("--look-at", lookS));
+    if (!upS.empty()) rq.up = toVec(cli::parseVec3("--up", upS));
+    for (const auto& s : lightSpecs) rq.lights.push_back(parseLight(s));
+    if (modeS == "dvr") rq.mode = render::RenderMode::Dvr;
+    else if (modeS == "mip") rq.mode = render::RenderMode::Mip;
     else if (modeS.rfind("iso=", 0) == 0) {
-      st.mode = render::RenderMode::Iso;
+      rq.mode = render::RenderMode::Iso;
       for (const std::string& tok : cli::splitList(modeS.substr(4)))
-        st.isoLevels.push_back(cli::parseNumber(tok, "--mode iso"));
-      if (st.isoLevels.empty()) throw std::runtime_error("--mode iso=: give at least one level");
+        rq.isoLevels.push_back(cli::parseNumber(tok, "--mode iso"));
     } else {
       throw std::runtime_error("--mode '" + modeS + "': expected dvr, mip or iso=LEVELS");
     }
-    st.shadows = !noShadows;
-    st.shadowCache = !exactShadows;
-    if (app.count("--shadow-spread") && !(shadowSpread >= 0))
-      throw std::runtime_error("--shadow-spread must be >= 0");
-    st.background = render::toDvec3(scene.render.background);  // black for .vdb input
-    st.shading = !flat;
-    st.depth = depth;
-    st.threads = threads;
-    if (!lightSpecs.empty()) {
-      for (const auto& s : lightSpecs) st.lights.push_back(parseLight(s));
-    } else {
-      st.lights = render::lightsFromScene(scene);
-    }
-    // The field source: live fields, grids with the live scene as fallback, or a file.
+    rq.noShadows = noShadows;
+    rq.strict = strict;
+    rq.exactShadows = exactShadows;
+    rq.flat = flat;
+    rq.depth = depth;
+    rq.absorb = absorb;
+    rq.scatter = scatter;
+    rq.threads = threads;
+    rq.maxSamples = maxSamples;
+    rq.warn = [](const std::string& w) { std::fprintf(stderr, "render: warning: %s\n", w.c_str()); };
     const auto tLoad = std::chrono::steady_clock::now();
-    std::unique_ptr<render::LiveSource> live;
-    std::unique_ptr<render::GridSource> grids;
-    if (!vdbInput) live = std::make_unique<render::LiveSource>(scene);
-    if (vdbInput || !volume.empty()) {
-      render::GridSourceOptions go = live ? render::indirectOptions(scene, *live)
-                                          : render::GridSourceOptions();
-      go.gridName = gridName;
-      go.absorb = absorb;
-      go.scatter = scatter;
-      go.strict = strict;
-      grids = std::make_unique<render::GridSource>(vdbInput ? input : volume, go);
-      for (const std::string& w : grids->warnings())
-        std::fprintf(stderr, "render: warning: %s\n", w.c_str());
-      if (!vdbInput && !grids->writtenByFieldvol())
-        throw std::runtime_error("--volume '" + volume +
-                                 "': the file was not written by voxelize (no sampling distance "
-                                 "in its metadata); render it on its own instead");
-      if (!vdbInput)
-        for (const std::string& w : render::indirectWarnings(scene, *grids, volume, !sets.empty()))
-          std::fprintf(stderr, "render: warning: %s\n", w.c_str());
-    }
-    const render::FieldSource& source =
-        grids ? static_cast<const render::FieldSource&>(*grids) : *live;
-    // The scene's npr { } block: evaluated after lighting, on both paths (dvr mode).
-    if (!vdbInput) {
-      st.npr = render::NprProgram::compile(scene, source.origin());
-      if (st.npr && st.mode != render::RenderMode::Dvr)
-        std::fprintf(stderr, "render: warning: the scene's npr block applies in dvr mode only\n");
-    }
-    render::InputScales scales;
-    scales.sceneStep = scene.render.step;
-    scales.liveStep = live ? live->defaultStep() : 0;
-    scales.voxelSize = grids ? grids->voxelSize() : 0;
-    render::StepRequest request;
-    request.step = step;
-    request.stepVoxels = stepVoxels;
-    request.shadowStepFactor = shadowStep;
-    request.shadowSpread = shadowSpread;
-    request.fixedSteps = fixedSteps;
-    render::applyStepPolicy(kind, scales, request, st);
-    if (source.bounds().empty() && vdbInput)
-      std::fprintf(stderr, "render: warning: '%s' has no active voxels; the image is empty\n",
-                   input.c_str());
-
-    // Absurd sizes (--step 1e-6, --spp 1e6, a huge --res) refused before the work.
-    if (!(maxSamples > 0)) throw std::runtime_error("--max-samples must be positive");
-    render::checkWork(render::estimateWork(source, st), st, maxSamples);
-
-    double camFov = fov > 0 ? fov : scene.camera.fov;
-    render::View view = render::defaultView(kind, scene, source.bounds(), camFov);
-    if (!eyeS.empty()) view.eye = toVec(cli::parseVec3("--eye", eyeS));
-    if (!lookS.empty()) view.lookAt = toVec(cli::parseVec3("--look-at", lookS));
-    if (!upS.empty()) view.up = toVec(cli::parseVec3("--up", upS));
-    render::Camera cam(view.eye, view.lookAt, view.up, camFov, st.width, st.height);
+    render::PreparedRender prepared = render::prepareRender(vdbInput ? nullptr : &scene, rq);
+    render::IntegratorSettings& st = prepared.settings;
 
     bool tty = !quiet && ::isatty(2);
     std::mutex mu;
@@ -324,7 +233,7 @@ int main(int argc, char** argv) {
       };
     const auto tRender = std::chrono::steady_clock::now();
     render::RenderStats stats;
-    fileio::Image img = render::renderImage(source, cam, st, &stats);
+    fileio::Image img = render::runRender(prepared, &stats);
     if (tty) std::fprintf(stderr, "\n");
     const auto tWrite = std::chrono::steady_clock::now();
     fileio::writeImage(img, output);
@@ -335,14 +244,14 @@ int main(int argc, char** argv) {
       if (stats.cellWalk) std::snprintf(stepText, sizeof stepText, "cell walk");
       else if (stats.intervalBisection)
         std::snprintf(stepText, sizeof stepText, "interval bisection of step %g", st.step);
-      else std::snprintf(stepText, sizeof stepText, "step %g", st.step > 0 ? st.step : source.defaultStep());
+      else std::snprintf(stepText, sizeof stepText, "step %g", st.step > 0 ? st.step : prepared.source().defaultStep());
       std::fprintf(stderr,
                    "render: wrote %s (%dx%d, %d spp, %s, %s) in %.2f s: %llu rays, "
                    "%llu opacity + %llu shading + %llu shadow samples, %.1f%% of space occupied; "
                    "loading %.3f s, rendering %.3f s, writing %.3f s\n",
                    output.c_str(), st.width, st.height, st.spp,
                    stepText,
-                   grids ? (vdbInput ? "grid file" : "indirect") : "direct", stats.seconds,
+                   prepared.grids ? (vdbInput ? "grid file" : "indirect") : "direct", stats.seconds,
                    (unsigned long long)stats.rays, (unsigned long long)stats.opacitySamples,
                    (unsigned long long)stats.shadingSamples,
                    (unsigned long long)stats.shadowSamples, 100 * stats.occupiedFraction,
