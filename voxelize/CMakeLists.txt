@@ -16,6 +16,8 @@ add_library(voxel STATIC
   src/reporting.cpp
   src/reconstruction_error.cpp
   src/tolerance.cpp
+  src/voxelize_request.cpp
+  src/voxelize_grids.cpp
 )
 target_include_directories(voxel PUBLIC include)
 # fileio: the grid contract and the atomic .vdb writer.

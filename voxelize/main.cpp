@@ -1,9 +1,11 @@
 // voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids). A thin layer over libvoxel;
-// option values are parsed by cliutil (cli/cli_args.h). --tolerance E hands the choice of
-// the voxel size to voxel::voxelizeToTolerance (voxelize/src/tolerance.cpp), which checks
-// E itself (the single place of that check).
+// option text is parsed here and by cliutil (cli/cli_args.h), the values checked by
+// libvoxel (voxel/voxelize_request.h, shared with the Python module). --tolerance E
+// hands the choice of the voxel size to voxel::voxelizeToTolerance
+// (voxelize/src/tolerance.cpp), which checks E itself (the single place of that check).
 #include "cli/cli_args.h"
 #include "field/file_formats.h"
+#include "voxel/voxelize_request.h"
 #include "voxel/voxelizer.h"
 
 #include "field/scene.h"
@@ -78,51 +80,43 @@ int main(int argc, char** argv) {
     return fail(e.what());
   }
 
-  voxel::Options opt;
-  opt.resolution = res;
-  opt.voxelSize = voxelSize;
-  opt.half = half;
-  opt.threads = threads;
-  opt.quiet = quiet;
-  opt.allowNonFinite = allowNan;
-  const bool byTolerance = app.count("--tolerance") > 0;
-  if (byTolerance && (app.count("--res") || app.count("--voxel-size")))
-    return fail(std::string("--tolerance chooses the voxel size; it cannot be combined with ") +
-                (app.count("--res") ? "--res" : "--voxel-size") + " (give one or the other)");
-  if (!byTolerance && app.count("--max-res")) return fail("--max-res needs --tolerance");
-  voxel::ToleranceOptions topt;
-  topt.maxResolution = maxRes;
-  if (byTolerance) {
-    // Any number strtod reads, nan and inf included: the library says what it accepts.
-    const char* b = toleranceStr.c_str();
-    char* e = nullptr;
-    topt.tolerance = std::strtod(b, &e);
-    while (e && *e == ' ') ++e;
-    if (toleranceStr.empty() || e == b || *e != '\0')
-      return fail("--tolerance: '" + toleranceStr + "' is not a number");
-    if (!quiet) topt.log = [](const std::string& line) { std::cerr << line << "\n"; };
-  }
-  if (app.count("--voxel-size") && !(voxelSize > 0))
-    return fail("--voxel-size must be positive, got " + std::to_string(voxelSize));
-  if (!app.count("--voxel-size") && res <= 0)
-    return fail("--res must be a positive number of voxels, got " + std::to_string(res));
-  if (threads < 0) return fail("--threads must be >= 0");
-  if (threads > 4096) {  // harmless to clamp: more threads than work only wait
-    std::fprintf(stderr, "voxelize: warning: --threads %d clamped to 4096\n", threads);
-    opt.threads = 4096;
-  }
+  // The options' text into values; libvoxel checks them (voxel/voxelize_request.h).
+  voxel::VoxelizeRequest rq;
+  if (app.count("--res")) rq.resolution = res;
+  if (app.count("--voxel-size")) rq.voxelSize = voxelSize;
+  if (app.count("--max-res")) rq.maxResolution = maxRes;
+  rq.half = half;
+  rq.threads = threads;
+  rq.quiet = quiet;
+  rq.allowNonFinite = allowNan;
+  rq.warn = [](const std::string& w) { std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str()); };
+  voxel::VoxelizeSettings settings;
   try {
-    if (!boundsStr.empty()) {
-      cli::parseBounds("--bounds", boundsStr, opt.boundsMin, opt.boundsMax);
-      opt.hasBounds = true;
+    if (app.count("--tolerance")) {
+      // Any number strtod reads, nan and inf included: the library says what it accepts.
+      const char* b = toleranceStr.c_str();
+      char* e = nullptr;
+      const double tolerance = std::strtod(b, &e);
+      while (e && *e == ' ') ++e;
+      if (toleranceStr.empty() || e == b || *e != '\0')
+        return fail("--tolerance: '" + toleranceStr + "' is not a number");
+      rq.tolerance = tolerance;
     }
-    for (const std::string& f : cli::splitList(fieldsStr))
-      if (!f.empty()) opt.fields.push_back(f);
-    if (!fieldsStr.empty() && opt.fields.empty()) return fail("--fields is empty");
-    if (!maxMem.empty()) opt.maxMemoryBytes = cli::parseBytes("--max-memory", maxMem);
+    if (!boundsStr.empty()) {
+      std::array<double, 6> b;
+      cli::parseBounds("--bounds", boundsStr, b.data(), b.data() + 3);
+      rq.bounds = b;
+    }
+    if (!fieldsStr.empty()) rq.fields = cli::splitList(fieldsStr);
+    if (!maxMem.empty()) rq.maxMemoryBytes = cli::parseBytes("--max-memory", maxMem);
+    settings = voxel::settingsFor(rq);
   } catch (const std::exception& e) {
     return fail(e.what());
   }
+  const bool byTolerance = settings.byTolerance;
+  voxel::Options& opt = settings.options;
+  if (byTolerance && !quiet)
+    settings.tolerance.log = [](const std::string& line) { std::cerr << line << "\n"; };
 
   bool tty = !quiet && ::isatty(STDERR_FILENO);
   if (tty) {
@@ -141,15 +135,9 @@ int main(int argc, char** argv) {
     fileio::checkInputFile(scenePath);  // a FIFO or a device would block or never end
     field::Scene scene = field::loadScene(scenePath, overrides);
     for (const std::string& w : scene.warnings) std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
-    voxel::Stats st;
-    voxel::ToleranceStats ts;
-    if (byTolerance) {
-      if (tty) std::fprintf(stderr, "\n");
-      ts = voxel::voxelizeToTolerance(scene, opt, topt, outPath);
-      st = ts.stats;
-    } else {
-      st = voxel::voxelizeScene(scene, opt, outPath);
-    }
+    if (tty && byTolerance) std::fprintf(stderr, "\n");
+    const voxel::ToleranceStats ts = voxel::runVoxelize(scene, settings, outPath);
+    const voxel::Stats& st = ts.stats;
     if (!quiet) {
       std::cerr << "wrote " << outPath << "\n" << voxel::formatSummary(st);
       if (byTolerance) std::cerr << voxel::formatToleranceSummary(ts);
