@@ -56,15 +56,18 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
   const bool composite = settings.background != dvec3(0);
   const float bg[3] = {float(settings.background.x), float(settings.background.y),
                        float(settings.background.z)};
-  std::atomic<int> rowsDone{0};
+  std::atomic<uint64_t> pixelsDone{0};
   const int spp = std::max(1, settings.spp);
   const bool adaptive = settings.adaptivePixels && settings.tolerance > 0;
   const int passes = adaptive ? 2 : 1;
   int fx0, fy0, fx1, fy1;
   camera.footprint(occ->bounds(), fx0, fy0, fx1, fy1);
-  auto rowDone = [&] {
-    const int done = ++rowsDone;
-    if (settings.progress) settings.progress(double(done) / (double(passes) * settings.height));
+  // Progress after every tile (8x8 pixels), so each thread reports often (the Python
+  // module polls Ctrl-C from it on the calling thread).
+  auto tileDone = [&](const tbb::blocked_range2d<int>& r) {
+    const uint64_t done = pixelsDone += uint64_t(r.rows().size()) * uint64_t(r.cols().size());
+    if (settings.progress)
+      settings.progress(double(done) / (double(passes) * settings.height * settings.width));
   };
   // The mean of `count` samples of pixel (x, y) in n x n strata, each jittered by a hash
   // of (pixel, sample number, seed), so every run and thread count gives the same image
@@ -129,8 +132,8 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
           }
           if (settings.depth) img.depth[size_t(y) * settings.width + x] = depth;
         }
-        if (r.cols().end() == settings.width) rowDone();
       }
+      tileDone(r);
     });
   });
   // Pass 2 (adaptive anti-aliasing): a pixel that differs from the mean of its two
@@ -211,8 +214,8 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
             std::copy(cur, cur + 4, img.px(x, y));
           }
           sqErr[size_t(y)] += rowErr;
-          if (r.cols().end() == settings.width) rowDone();
         }
+        tileDone(r);
       });
     });
   }
