@@ -46,6 +46,7 @@ add_compile_definitions(FIELDVOL_VERSION="${PROJECT_VERSION}")
 find_package(CLI11 CONFIG REQUIRED)
 include(cmake/openvdb.cmake)  # the OpenVDB::openvdb target
 include(cmake/gdcm.cmake)     # FIELDVOL_HAVE_GDCM, the gdcmMSFF target (DICOM)
+include(cmake/python.cmake)   # FIELDVOL_HAVE_PYTHON (before the libraries: it sets PIC)
 
 # Bottom up: each library links only those above it in this list.
 add_subdirectory(fileio)
@@ -60,6 +61,8 @@ if(FIELDVOL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The Python module when FIELDVOL_HAVE_PYTHON; its test either way (after enable_testing).
+add_subdirectory(python)
 if(FIELDVOL_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

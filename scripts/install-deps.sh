@@ -20,11 +20,14 @@ packages=(
   libcli11-dev                     # CLI11: command-line parsing
   libgtest-dev libbenchmark-dev    # GoogleTest, Google Benchmark
   libopenvdb-tools                 # vdb_print, vdb_render, vdb_tool: peers and file checks
+  pybind11-dev python3-dev python3-numpy  # the Python module (python/; optional at build time)
+  libboost-python-dev python3-openvdb     # fieldvol.voxelize_grids: grids to pyopenvdb in memory
 )
 if [ "${1:-}" = "--test" ]; then
   packages+=(blender)              # the Blender import/render test
   packages+=(povray)               # POV-Ray 3.7: the peer renderer of tests/cli/povray.sh (Figure 5(b))
   packages+=(python3)              # the corrupt-file sweep (tests/cli/corrupt_vdb.sh), fuzz seeds, JSON checks
+  packages+=(python3-pytest)       # the Python module's tests (python/tests/)
 fi
 export DEBIAN_FRONTEND=noninteractive
 missing=()
