@@ -125,7 +125,11 @@ int main(int argc, char** argv) {
                "fields: the interval bisection)");
   app.add_option("--eye", eyeS, "Camera position x,y,z");
   app.add_option("--look-at", lookS, "Camera target x,y,z");
-  app.add_option("--up", upS, "Camera up vector x,y,z");
+  app.add_option("--up", upS,
+                 "camera up vector x,y,z; for a .vdb on its own also the up axis it is "
+                 "framed with (default: voxelize's recorded scene up; +z for files written "
+                 "by Blender; +y for Houdini, Maya, Bifrost, EmberGen; else +z if the volume "
+                 "is tallest along z, else +y)");
   app.add_option("--fov", fov, "Vertical field of view, degrees");
   app.add_option("--light", lightSpecs,
                  "Replace the scene's lights (repeatable): dir=x,y,z[,color=r,g,b][,intensity=k] "
@@ -218,6 +222,7 @@ int main(int argc, char** argv) {
     const auto tLoad = std::chrono::steady_clock::now();
     render::PreparedRender prepared = render::prepareRender(vdbInput ? nullptr : &scene, rq);
     render::IntegratorSettings& st = prepared.settings;
+    if (!quiet && !prepared.framing.empty()) std::fprintf(stderr, "render: %s\n", prepared.framing.c_str());
 
     bool tty = !quiet && ::isatty(2);
     std::mutex mu;

@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr;
   int res = 128, threads = 0, maxRes = 2048;
   double voxelSize = 0;
-  bool half = false, quiet = false, allowNan = false;
+  bool half = false, quiet = false, allowNan = false, sceneAxes = false;
   std::vector<std::string> sets;
   app.add_option("scene", scenePath, "scene file (.cvg)")->required();
   app.add_option("-o,--output", outPath, "output .vdb file (written atomically)")->required();
@@ -61,6 +61,13 @@ int main(int argc, char** argv) {
                  "comma-separated grids to write (default: density, color and every other "
                  "attribute the scene sets)");
   app.add_flag("--half", half, "store float grids as half floats");
+  app.add_flag("--scene-axes", sceneAxes,
+               "keep the scene's own axes in the file. By default the scene's up axis (its "
+               "camera's up, snapped to the nearest axis; +y in the bundled scenes) is turned "
+               "onto +z, so Blender (z up) shows the grids upright: a y-up scene's (x, y, z) "
+               "is the file's (x, -z, y). The rotation is in the grids' transform and the "
+               "metadata (fieldvol_axes), and render, volume(\"x.vdb\") and vdbtools diff undo "
+               "it");
   app.add_option("--set", sets, "override a scene parameter: name=value (repeatable)");
   app.add_option("--threads", threads, "worker threads (default: all cores)");
   app.add_option("--max-memory", maxMem, "memory limit, e.g. 4G or 512M (default: half the RAM)");
@@ -89,6 +96,7 @@ int main(int argc, char** argv) {
   rq.threads = threads;
   rq.quiet = quiet;
   rq.allowNonFinite = allowNan;
+  rq.sceneAxes = sceneAxes;
   rq.warn = [](const std::string& w) { std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str()); };
   voxel::VoxelizeSettings settings;
   try {

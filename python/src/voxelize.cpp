@@ -43,7 +43,7 @@ struct Keywords {
   std::optional<double> voxelSize, tolerance;
   std::optional<int> maxRes;
   py::object bounds, fields, maxMemory;
-  bool half = false, allowNonFinite = false;
+  bool half = false, allowNonFinite = false, sceneAxes = false;
   int threads = 0;
 };
 
@@ -56,6 +56,7 @@ voxel::VoxelizeSettings settingsFrom(const Keywords& k, std::vector<std::string>
   rq.half = k.half;
   rq.threads = k.threads;
   rq.allowNonFinite = k.allowNonFinite;
+  rq.sceneAxes = k.sceneAxes;
   rq.quiet = true;
   rq.optionName = keyword;
   rq.warn = [&](const std::string& w) { warnings.push_back(w); };
@@ -139,12 +140,12 @@ void bindVoxelize(py::module_& m) {
       [](const PyScene& s, const py::object& pathObj, std::optional<int> res,
          std::optional<double> voxelSize, std::optional<double> tolerance,
          std::optional<int> maxRes, py::object bounds, py::object fields, bool half,
-         int threads, py::object maxMemory, bool allowNonFinite) {
+         int threads, py::object maxMemory, bool allowNonFinite, bool sceneAxes) {
         const std::string path = pathArg(pathObj, "path");
         std::vector<std::string> warnings;
         voxel::VoxelizeSettings settings =
             settingsFrom({res, voxelSize, tolerance, maxRes, bounds, fields, maxMemory, half,
-                          allowNonFinite, threads},
+                          allowNonFinite, sceneAxes, threads},
                          warnings);
         const voxel::ToleranceStats ts = runLocked(s, settings, [&] {
           return voxel::runVoxelize(s.ref->scene, settings, path);
@@ -171,17 +172,19 @@ void bindVoxelize(py::module_& m) {
       py::arg("max_res") = py::none(), py::arg("bounds") = py::none(),
       py::arg("fields") = py::none(), py::arg("half") = false, py::arg("threads") = 0,
       py::arg("max_memory") = py::none(), py::arg("allow_nonfinite") = false,
+      py::arg("scene_axes") = false,
       "Voxelise the scene to the .vdb file `path` as `voxelize SCENE -o PATH` does (the "
       "same file; written atomically), with the CLI's options as keywords: res, "
       "voxel_size, tolerance (with max_res), bounds (x0, y0, z0, x1, y1, z1), fields "
-      "(grid names), half, threads, max_memory (bytes or '4G'), allow_nonfinite. "
+      "(grid names), half, threads, max_memory (bytes or '4G'), allow_nonfinite, "
+      "scene_axes. "
       "Returns the statistics as a dict; warnings go to Python's warnings.");
 
   m.def(
       "voxelize_grids",
       [](const PyScene& s, std::optional<int> res, std::optional<double> voxelSize,
          py::object bounds, py::object fields, int threads, py::object maxMemory,
-         bool allowNonFinite) -> py::tuple {
+         bool allowNonFinite, bool sceneAxes) -> py::tuple {
 #ifndef FIELDVOL_HAVE_PYOPENVDB
         throw py::import_error(
             "voxelize_grids: this fieldvol was built without Boost.Python / pyopenvdb.h "
@@ -191,7 +194,7 @@ void bindVoxelize(py::module_& m) {
         std::vector<std::string> warnings;
         voxel::VoxelizeSettings settings =
             settingsFrom({res, voxelSize, std::nullopt, std::nullopt, bounds, fields, maxMemory,
-                          false, allowNonFinite, threads},
+                          false, allowNonFinite, sceneAxes, threads},
                          warnings);
         voxel::VoxelizedGrids out = runLocked(s, settings, [&] {
           return voxel::voxelizeToGrids(s.ref->scene, settings.options);
@@ -213,6 +216,7 @@ void bindVoxelize(py::module_& m) {
       py::arg("voxel_size") = py::none(), py::arg("bounds") = py::none(),
       py::arg("fields") = py::none(), py::arg("threads") = 0,
       py::arg("max_memory") = py::none(), py::arg("allow_nonfinite") = false,
+      py::arg("scene_axes") = false,
       "Voxelise the scene to grids in memory: (list of pyopenvdb grids, statistics). The "
       "grids are those voxelize() writes (names, values, transform, metadata), shared "
       "with pyopenvdb, not copied; pyopenvdb.write(path, grids) writes them. Needs "

@@ -21,11 +21,12 @@ def test_file_equals_the_cli_file(sphere_file, tmp_path):
     assert diff.returncode == 0, diff.stdout + diff.stderr
 
 
-def test_tolerance_and_params(sphere_file, tmp_path):
+def test_tolerance_params_and_axes(sphere_file, tmp_path):
     run_cli("voxelize", "-q", sphere_file, "-o", tmp_path / "cli.vdb", "--tolerance", "0.05",
-            "--set", "r=0.4", "--fields", "density")
+            "--set", "r=0.4", "--fields", "density", "--scene-axes")
     scene = fieldvol.Scene.load(sphere_file, params={"r": 0.4})
-    stats = fieldvol.voxelize(scene, tmp_path / "py.vdb", tolerance=0.05, fields=["density"])
+    stats = fieldvol.voxelize(scene, tmp_path / "py.vdb", tolerance=0.05, fields=["density"],
+                              scene_axes=True)
     assert stats["tolerance_met"]
     assert same_vdb_bytes(tmp_path / "cli.vdb", tmp_path / "py.vdb")
 

@@ -174,10 +174,22 @@ PreparedRender prepareRender(field::Scene* scenePtr, const RenderRequest& r) {
   checkWork(estimateWork(source, st), st, r.maxSamples);
 
   const double camFov = fov > 0 ? fov : scene.camera.fov;
-  View view = defaultView(p.kind, scene, source.bounds(), camFov);
+  // A grid file is framed with its up axis (render_policy.h: recorded, by its creator,
+  // by its shape), or the requested up's.
+  dvec3 frameUp{0, 1, 0};
+  if (r.up) {
+    frameUp = *r.up;
+    if (!(glm::length(frameUp) > 0)) throw std::runtime_error(opt("up") + " must not be the zero vector");
+  } else if (vdbInput) {
+    const UpAxis ua = fileUpAxis(p.grids->axesFacts(), source.bounds());
+    frameUp = ua.up;
+    if (!r.eye)
+      p.framing = "framing '" + r.gridFile + "' with up " + ua.reason + " (" + opt("up") + " overrides)";
+  }
+  View view = defaultView(p.kind, scene, source.bounds(), camFov, frameUp);
   if (r.eye) view.eye = *r.eye;
   if (r.lookAt) view.lookAt = *r.lookAt;
-  if (r.up) view.up = *r.up;
+  if (r.up) view.up = frameUp;
   p.camera.emplace(view.eye, view.lookAt, view.up, camFov, st.width, st.height);
   return p;
 }

@@ -3,7 +3,6 @@
 #include "voxel/voxelize_grids.h"
 
 #include "build.h"
-#include "file_metadata.h"
 
 namespace voxel {
 
@@ -12,8 +11,8 @@ VoxelizedGrids voxelizeToGrids(const field::Scene& scene, const Options& options
   opt.skipWrite = true;
   BuiltGrids b = buildGrids(scene, opt, std::string());
   VoxelizedGrids out;
-  out.stats = writeGrids(b, scene, opt, std::string());  // stamps every grid's metadata
-  out.metadata = fileMetadata(scene, b.delta, b.stats.resolution, b.geo.h, b.lo, b.hi);
+  // The file's axes and every grid's metadata, as for the file; nothing written.
+  out.stats = writeGrids(b, scene, opt, std::string(), openvdb::MetaMap(), &out.metadata);
   out.grids = std::move(b.grids);
   return out;
 }

@@ -16,6 +16,7 @@ VoxelizeSettings settingsFor(const VoxelizeRequest& r) {
   o.threads = r.threads;
   o.quiet = r.quiet;
   o.allowNonFinite = r.allowNonFinite;
+  o.sceneAxes = r.sceneAxes;
   o.maxMemoryBytes = r.maxMemoryBytes;
   s.byTolerance = r.tolerance.has_value();
   if (s.byTolerance && (r.resolution || r.voxelSize))

@@ -39,7 +39,8 @@ struct RenderRequest {
   std::optional<double> shadowStep;  // --shadow-step
   std::optional<double> shadowSpread;  // --shadow-spread
   std::optional<double> fov;         // --fov
-  std::optional<dvec3> eye, lookAt, up;  // --eye, --look-at, --up
+  std::optional<dvec3> eye, lookAt;  // --eye, --look-at
+  std::optional<dvec3> up;  // --up: the camera's up, and a grid file's framing up axis
   std::vector<LightDesc> lights;     // --light (replace the scene's); empty: the scene's
   RenderMode mode = RenderMode::Dvr; // --mode
   std::vector<double> isoLevels;     // --mode iso=LEVELS
@@ -68,6 +69,9 @@ struct PreparedRender {
   std::unique_ptr<GridSource> grids;
   IntegratorSettings settings;
   std::optional<Camera> camera;
+  // A grid file framed automatically with its up axis: "framing 'F' with up +z (recorded
+  // by voxelize) (--up overrides)", which the CLI prints unless quiet; empty otherwise.
+  std::string framing;
 
   const FieldSource& source() const;
 };

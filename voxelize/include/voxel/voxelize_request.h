@@ -28,6 +28,7 @@ struct VoxelizeRequest {
   int threads = 0;                      // --threads (0: all cores)
   uint64_t maxMemoryBytes = 0;          // --max-memory (0: half the RAM)
   bool allowNonFinite = false;          // --allow-nonfinite
+  bool sceneAxes = false;               // --scene-axes
   bool quiet = false;                   // --quiet
   // How an error names an option, given its CLI name without dashes ("voxel-size"):
   // "--voxel-size" by default; the Python module names its keyword.
