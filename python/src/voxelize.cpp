@@ -34,7 +34,6 @@ std::string keyword(const std::string& cliName) {
   std::string k = cliName;
   for (char& c : k)
     if (c == '-') c = '_';
-  if (k == "res") return "res=";
   return k + "=";
 }
 
