@@ -1,13 +1,15 @@
 // voxelize: SCENE.cvg -> OUT.vdb (sparse OpenVDB grids; OUT.nvdb: NanoVDB). A thin layer
-// over libvoxel; option values are parsed by cliutil (cli/cli_args.h). --tolerance E hands
-// the choice of the voxel size to voxel::voxelizeToTolerance (voxelize/src/tolerance.cpp),
-// which checks E itself (the single place of that check). --frames A-B voxelises a
-// sequence, the scene's `frame` param set per frame, through cliutil's frame runner
-// (cli/frame_runner.h: several frames at once when cores are free).
+// over libvoxel; option text is parsed here and by cliutil (cli/cli_args.h), the values
+// checked by libvoxel (voxel/voxelize_request.h, shared with the Python module).
+// --tolerance E hands the choice of the voxel size to voxel::voxelizeToTolerance
+// (voxelize/src/tolerance.cpp), which checks E itself (the single place of that check).
+// --frames A-B voxelises a sequence, the scene's `frame` param set per frame, through
+// cliutil's frame runner (cli/frame_runner.h: several frames at once when cores are free).
 #include "cli/cli_args.h"
 #include "cli/frame_runner.h"
 #include "cli/frames.h"
 #include "field/file_formats.h"
+#include "voxel/voxelize_request.h"
 #include "voxel/voxelizer.h"
 
 #include "field/scene.h"
@@ -111,36 +113,44 @@ int main(int argc, char** argv) {
     return fail(e.what());
   }
 
-  voxel::Options opt;
-  opt.resolution = res;
-  opt.voxelSize = voxelSize;
-  opt.half = half;
-  opt.threads = threads;
-  opt.quiet = quiet;
-  opt.allowNonFinite = allowNan;
-  opt.sceneAxes = sceneAxes;
-  const bool byTolerance = app.count("--tolerance") > 0;
-  if (byTolerance && (app.count("--res") || app.count("--voxel-size")))
-    return fail(std::string("--tolerance chooses the voxel size; it cannot be combined with ") +
-                (app.count("--res") ? "--res" : "--voxel-size") + " (give one or the other)");
-  if (!byTolerance && app.count("--max-res")) return fail("--max-res needs --tolerance");
-  voxel::ToleranceOptions topt;
-  topt.maxResolution = maxRes;
-  if (byTolerance) {
-    // Any number strtod reads, nan and inf included: the library says what it accepts.
-    const char* b = toleranceStr.c_str();
-    char* e = nullptr;
-    topt.tolerance = std::strtod(b, &e);
-    while (e && *e == ' ') ++e;
-    if (toleranceStr.empty() || e == b || *e != '\0')
-      return fail("--tolerance: '" + toleranceStr + "' is not a number");
-    if (!quiet) topt.log = [](const std::string& line) { std::cerr << line << "\n"; };
+  // The options' text into values; libvoxel checks them (voxel/voxelize_request.h).
+  voxel::VoxelizeRequest rq;
+  if (app.count("--res")) rq.resolution = res;
+  if (app.count("--voxel-size")) rq.voxelSize = voxelSize;
+  if (app.count("--max-res")) rq.maxResolution = maxRes;
+  rq.half = half;
+  rq.threads = threads;
+  rq.quiet = quiet;
+  rq.allowNonFinite = allowNan;
+  rq.sceneAxes = sceneAxes;
+  rq.warn = [](const std::string& w) { std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str()); };
+  voxel::VoxelizeSettings settings;
+  try {
+    if (app.count("--tolerance")) {
+      // Any number strtod reads, nan and inf included: the library says what it accepts.
+      const char* b = toleranceStr.c_str();
+      char* e = nullptr;
+      const double tolerance = std::strtod(b, &e);
+      while (e && *e == ' ') ++e;
+      if (toleranceStr.empty() || e == b || *e != '\0')
+        return fail("--tolerance: '" + toleranceStr + "' is not a number");
+      rq.tolerance = tolerance;
+    }
+    if (!boundsStr.empty()) {
+      std::array<double, 6> b;
+      cli::parseBounds("--bounds", boundsStr, b.data(), b.data() + 3);
+      rq.bounds = b;
+    }
+    if (!fieldsStr.empty()) rq.fields = cli::splitList(fieldsStr);
+    if (!maxMem.empty()) rq.maxMemoryBytes = cli::parseBytes("--max-memory", maxMem);
+    settings = voxel::settingsFor(rq);
+  } catch (const std::exception& e) {
+    return fail(e.what());
   }
-  if (app.count("--voxel-size") && !(voxelSize > 0))
-    return fail("--voxel-size must be positive, got " + std::to_string(voxelSize));
-  if (!app.count("--voxel-size") && res <= 0)
-    return fail("--res must be a positive number of voxels, got " + std::to_string(res));
-  if (threads < 0) return fail("--threads must be >= 0");
+  const bool byTolerance = settings.byTolerance;
+  voxel::Options& opt = settings.options;
+  if (byTolerance && !quiet)
+    settings.tolerance.log = [](const std::string& line) { std::cerr << line << "\n"; };
   const bool sequence = app.count("--frames") > 0;
   if (!sequence && app.count("--jobs")) return fail("--jobs needs --frames");
   if (jobs < 0 || jobs > cli::kMaxJobs)
@@ -149,20 +159,8 @@ int main(int argc, char** argv) {
     return fail("--half: NanoVDB (.nvdb) output stores 32-bit floats; write a .vdb for half "
                 "floats");
   cli::FrameRange frames;
-  if (threads > 4096) {  // harmless to clamp: more threads than work only wait
-    std::fprintf(stderr, "voxelize: warning: --threads %d clamped to 4096\n", threads);
-    opt.threads = 4096;
-  }
   try {
     if (sequence) frames = cli::parseFrameRange("--frames", framesStr);
-    if (!boundsStr.empty()) {
-      cli::parseBounds("--bounds", boundsStr, opt.boundsMin, opt.boundsMax);
-      opt.hasBounds = true;
-    }
-    for (const std::string& f : cli::splitList(fieldsStr))
-      if (!f.empty()) opt.fields.push_back(f);
-    if (!fieldsStr.empty() && opt.fields.empty()) return fail("--fields is empty");
-    if (!maxMem.empty()) opt.maxMemoryBytes = cli::parseBytes("--max-memory", maxMem);
   } catch (const std::exception& e) {
     return fail(e.what());
   }
@@ -180,20 +178,14 @@ int main(int argc, char** argv) {
 
   // One voxelisation to `out`: the summary (quiet: the warnings only) as text; the
   // tolerance search's lines go to `log` (stderr when null).
-  auto voxelizeOne = [&](const field::Scene& scene, const voxel::Options& o,
+  auto voxelizeOne = [&](const field::Scene& scene, voxel::VoxelizeSettings set,
                          const std::string& out, std::string* log) {
     std::ostringstream report;
-    voxel::Stats st;
-    voxel::ToleranceStats ts;
-    if (byTolerance) {
-      if (tty) std::fprintf(stderr, "\n");
-      voxel::ToleranceOptions t = topt;
-      if (log && t.log) t.log = [log](const std::string& line) { *log += line + "\n"; };
-      ts = voxel::voxelizeToTolerance(scene, o, t, out);
-      st = ts.stats;
-    } else {
-      st = voxel::voxelizeScene(scene, o, out);
-    }
+    if (tty && byTolerance) std::fprintf(stderr, "\n");
+    if (log && set.tolerance.log)
+      set.tolerance.log = [log](const std::string& line) { *log += line + "\n"; };
+    const voxel::ToleranceStats ts = voxel::runVoxelize(scene, set, out);
+    const voxel::Stats& st = ts.stats;
     if (!quiet) {
       report << "wrote " << out << "\n" << voxel::formatSummary(st);
       if (byTolerance) report << voxel::formatToleranceSummary(ts);
@@ -216,7 +208,7 @@ int main(int argc, char** argv) {
     field::Scene scene = field::loadScene(scenePath, overrides);
     if (!sequence) {
       for (const std::string& w : scene.warnings) std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
-      std::cerr << voxelizeOne(scene, opt, outPath, nullptr);
+      std::cerr << voxelizeOne(scene, settings, outPath, nullptr);
       return 0;
     }
     // A sequence: the scene must have the param the frames set.
@@ -229,8 +221,8 @@ int main(int argc, char** argv) {
                   "`param frame = 1` and use it; its params: " +
                   (names.empty() ? std::string("none") : names) + ")");
     }
-    voxel::Options frameOpt = opt;
-    frameOpt.threads = 0;  // the runner holds the run to --threads
+    voxel::VoxelizeSettings frameSettings = settings;
+    frameSettings.options.threads = 0;  // the runner holds the run to --threads
     cli::FrameRunOptions run;
     run.threads = opt.threads;
     run.jobs = jobs;
@@ -243,7 +235,8 @@ int main(int argc, char** argv) {
         std::string text, log;
         for (const std::string& w : frameScene->warnings)
           text += "voxelize: warning: frame " + std::to_string(f) + ": " + w + "\n";
-        const std::string summary = voxelizeOne(*frameScene, frameOpt, cli::framePath(outPath, f), &log);
+        const std::string summary =
+            voxelizeOne(*frameScene, frameSettings, cli::framePath(outPath, f), &log);
         if (!quiet) text += "frame " + std::to_string(f) + ": ";
         return text + log + summary;
       });

@@ -64,8 +64,10 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
                       bool suggestResolution = true);
 
 // Step 5: the file (unless opt.skipWrite), with `extraMeta` added to the file's and
-// every grid's metadata; returns the statistics with the total time.
+// every grid's metadata (the file's also into *metaOut, when given); returns the
+// statistics with the total time.
 Stats writeGrids(BuiltGrids& built, const field::Scene& scene, const Options& opt,
-                 const std::string& outPath, const openvdb::MetaMap& extraMeta = openvdb::MetaMap());
+                 const std::string& outPath, const openvdb::MetaMap& extraMeta = openvdb::MetaMap(),
+                 openvdb::MetaMap* metaOut = nullptr);
 
 }  // namespace voxel

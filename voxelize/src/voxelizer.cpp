@@ -367,7 +367,8 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
 }
 
 Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
-                 const std::string& outPath, const openvdb::MetaMap& extraMeta) {
+                 const std::string& outPath, const openvdb::MetaMap& extraMeta,
+                 openvdb::MetaMap* metaOut) {
   // Step 5: metadata, then the file.
   openvdb::MetaMap meta = fileMetadata(scene, b.delta, b.stats.resolution, b.geo.h, b.lo, b.hi);
   for (auto it = extraMeta.beginMeta(); it != extraMeta.endMeta(); ++it)
@@ -381,6 +382,7 @@ Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
   fileio::writeSceneAxes(meta, axes);
   meta.insertMeta(fileio::kMetaView, openvdb::StringMetadata(viewDescription(scene, axes)));
   stampGrids(b.grids, meta);
+  if (metaOut) *metaOut = meta;
   if (!opt.skipWrite) {
     try {
       fileio::writeGridFileAtomically(b.grids, meta, outPath);  // .vdb, or .nvdb by the name
