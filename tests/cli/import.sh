@@ -38,6 +38,7 @@ grep -q 'tooth.nrrd' "$TMP/info.json" || fail "tooth: no source_file metadata"
 expect_error "OUT and a different -o" "differ" "$TMP/tooth-c.vdb" "$SRC/data/volumes/tooth.nrrd" "$TMP/tooth-c.vdb" -o "$TMP/tooth-d.vdb"
 [ -e "$TMP/tooth-d.vdb" ] && fail "OUT and a different -o: left tooth-d.vdb behind"
 expect_error "no output" "-o" "$TMP/none.vdb" "$SRC/data/volumes/tooth.nrrd"
+expect_error "a .nvdb output" "import writes OpenVDB" "$TMP/tooth.nvdb" "$SRC/data/volumes/tooth.nrrd" -o "$TMP/tooth.nvdb"
 "$TOOLS" import --help | grep -q -- "-o,--output" || fail "import --help lacks -o,--output"
 
 # A raw file described on the command line (big-endian uint16, spacing, origin).

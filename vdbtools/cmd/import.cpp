@@ -7,9 +7,11 @@
 #include "fileio/grid_contract.h"
 #include "vdbtools/import.h"
 
+#include <cctype>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace vdbtools::cmd {
@@ -58,6 +60,12 @@ Command addImport(CLI::App& app) {
                  "file renders and imports (Blender) where the header places it. Exit status: "
                  "0 success, 1 error (no output file is left behind).");
   return {import, [a, import] {
+            // (fileio::isNanoVdbPath's test, without its OpenVDB header)
+            std::string ext = a->out.size() >= 5 ? a->out.substr(a->out.size() - 5) : "";
+            for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+            if (ext == ".nvdb")
+              throw std::runtime_error("'" + a->out + "': import writes OpenVDB (.vdb); write a .vdb "
+                                       "and convert it with `vdbtools convert IN.vdb OUT.nvdb`");
             vdbtools::ImportOptions io;
             io.gridName = a->grid;
             io.background = a->background;
