@@ -306,6 +306,35 @@ std::string writeMarkerVti(const std::string& dir, const std::string& name, cons
 #ifdef FIELDVOL_HAVE_GDCM
 bool haveDicomWriter() { return true; }
 
+namespace {
+
+// The stored values of slices [k0, k1) (nx columns), rescaled as the writers declare
+// (slope 2, intercept -1024), as the image's pixel data.
+void setMarkerPixels(gdcm::Image& im, int nx, int k0, int k1) {
+  std::string px;
+  for (int k = k0; k < k1; ++k)
+    for (int j = 0; j < kMy; ++j)
+      for (int i = 0; i < nx; ++i) {
+        int16_t v = int16_t((markerValue(i, j, k) + 1024) / 2);
+        px.append(reinterpret_cast<const char*>(&v), 2);
+      }
+  gdcm::DataElement pixels(gdcm::Tag(0x7fe0, 0x0010));
+  pixels.SetByteValue(px.data(), uint32_t(px.size()));
+  im.SetDataElement(pixels);
+}
+
+// The SOP class and the CT modality.
+void setClassAndModality(gdcm::DataSet& ds, gdcm::MediaStorage::MSType type) {
+  gdcm::MediaStorage ms(type);
+  gdcm::DataElement sop(gdcm::Tag(0x0008, 0x0016));
+  sop.SetByteValue(ms.GetString(), uint32_t(std::strlen(ms.GetString())));
+  ds.Replace(sop);
+  gdcm::Attribute<0x0008, 0x0060> modality = {"CT"};
+  ds.Replace(modality.GetAsDataElement());
+}
+
+}  // namespace
+
 std::string writeMarkerDicom(const std::string& dir, const std::string& name, const MarkerGeometry& g,
                              const DicomFaults& faults) {
   gdcm::Trace::WarningOff();
@@ -341,22 +370,9 @@ std::string writeMarkerDicom(const std::string& dir, const std::string& name, co
       im.SetSpacing(2, 99);  // Slice Thickness: not the slice step, which the positions give
       im.SetIntercept(-1024);
       im.SetSlope(2);
-      std::string px;
-      for (int j = 0; j < kMy; ++j)
-        for (int i = 0; i < nx; ++i) {
-          int16_t v = int16_t((markerValue(i, j, k) + 1024) / 2);
-          px.append(reinterpret_cast<const char*>(&v), 2);
-        }
-      gdcm::DataElement pixels(gdcm::Tag(0x7fe0, 0x0010));
-      pixels.SetByteValue(px.data(), uint32_t(px.size()));
-      im.SetDataElement(pixels);
+      setMarkerPixels(im, nx, k, k + 1);
       gdcm::DataSet& ds = w.GetFile().GetDataSet();
-      gdcm::MediaStorage ms(gdcm::MediaStorage::CTImageStorage);
-      gdcm::DataElement sop(gdcm::Tag(0x0008, 0x0016));
-      sop.SetByteValue(ms.GetString(), uint32_t(std::strlen(ms.GetString())));
-      ds.Replace(sop);
-      gdcm::Attribute<0x0008, 0x0060> modality = {"CT"};
-      ds.Replace(modality.GetAsDataElement());
+      setClassAndModality(ds, gdcm::MediaStorage::CTImageStorage);
       gdcm::Attribute<0x0020, 0x000e> seriesUid;
       seriesUid.SetValue(series);
       ds.Replace(seriesUid.GetAsDataElement());
@@ -391,23 +407,8 @@ std::string writeMarkerDicomMultiFrame(const std::string& dir, const std::string
   for (unsigned c = 0; c < 3; ++c) im.SetSpacing(c, g.spacing(int(c)));
   im.SetIntercept(-1024);
   im.SetSlope(2);
-  std::string px;
-  for (int k = 0; k < kMz; ++k)
-    for (int j = 0; j < kMy; ++j)
-      for (int i = 0; i < kMx; ++i) {
-        int16_t v = int16_t((markerValue(i, j, k) + 1024) / 2);
-        px.append(reinterpret_cast<const char*>(&v), 2);
-      }
-  gdcm::DataElement pixels(gdcm::Tag(0x7fe0, 0x0010));
-  pixels.SetByteValue(px.data(), uint32_t(px.size()));
-  im.SetDataElement(pixels);
-  gdcm::DataSet& ds = w.GetFile().GetDataSet();
-  gdcm::MediaStorage ms(gdcm::MediaStorage::EnhancedCTImageStorage);
-  gdcm::DataElement sop(gdcm::Tag(0x0008, 0x0016));
-  sop.SetByteValue(ms.GetString(), uint32_t(std::strlen(ms.GetString())));
-  ds.Replace(sop);
-  gdcm::Attribute<0x0008, 0x0060> modality = {"CT"};
-  ds.Replace(modality.GetAsDataElement());
+  setMarkerPixels(im, kMx, 0, kMz);
+  setClassAndModality(w.GetFile().GetDataSet(), gdcm::MediaStorage::EnhancedCTImageStorage);
   fs::create_directories(dir);
   const std::string p = (fs::path(dir) / (name + ".dcm")).string();
   w.SetFileName(p.c_str());
