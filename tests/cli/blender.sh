@@ -10,26 +10,8 @@
 set -u
 BIN=$1
 SRC=$2
-if ! command -v blender >/dev/null 2>&1; then
-  echo "blender not installed: skipped (scripts/install-deps.sh --test installs it)"
-  exit 77
-fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-# blender_check NAME LOG LINES PASSED SCRIPT ARGS...: runs tests/blender/SCRIPT in
-# headless Blender with ARGS, its output in LOG; prints the lines matching the regular
-# expression LINES; exits 1 (with the log's tail) unless it succeeds and prints PASSED.
-blender_check() {
-  local name="$1" log="$2" lines="$3" passed="$4" script="$5"; shift 5
-  timeout 600 blender -b --factory-startup --python "$SRC/tests/blender/$script" -- "$@" > "$log" 2>&1
-  local rc=$?
-  grep -E "$lines" "$log"
-  if [ $rc -ne 0 ] || ! grep -q "$passed" "$log"; then
-    echo "$name failed (exit $rc); log:"
-    tail -30 "$log"
-    exit 1
-  fi
-}
+# The skip and blender_check (tests/support/blender_checks.sh); $tmp, removed on exit.
+. "$SRC/tests/support/blender_checks.sh"
 "$BIN/voxelize" -q "$SRC/data/scenes/fig1a.cvg" -o "$tmp/fig1a.vdb" --res 96 || exit 1
 # Scene bounds and voxel size as voxelize recorded them.
 bounds="-0.8,-1.65,-0.55,0.8,0.55,0.55"

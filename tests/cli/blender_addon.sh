@@ -13,23 +13,11 @@
 set -u
 BIN=$1
 SRC=$2
-if ! command -v blender >/dev/null 2>&1; then
-  echo "blender not installed: skipped (scripts/install-deps.sh --test installs it)"
-  exit 77
-fi
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+. "$SRC/tests/support/blender_checks.sh"
 S="$SRC/data/scenes"
-timeout 600 blender -b --factory-startup --python "$SRC/tests/blender/addon_check.py" -- \
-  "$SRC/blender" "$BIN" "$tmp" 96 16 "$S/fig1a.cvg" "$S/smoke.cvg" "$S/marble.cvg" \
-  > "$tmp/log.txt" 2>&1
-rc=$?
-grep -E '^(ok|FAIL|info|all|[0-9]+ add-on)' "$tmp/log.txt"
-if [ $rc -ne 0 ] || ! grep -q "all add-on checks passed" "$tmp/log.txt"; then
-  echo "Blender add-on check failed (exit $rc); log:"
-  tail -30 "$tmp/log.txt"
-  exit 1
-fi
+blender_check "Blender add-on check" "$tmp/log.txt" '^(ok|FAIL|info|all|[0-9]+ add-on)' \
+  "all add-on checks passed" addon_check.py "$SRC/blender" "$BIN" "$tmp" 96 16 \
+  "$S/fig1a.cvg" "$S/smoke.cvg" "$S/marble.cvg"
 mkdir -p "$BIN/../test-output" &&
   cp "$tmp"/*_blender.png "$tmp"/*_ours.png "$BIN/../test-output/" 2>/dev/null
 exit 0
