@@ -1,5 +1,6 @@
 // trialReadVdbFile (vdb_trial_read.h): fork, read in the child under limits, report
-// through a pipe; a child that never starts (stuck from the fork) is tried once more.
+// through a pipe; the parent watches the child's CPU time in /proc to tell a child stuck
+// on a lock from the fork (tried again) from one at work.
 #include "fileio/vdb_trial_read.h"
 
 #include <openvdb/openvdb.h>
@@ -18,6 +19,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <chrono>
 #include <cstring>
@@ -47,16 +49,15 @@ void writeAll(int fd, const std::string& s) {
   }
 }
 
-// The child: "S" as its first act, lines "G name" before each grid, "E message" on an
-// exception.
-[[noreturn]] void child(const std::string& path, int out, unsigned long long memLimit) {
-  static const char kStarted[] = "S\n";  // no allocation before it: see trialReadVdbFile
-  if (::write(out, kStarted, sizeof kStarted - 1) < 0) ::_exit(3);
+// The child: lines "G name" before each grid, "E message" on an exception, "M" when out
+// of memory.
+[[noreturn]] void child(const std::string& path, int out, unsigned long long memLimit,
+                        double cpuSeconds, const TrialReadOptions& options, int attempt) {
   // A crash here must end this process and be seen by the parent as a signal, whatever
   // handlers the process installed (a host application's crash reporter, libFuzzer's,
   // a sanitizer's), and a sanitizer's report must not run the host's death callback
   // (libFuzzer's writes the parent's current input as a crash of its own).
-  for (int sig : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL, SIGTRAP})
+  for (int sig : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL, SIGTRAP, SIGXCPU})
     ::signal(sig, SIG_DFL);
 #if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
   __sanitizer_set_death_callback(nullptr);
@@ -66,11 +67,17 @@ void writeAll(int fd, const std::string& s) {
     ::dup2(devnull, 1);
     ::dup2(devnull, 2);
   }
+  rlimit core{0, 0};  // a crash or SIGXCPU here is a verdict, not a core file
+  ::setrlimit(RLIMIT_CORE, &core);
+  rlim_t cpu = rlim_t(std::ceil(cpuSeconds));
+  rlimit cpuLimit{cpu, cpu + 1};  // SIGXCPU at the soft limit, SIGKILL a second later
+  ::setrlimit(RLIMIT_CPU, &cpuLimit);
   if (kLimitMemory && memLimit > 0) {
     rlimit rl{memLimit, memLimit};
     ::setrlimit(RLIMIT_AS, &rl);
   }
   try {
+    if (options.inChild) options.inChild(attempt);
     openvdb::io::File file(path);
     file.setCopyMaxBytes(0);
     file.open();
@@ -94,6 +101,28 @@ void writeAll(int fd, const std::string& s) {
   ::_exit(0);
 }
 
+// The child's state letter and CPU time in clock ticks, from /proc/PID/stat; false when
+// it cannot be read (then the child is never called stuck).
+bool childCpu(pid_t pid, char& state, unsigned long long& ticks) {
+  char name[64];
+  std::snprintf(name, sizeof name, "/proc/%d/stat", int(pid));
+  FILE* f = std::fopen(name, "r");
+  if (!f) return false;
+  char buf[1024];
+  size_t n = std::fread(buf, 1, sizeof buf - 1, f);
+  std::fclose(f);
+  buf[n] = 0;
+  const char* p = std::strrchr(buf, ')');  // the command name may hold spaces and ')'
+  if (!p) return false;
+  unsigned long long utime = 0, stime = 0;
+  // after ")": state (field 3), then fields 4..13, utime (14), stime (15)
+  if (std::sscanf(p + 1, " %c %*d %*d %*d %*d %*d %*u %*u %*u %*u %*u %llu %llu", &state, &utime,
+                  &stime) != 3)
+    return false;
+  ticks = utime + stime;
+  return true;
+}
+
 std::string gib(unsigned long long b) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f GiB", double(b) / double(1ull << 30));
@@ -102,10 +131,17 @@ std::string gib(unsigned long long b) {
 
 }  // namespace
 
-void trialReadVdbFile(const std::string& path) {
+TrialReadOutcome trialReadVdbFile(const std::string& path, const TrialReadOptions& options) {
+  TrialReadOutcome outcome;
   struct stat st {};
-  double seconds = 10;
-  if (::stat(path.c_str(), &st) == 0) seconds += double(st.st_size) / 20e6;  // 20 MB/s at worst
+  double seconds = options.cpuSeconds;
+  if (seconds <= 0) {
+    seconds = 10;
+    if (::stat(path.c_str(), &st) == 0) seconds += double(st.st_size) / 20e6;  // 20 MB/s at worst
+  } else {
+    ::stat(path.c_str(), &st);
+  }
+  const double wallSeconds = 10 * seconds;  // the backstop: a child that neither works nor sleeps
   // What a valid file can need: its values expand (compression, half floats, tiles
   // expanded to leaves do not happen on reading), but not by more than ~256x; a corrupt
   // length can ask for anything, and fails fast against this limit. The child's address
@@ -121,39 +157,48 @@ void trialReadVdbFile(const std::string& path) {
     std::fclose(f);
   }
 
-  // A child that never says "S" has not begun to read: it is stuck from the fork itself
-  // (a lock another thread held at the fork: seen rarely under the sanitizers and heavy
-  // load), not by the file. It is tried once more before anything is said.
   std::string report;
-  bool timedOut = false, neverStarted = false;
+  bool timedOut = false;
   int status = 0;
-  for (int attempt = 0; attempt < 2; ++attempt) {
+  for (int attempt = 0;; ++attempt) {
+    if (attempt >= std::max(1, options.attempts)) return outcome;  // only stuck children: see the header
     int fds[2];
-    if (::pipe2(fds, O_CLOEXEC) != 0) return;  // cannot sandbox: the real read still checks
+    if (::pipe2(fds, O_CLOEXEC) != 0) return outcome;  // cannot sandbox: the real read still checks
     pid_t pid = ::fork();
     if (pid < 0) {
       ::close(fds[0]);
       ::close(fds[1]);
-      return;
+      return outcome;
     }
     if (pid == 0) {
       ::close(fds[0]);
-      child(path, fds[1], mapped + memLimit);
+      child(path, fds[1], mapped + memLimit, seconds, options, attempt);
     }
     ::close(fds[1]);
 
     report.clear();
     timedOut = false;
-    auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    bool stuck = false;
+    using clock = std::chrono::steady_clock;
+    const auto start = clock::now();
+    auto lastProgress = start;  // the last time the child was seen working or not asleep
+    unsigned long long lastTicks = ~0ull;
     for (;;) {
-      auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-          deadline - std::chrono::steady_clock::now());
-      if (left.count() <= 0) {
+      const auto now = clock::now();
+      if (now - start > std::chrono::duration<double>(wallSeconds)) {
         timedOut = true;
         break;
       }
+      char state = 0;
+      unsigned long long ticks = 0;
+      if (!childCpu(pid, state, ticks) || state != 'S' || ticks != lastTicks) lastProgress = now;
+      lastTicks = ticks;
+      if (now - lastProgress > std::chrono::duration<double>(options.stuckSeconds)) {
+        stuck = true;
+        break;
+      }
       pollfd p{fds[0], POLLIN, 0};
-      int r = ::poll(&p, 1, int(std::min<long long>(left.count(), 1000)));
+      int r = ::poll(&p, 1, 100);
       if (r < 0 && errno == EINTR) continue;
       if (r <= 0) continue;
       char buf[4096];
@@ -161,18 +206,16 @@ void trialReadVdbFile(const std::string& path) {
       if (n < 0 && errno == EINTR) continue;
       if (n <= 0) break;  // EOF: the child has exited (or closed the pipe)
       if (report.size() < (1u << 20)) report.append(buf, size_t(n));
+      lastProgress = clock::now();
     }
     ::close(fds[0]);
-    if (timedOut) ::kill(pid, SIGKILL);
+    if (timedOut || stuck) ::kill(pid, SIGKILL);
     status = 0;
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
-    neverStarted = timedOut && report.rfind("S\n", 0) != 0;
-    if (!neverStarted) break;  // it began: its verdict stands
+    if (!stuck) break;  // it worked: its verdict stands
+    ++outcome.stuckChildren;
   }
-  if (neverStarted)
-    throw std::runtime_error("'" + path + "': the trial read's child process did not start "
-                             "within " + std::to_string(int(seconds)) + " s (twice)");
 
   std::string grid, message;
   bool outOfMemory = false;
@@ -186,14 +229,18 @@ void trialReadVdbFile(const std::string& path) {
     else if (line == "M") outOfMemory = true;
     at = end + 1;
   }
-  if (!timedOut && WIFEXITED(status) && WEXITSTATUS(status) == 0) return;
+  if (!timedOut && WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+    outcome.checked = true;
+    return outcome;
+  }
 
   std::string where = grid.empty() ? std::string("reading it") : "reading grid '" + grid + "'";
   std::string why;
-  if (timedOut) {
+  const bool overCpu = WIFSIGNALED(status) && WTERMSIG(status) == SIGXCPU;
+  if (timedOut || overCpu) {
     char s[32];
-    std::snprintf(s, sizeof s, "%.0f", seconds);
-    why = where + " took longer than " + s + " s";
+    std::snprintf(s, sizeof s, "%.0f", timedOut ? wallSeconds : seconds);
+    why = where + " took longer than " + s + (timedOut ? " s" : " s of CPU time");
   } else if (outOfMemory || (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)) {
     why = where + " needs more than " + gib(memLimit) + " of memory";
   } else if (WIFSIGNALED(status)) {
