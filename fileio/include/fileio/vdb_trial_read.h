@@ -28,7 +28,7 @@ namespace fileio {
 
 struct TrialReadOptions {
   double cpuSeconds = 0;      // the child's CPU-time limit; 0: 10 s + 1 s per 20 MB of file
-  double stuckSeconds = 2;    // asleep this long with no CPU tick: stuck (see above)
+  double stuckSeconds = 1;    // asleep this long with no CPU tick: stuck (see above)
   int attempts = 3;           // stuck children before the file is read without the trial
   // Runs in the child before it reads, with the attempt number (0, 1, ...): tests make
   // a child stall or spin with it. Null in every real caller.
