@@ -1,4 +1,4 @@
-// vdbtools compare A B: RMSE / PSNR / max error of two images (libvdbtools'
+// vdbtools compare A B: RMSE / PSNR / max error / p99 pixel error of two images (libvdbtools'
 // image_compare.h), an optional difference image, exit 3 over --tolerance.
 #include "command.h"
 
@@ -19,7 +19,8 @@ Command addCompare(CLI::App& app) {
   auto a = std::make_shared<Args>();
   auto* compare = app.add_subcommand(
       "compare", "RMSE, PSNR and max error between two images (RGB of the premultiplied "
-                 "images, i.e. over black; alpha separately). Exit 3 when over --tolerance");
+                 "images, i.e. over black; alpha separately), and p99: the 99th percentile "
+                 "over pixels of a pixel's largest RGBA difference. Exit 3 when over --tolerance");
   compare->add_option("a", a->a, "First image (.exr or .png)")->required();
   compare->add_option("b", a->b, "Second image (.exr or .png)")->required();
   compare->add_option("--diff", a->diffOut, "Write |a - b| (times --diff-scale) to this image");
@@ -33,8 +34,8 @@ Command addCompare(CLI::App& app) {
             fileio::Image ia = fileio::readImage(a->a), ib = fileio::readImage(a->b), d;
             vdbtools::ImageDiff r =
                 vdbtools::compareImages(ia, ib, a->diffOut.empty() ? nullptr : &d, a->diffScale);
-            std::printf("rmse %.6g  psnr %.3f dB  max %.6g  alpha-rmse %.6g  (%dx%d)\n", r.rmse,
-                        r.psnr, r.maxAbs, r.alphaRmse, r.width, r.height);
+            std::printf("rmse %.6g  psnr %.3f dB  max %.6g  alpha-rmse %.6g  (%dx%d)  p99 %.6g\n",
+                        r.rmse, r.psnr, r.maxAbs, r.alphaRmse, r.width, r.height, r.p99);
             if (!a->diffOut.empty()) fileio::writeImage(d, a->diffOut);
             if (a->tolerance >= 0 && r.rmse > a->tolerance) {
               std::fprintf(stderr, "vdbtools: rmse %.6g exceeds the tolerance %.6g\n", r.rmse,

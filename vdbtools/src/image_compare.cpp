@@ -1,8 +1,10 @@
 #include "vdbtools/image_compare.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace vdbtools {
 
@@ -18,17 +20,25 @@ ImageDiff compareImages(const fileio::Image& a, const fileio::Image& b,
   if (diff) *diff = fileio::Image(a.width, a.height);
   double se = 0, sea = 0;
   const size_t n = size_t(a.width) * a.height;
+  std::vector<double> pixel(n, 0.0);  // the largest RGBA difference of each pixel
   for (size_t i = 0; i < n; ++i) {
     for (int c = 0; c < 3; ++c) {
       double e = double(a.rgba[i * 4 + c]) - double(b.rgba[i * 4 + c]);
       if (!std::isfinite(e)) e = std::numeric_limits<double>::infinity();
       se += e * e;
       d.maxAbs = std::max(d.maxAbs, std::fabs(e));
+      pixel[i] = std::max(pixel[i], std::fabs(e));
       if (diff) diff->rgba[i * 4 + c] = float(std::fabs(e) * diffScale);
     }
     double ea = double(a.rgba[i * 4 + 3]) - double(b.rgba[i * 4 + 3]);
     sea += ea * ea;
+    pixel[i] = std::max(pixel[i], std::isfinite(ea) ? std::fabs(ea) : std::numeric_limits<double>::infinity());
     if (diff) diff->rgba[i * 4 + 3] = 1.f;
+  }
+  if (n) {
+    const size_t k = std::min(n - 1, size_t(std::ceil(0.99 * double(n))) - 1);
+    std::nth_element(pixel.begin(), pixel.begin() + std::ptrdiff_t(k), pixel.end());
+    d.p99 = pixel[k];
   }
   d.rmse = n ? std::sqrt(se / (3.0 * n)) : 0;
   d.alphaRmse = n ? std::sqrt(sea / n) : 0;

@@ -11,6 +11,9 @@ struct ImageDiff {
   double psnr = 0;       // 20 log10(1 / rmse), infinite when identical
   double maxAbs = 0;     // largest channel difference (RGB)
   double alphaRmse = 0;  // over alpha
+  // The 99th percentile over pixels of a pixel's error: its largest difference in any of
+  // the four premultiplied RGBA channels (what render --tolerance bounds per pixel).
+  double p99 = 0;
   int width = 0, height = 0;
 };
 
