@@ -122,3 +122,77 @@ TEST(AntiAliasing, SameImageForAnyThreadCount) {
   const fileio::Image two = shot(src, sc, 1, true, 1.0 / 255, 2);
   EXPECT_EQ(one.rgba, two.rgba);
 }
+
+namespace {
+
+// A torus whose opacity rises from 0 to 1 over 0.02 (two steps) and then stays 1: a
+// soft shell around an opaque core, lit obliquely (fig1b's torus, plain colours).
+field::Scene softShellTorus() {
+  return testsupport::scene(R"(
+field d = sqrt((sqrt(x*x + z*z) - 0.6)^2 + y*y) - 0.25
+object torus { opacity = clamp(-d / 0.02, 0, 1)  red = 0.9  green = 0.6  blue = 0.3  geometry = -d  specular = 0.3  shininess = 25 }
+camera { eye = (0, 1.5, 1.8)  look_at = (0, -0.05, 0)  fov = 40 }
+light directional { direction = (-1, -1.5, -0.8) }
+render { sampling_distance = 0.01  bounds = (-0.9, -0.3, -0.9, 0.9, 0.3, 0.9) }
+)");
+}
+
+struct Errors {
+  double rmse = 0, p99 = 0;  // RGB RMSE; 99th percentile of a pixel's largest RGBA error
+};
+Errors errorsOf(const fileio::Image& a, const fileio::Image& b) {
+  Errors e;
+  std::vector<double> pixel(a.rgba.size() / 4, 0.0);
+  for (size_t i = 0; i < a.rgba.size(); ++i) {
+    const double d = std::fabs(double(a.rgba[i]) - double(b.rgba[i]));
+    if (i % 4 != 3) e.rmse += d * d;
+    pixel[i / 4] = std::max(pixel[i / 4], d);
+  }
+  e.rmse = std::sqrt(e.rmse / double(pixel.size() * 3));
+  std::sort(pixel.begin(), pixel.end());
+  e.p99 = pixel[size_t(0.99 * double(pixel.size() - 1))];
+  return e;
+}
+
+fileio::Image litShot(const field::Scene& sc, int n, bool exactShadows, double fixedStep) {
+  LiveSource src(sc);
+  IntegratorSettings s;
+  s.width = s.height = n;
+  s.lights = lightsFromScene(sc);
+  s.shadowCache = !exactShadows;
+  if (fixedStep > 0) {
+    s.stepping = Stepping::Fixed;
+    s.step = fixedStep;
+  }
+  s.threads = 2;
+  return renderImage(src, cameraFromScene(sc, n, n), s);
+}
+
+}  // namespace
+
+// An opaque sample's shadow ray starts where it leaves the opaque core, found by
+// bisection: starting at the probe a step out skipped up to a step of the soft shell
+// beyond it, the surface's own self-shadow (fig1b: RMSE 0.0104 -> 0.0034 against a
+// lattice of a sixteenth of the step). Default adaptive render against that brute-force
+// reference, both with exact shadow rays: RMSE <= E and 99th percentile <= 4 E.
+TEST(Intervals, ASoftShellsSelfShadowMatchesABruteForceReference) {
+  const field::Scene sc = softShellTorus();
+  const double E = 1.0 / 255;
+  const Errors e = errorsOf(litShot(sc, 48, true, 0), litShot(sc, 48, true, 0.01 / 16));
+  std::printf("soft shell, adaptive vs step/16: RMSE %.5f, p99 %.5f (E = %.5f)\n", e.rmse, e.p99, E);
+  EXPECT_LE(e.rmse, E);
+  EXPECT_LE(e.p99, 4 * E);
+}
+
+// The light cache is inside the tolerance: a sample whose cached transmittance could
+// cost its pixel more than E / 2 gets its own shadow ray (the spread alone, 0.3,
+// let the soft shell's samples interpolate between dark core vertices and lit ones).
+TEST(Intervals, TheLightCacheStaysWithinTheTolerance) {
+  const field::Scene sc = softShellTorus();
+  const double E = 1.0 / 255;
+  const Errors e = errorsOf(litShot(sc, 48, false, 0), litShot(sc, 48, true, 0));
+  std::printf("soft shell, light cache vs exact shadow rays: RMSE %.5f, p99 %.5f (E = %.5f)\n",
+              e.rmse, e.p99, E);
+  EXPECT_LE(e.rmse, E / 2);
+  EXPECT_LE(e.p99, E);
+}

@@ -36,6 +36,9 @@ Marcher::Marcher(const FieldSource& src, const OccupancyGrid& occ, const Integra
   // resolution (a grid's voxel), whichever is larger.
   reflectOffset_ = 2 * std::max(step_, src.defaultStep());
   cacheSpread_ = float(s.shadowCacheSpread);
+  // Adaptive renders keep the light cache inside the tolerance (half of it; the fixed
+  // lattice and the stochastic sampler stay as they were).
+  if (s.stepping == Stepping::Adaptive) cacheBudget_ = float(0.5 * (s.tolerance > 0 ? s.tolerance : 1.0 / 255));
   for (const LightDesc& L : s.lights) toLight_.push_back(-glm::normalize(vec3(L.direction)));
   const bool adaptive = s.stepping == Stepping::Adaptive && s.mode == RenderMode::Dvr;
   cells_ = adaptive && src.cellLattice(lattice_);

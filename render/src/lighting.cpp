@@ -1,6 +1,8 @@
 // Lighting in the ray marcher (marcher.h): Phong shading of a batch of samples with
-// the lights' transmittance (cached, light_cache.h, or exact shadow rays), the shadow
-// ray itself, and the bisection that finds where a ray leaves matter (for refraction).
+// the lights' transmittance (cached, light_cache.h, where the cache's error stays
+// within its share of the tolerance, else exact shadow rays), the shadow ray itself
+// (leaving an opaque sample's own matter first), and the bisection that finds where a
+// ray leaves matter (for refraction).
 #include "marcher.h"
 
 #include <cmath>
@@ -36,9 +38,24 @@ float Marcher::shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromS
       if (!std::isinf(tau)) break;
     }
     if (k == kSurfaceExit) return 0.f;
-    // The adaptive schedules sample the ray's first piece anywhere in it (the fixed
-    // lattice at its midpoint, half a step out): they start where the probe left matter.
-    tStart = std::max(tStart, adaptive() ? (k + 0.5) * step_ : k * step_);
+    if (adaptive()) {
+      // The adaptive schedules start where the ray leaves the opaque matter, found by
+      // bisection between the last opaque probe (or p) and the first one out: starting
+      // at the probe instead would skip up to a step of what lies just outside (a
+      // shell's soft edge is its surface's self-shadow).
+      double in = k > 0 ? (k - 0.5) * step_ : 0.0, out = (k + 0.5) * step_;
+      for (int it = 0; it < kSurfaceBisections; ++it) {
+        const double mid = 0.5 * (in + out);
+        const dvec3 q = p + mid * dir - origin_;
+        float x = float(q.x), y = float(q.y), z = float(q.z), tau;
+        c.view[int(RayClass::Shadow)]->opticalDepth(&x, &y, &z, &tau, 1);
+        ++c.n.shadow;
+        (std::isinf(tau) ? in : out) = mid;
+      }
+      tStart = std::max(tStart, out);
+    } else {
+      tStart = std::max(tStart, k * step_);  // the fixed lattice: its midpoint half a step out
+    }
   }
   // The fixed lattice by the midpoint rule: sample k stands for [t0 + k h, t0 + (k + 1) h]
   // (starting a whole step out would drop the first half step of optical depth next to
@@ -94,6 +111,21 @@ dvec3 Marcher::boundary(Context& c, FieldSampler& S, dvec3 in, dvec3 out, const 
   return in;
 }
 
+// The largest spread of the 8 cached transmittances around sample q that may be
+// interpolated: the spread, at most, is what interpolation can get wrong, and the pixel
+// pays it times the sample's weight and its colour per unit of light (diffuse albedo
+// plus specular, times the light's colour), which must stay within the cache's budget.
+float Marcher::spreadFor(const Context& c, int q, const vec3& albedo, const LightDesc& L) const {
+  // A spread of 1 or more asks for interpolation everywhere (a .vdb's default).
+  if (!(cacheBudget_ > 0.f) || !(c.eyeW[q] > 0.f) || cacheSpread_ >= 1.f) return cacheSpread_;
+  const vec3 lc(L.color);
+  const float light = std::max(lc.r, std::max(lc.g, lc.b));
+  const float perT = c.eyeW[q] * light *
+                     (std::max(c.kd[q], 0.f) * std::max(albedo.r, std::max(albedo.g, albedo.b)) +
+                      std::max(c.ks[q], 0.f));
+  return perT > 0.f ? std::min(cacheSpread_, cacheBudget_ / perT) : cacheSpread_;
+}
+
 void Marcher::shade(Context& c, int m, const dvec3& viewDir) const {
   if (!s_.shading && !s_.npr) return;
   for (int q = 0; q < m; ++q) {
@@ -126,7 +158,7 @@ void Marcher::shade(Context& c, int m, const dvec3& viewDir) const {
           T = surface ? shadow(c, p, L, true)
               : caches_.empty()
                   ? shadow(c, p, L)
-                  : caches_[li]->lookup(p, c.refining ? 1.f : cacheSpread_, [&](const dvec3& v) { return shadow(c, v, L); });
+                  : caches_[li]->lookup(p, c.refining ? 1.f : spreadFor(c, q, albedo, L), [&](const dvec3& v) { return shadow(c, v, L); });
           const float recv = std::min(std::max(c.recv[q], 0.f), 1.f);
           if (recv < 1.f) T = 1.f - recv * (1.f - T);  // receives_shadows
         }

@@ -26,6 +26,7 @@ namespace detail {
 constexpr int K = 64;  // samples evaluated per batch along a ray
 constexpr double kShellSkip = 8;  // steps: the longest mirror shell a reflected ray skips
 constexpr int kSurfaceExit = 8;   // steps: the deepest an opaque sample's own surface is left
+constexpr int kSurfaceBisections = 10;  // adaptive: where a shadow ray leaves opaque matter, to step / 1024
 
 
 // alpha for a step from the optical depth per Delta: -expm1(-tau * ratio); tau = inf
@@ -63,6 +64,11 @@ struct Context {
   std::vector<std::unique_ptr<SpanWalker>> nested;
   std::function<std::unique_ptr<SpanWalker>()> makeWalker;
   float x[K], y[K], z[K], t[K], op[K], w[K];
+  // Per listed sample: its weight in the pixel (the ray's path weight x the
+  // transmittance up to it x its alpha), which bounds what an error in its cached light
+  // transmittance costs the pixel (lighting.cpp); npr: all the ray has left (it may
+  // raise any opacity to 1); 0 where not known (iso: the spread alone decides).
+  float eyeW[K];
   float rat[K];  // per sample: the length it stands for / Delta (sample_schedule.h)
   int seq[K];    // per sample: consecutive exactly where the pieces adjoin
   float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
@@ -114,9 +120,10 @@ class Marcher {
                     double tFixed, double tStart, double tFar, bool primary, double step,
                     float ratio) const {
     if (cells_) q.beginCells(w, ray, tStart, tFar, lattice_, S, delta_, primary, origin_);
-    else if (intervals_)  // shadow rays: 4 times the tolerance, pieces down to a quarter
-      q.beginIntervals(w, ray, tStart, tFar, step, S, delta_, primary ? tolTau_ : 4 * tolTau_,
-                       primary ? 4 : 2, origin_);
+    else if (intervals_)  // shadow rays: 4 times the tolerance (pieces down to 1/16 as well:
+      // fig1b's shell against a step/16 lattice, RMSE 0.0034 -> 0.0026 for 11% more time)
+      q.beginIntervals(w, ray, tStart, tFar, step, S, delta_, primary ? tolTau_ : 4 * tolTau_, 4,
+                       origin_);
     else q.beginFixed(w, ray, tFixed, tStart, tFar, step, ratio, origin_);
   }
 
@@ -124,7 +131,8 @@ class Marcher {
   // Transmittance from p towards the light through the whole source. `fromSurface`: p
   // lies just inside an opaque surface (a sample is up to a step inside it); the ray
   // starts where it leaves that matter, found at the primary step (at most kSurfaceExit
-  // steps: further on, the object shadows itself). Counting the surface's own matter
+  // steps: further on, the object shadows itself), then, on the adaptive schedules, by
+  // bisection to 1/1024 of a step. Counting the surface's own matter
   // would shade the lit side with its own shadow, as speckle where the jitter decides.
   float shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromSurface = false) const;
   // Where a ray crosses the boundary of matter (a sample of alpha > 0) between `in` (in
@@ -137,6 +145,7 @@ class Marcher {
   // Shade the samples listed in c.idx[0..m) (their attributes already in the block
   // arrays at the same list positions); writes RGB into r/g/b.
   void shade(Context& c, int m, const dvec3& viewDir) const;
+  float spreadFor(const Context& c, int q, const vec3& albedo, const LightDesc& L) const;
 
   // ray_tree.cpp
   // dvr as a ray tree (section 4.3). Front-to-back compositing of one ray; at samples
@@ -178,6 +187,9 @@ class Marcher {
   float termAlpha_ = 0.995f;  // a ray ends at this accumulated opacity
   double reflectOffset_ = 0;
   float cacheSpread_ = 0.3f;
+  // The light cache's share of the tolerance: a sample whose cached transmittance could
+  // be off by more than this in the pixel gets its own shadow ray (0: spread only).
+  float cacheBudget_ = 0.f;
   std::vector<vec3> toLight_;  // per light: the unit direction towards a directional one
   std::vector<std::unique_ptr<LightCache>> caches_;
   // The cell walk (sample_schedule.h) for dvr's primary rays and every shadow ray where

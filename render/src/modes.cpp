@@ -34,6 +34,9 @@ void Marcher::dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, floa
       pz[q] = c.z[i];
       O[q] = -std::expm1(-c.op[i]);  // the opacity for Delta
       c.opaque[q] = std::isinf(c.op[i]);
+      // npr may raise any opacity to 1 (and threshold the light), so a sample can weigh
+      // all the ray has left.
+      c.eyeW[q] = 1.f - A;
     }
     ShadingBlock blk = c.block();
     c.sampler->shading(px, py, pz, cnt, blk);
@@ -137,6 +140,7 @@ void Marcher::iso(Context& c, const Ray& ray, double tNear, double tFar, float j
       c.z[q] = hz[q];
       c.idx[q] = q;
       c.opaque[q] = false;  // points on the iso-surface, not inside matter
+      c.eyeW[q] = 0.f;
     }
     ShadingBlock blk = c.block();
     c.sampler->shading(c.x, c.y, c.z, nh, blk);

@@ -180,6 +180,7 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
           skipUntil = -INFINITY;
         }
         if (a <= 0.f) continue;
+        c.eyeW[cnt] = pathW * Tsim * a;
         Tsim *= 1.f - a;
         c.w[cnt] = a;
         c.opaque[cnt] = !(a < 1.f);

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Is the default render within its tolerance? Each bundled scene (those that need no
+# fetched data, unless it is there) on the direct path at the defaults against a
+# brute-force reference of the same representation: the fixed lattice, unjittered, at
+# 1/16 of the scene's step, with exact shadow rays. Prints RMSE and p99 (the 99th
+# percentile of a pixel's largest premultiplied RGBA error; vdbtools compare) against
+# the tolerance E: the goal is RMSE <= E and p99 <= 4 E.
+#   [RES=64x64] [SCENES="fig1a fig1b ..."] bench/tolerance_check.sh BUILD_BIN_DIR [OUT_DIR]
+set -euo pipefail
+BIN=${1:-build/bin}
+OUT=${2:-$(mktemp -d)}
+SRC=$(cd "$(dirname "$0")/.." && pwd)
+RES=${RES:-64x64}
+E=$(python3 -c "print(1 / 255)")
+SCENES=${SCENES:-"fig1a fig1b fig2a fig2b fig2c fig2d fig3 fig4 fig6 marble smoke"}
+mkdir -p "$OUT"
+step_of() {  # the scene's sampling distance: its render block's number, else its delta param
+  local f=$1 d
+  d=$(grep -o "sampling_distance *= *[0-9.e-]*" "$f" | grep -o "[0-9.e-]*$" || true)
+  [ -n "$d" ] || d=$(grep -o "param delta *= *[0-9.e-]*" "$f" | grep -o "[0-9.e-]*$")
+  echo "$d"
+}
+echo "load average: $(cut -d' ' -f1-3 /proc/loadavg); $RES; E = $E"
+echo "| scene | default s | reference s | RMSE | p99 | RMSE <= E | p99 <= 4E |"
+echo "|---|---|---|---|---|---|---|"
+for s in $SCENES; do
+  f="$SRC/data/scenes/$s.cvg"
+  if grep -q -E 'ct_head|glass_head|tank_model' "$f" && [ ! -f "$SRC/data/ct/head.nhdr" ]; then
+    echo "| $s | skipped: needs data/fetch-ct-head.sh |  |  |  |  |  |"
+    continue
+  fi
+  h=$(python3 -c "print($(step_of "$f") / 16)")
+  t0=$(date +%s.%N)
+  "$BIN/render" "$f" --res "$RES" -q -o "$OUT/$s.default.exr"
+  t1=$(date +%s.%N)
+  "$BIN/render" "$f" --res "$RES" -q --step "$h" --exact-shadows -o "$OUT/$s.reference.exr"
+  t2=$(date +%s.%N)
+  "$BIN/vdbtools" compare "$OUT/$s.default.exr" "$OUT/$s.reference.exr" |
+    awk -v s="$s" -v a="$(echo "$t1 - $t0" | bc)" -v b="$(echo "$t2 - $t1" | bc)" -v E="$E" '{
+      for (i = 1; i < NF; ++i) { if ($i == "rmse") r = $(i + 1); if ($i == "p99") p = $(i + 1) }
+      printf "| %s | %.1f | %.1f | %.4f | %.4f | %s | %s |\n", s, a, b, r, p, r <= E ? "yes" : "no", p <= 4 * E ? "yes" : "no" }'
+done
