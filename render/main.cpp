@@ -27,6 +27,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 
 namespace {
@@ -178,6 +179,18 @@ int main(int argc, char** argv) {
                  "many as --threads and the memory the first took allow; at most 16)");
   CLI11_PARSE(app, argc, argv);
 
+  // Warnings and notices, each printed once per run: a sequence's frames would repeat
+  // them (a frame's own --volume file is named by the pattern, so they read alike).
+  std::mutex noticeMu;
+  std::set<std::string> noticed;
+  auto notice = [&](std::string line, const std::string& volume) {
+    if (!volume.empty() && volume != volumeArg)
+      for (size_t at = line.find(volume); at != std::string::npos; at = line.find(volume, at + volumeArg.size()))
+        line.replace(at, volume.size(), volumeArg);
+    std::lock_guard<std::mutex> lock(noticeMu);
+    if (noticed.insert(line).second) std::fputs(line.c_str(), stderr);
+  };
+
   // One image: the input with the overrides `ov`, the grids of `volume` (indirect; "":
   // none), written to `output`. Returns the summary lines ("" when quiet); `progressBar`:
   // the progress bar.
@@ -194,7 +207,7 @@ int main(int argc, char** argv) {
     field::Scene scene;
     if (!vdbInput) {
       scene = field::loadScene(input, ov);
-      for (const std::string& w : scene.warnings) std::fprintf(stderr, "render: warning: %s\n", w.c_str());
+      for (const std::string& w : scene.warnings) notice("render: warning: " + w + "\n", volume);
       // Nor an included file or a data file the scene read (image("photo.png")).
       std::vector<std::string> inputs = scene.files;
       inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());
@@ -244,11 +257,11 @@ int main(int argc, char** argv) {
     rq.scatter = scatter;
     rq.threads = threads;
     rq.maxSamples = maxSamples;
-    rq.warn = [](const std::string& w) { std::fprintf(stderr, "render: warning: %s\n", w.c_str()); };
+    rq.warn = [&notice, &volume](const std::string& w) { notice("render: warning: " + w + "\n", volume); };
     const auto tLoad = std::chrono::steady_clock::now();
     render::PreparedRender prepared = render::prepareRender(vdbInput ? nullptr : &scene, rq);
     render::IntegratorSettings& st = prepared.settings;
-    if (!quiet && !prepared.framing.empty()) std::fprintf(stderr, "render: %s\n", prepared.framing.c_str());
+    if (!quiet && !prepared.framing.empty()) notice("render: " + prepared.framing + "\n", volume);
 
     bool tty = progressBar;
     std::mutex mu;

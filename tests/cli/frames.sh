@@ -7,6 +7,7 @@
 #  - `#` patterns and steps name the files; render --frames gives the images of single
 #    renders with --set frame=N (byte for byte), from the live fields and, with
 #    --volume ball_####.vdb, from each frame's grids;
+#  - a warning every frame gives (--set with --volume) is printed once;
 #  - a frame that fails stops the run with its number and leaves no file of it;
 #  - bad ranges, a scene without `frame`, and other misuses are refused.
 set -u
@@ -81,6 +82,12 @@ R=(--res 32x32 -q)
 "$BIN/render" "$SCENE" "${R[@]}" --frames 1-3 --jobs 2 -o "$TMP/img/live.png" || fail "render --frames failed"
 "$BIN/render" "$SCENE" "${R[@]}" --frames 1-3 --jobs 2 --volume "$TMP/par/ball_####.vdb" \
   -o "$TMP/img/grid.png" 2>"$TMP/stderr" || { fail "render --frames --volume failed"; cat "$TMP/stderr"; }
+# A warning every frame would give is given once, naming the --volume pattern.
+"$BIN/render" "$SCENE" "${R[@]}" --frames 1-3 --volume "$TMP/par/ball_####.vdb" --set radius=0.28 \
+  -o "$TMP/img/warned.png" 2>"$TMP/stderr" || fail "render --frames --volume --set failed"
+n=$(grep -c "warning: --set with --volume" "$TMP/stderr")
+[ "$n" = 1 ] || { fail "render --frames: the --set warning came $n times, not once"; cat "$TMP/stderr"; }
+grep -q "ball_####.vdb" "$TMP/stderr" || fail "render --frames: the warning does not name the pattern"
 for f in 1 2 3; do
   "$BIN/render" "$SCENE" "${R[@]}" --set frame=$f -o "$TMP/live1.png" || fail "render frame $f failed"
   cmp -s "$TMP/live1.png" "$TMP/img/live_000$f.png" || fail "render --frames: frame $f differs from --set frame=$f"
