@@ -121,7 +121,7 @@ TEST(Render, StepInvarianceOnASmoothField) {
       "light directional { direction = (-1, -1, -1) }\n");
   LiveSource src(sc);
   Camera cam({0.3, 0.2, 3}, {0, 0, 0}, {0, 1, 0}, 40, 40, 40);
-  IntegratorSettings a = flat(40, 40, 0.02, 4), b = flat(40, 40, 0.005, 4);
+  IntegratorSettings a = flat(40, 40, 0.02, 1), b = flat(40, 40, 0.005, 1);  // 1 spp: 4 cost 4x (66 s of CPU)
   a.shading = b.shading = true;
   a.shadows = b.shadows = true;
   a.lights = b.lights = {LightDesc()};
