@@ -30,6 +30,7 @@ if [ "${1:-}" = "--test" ]; then
   packages+=(python3)              # the corrupt-file sweep (tests/cli/corrupt_vdb.sh), fuzz seeds, JSON checks
   packages+=(libnanovdb-tools)     # nanovdb_print: checks the .nvdb files (tests/cli/nanovdb.sh)
   packages+=(python3-pytest)       # the Python module's tests (python/tests/)
+  packages+=(clang-14 libclang-rt-14-dev)  # CI's sanitizer build and the libFuzzer targets (fuzz/)
 fi
 export DEBIAN_FRONTEND=noninteractive
 missing=()

@@ -110,11 +110,13 @@ expect_error "malformed bounds" "$TMP/bad5.vdb" "$SCENE" -o "$TMP/bad5.vdb" --bo
 expect_error "memory limit" "$TMP/bad6.vdb" "$SCENE" -o "$TMP/bad6.vdb" --res 4096 --max-memory 16M
 grep -q "fits" "$TMP/stderr" || fail "memory refusal gives no resolution that fits"
 # An absurd resolution is refused from coarse passes, in seconds, with a verified fit
-# (issue 15: --res 100000 used to run for 15 s and 1 GB before its memory check).
+# (issue 15: --res 100000 used to run for 15 s and 1 GB before its memory check). The
+# peak memory is the sharp check; the time allows a sanitizer build on a loaded machine
+# (11 s once under clang's ASan beside the fuzzers; 0.3 s in a plain Release build).
 SECONDS=0
 if peak_kb timeout 60 "$BIN" "$SCENE" -o "$TMP/huge.vdb" --res 100000 --max-memory 2G >"$TMP/stdout" 2>"$TMP/stderr"; then fail "--res 100000: exit 0"; fi
 grep -q "needs at least .* (extrapolated from passes at --res 128 and 256), over the memory limit of 2.0 GiB (--max-memory); a resolution that fits: --res [0-9]" "$TMP/stderr" || { fail "--res 100000: message"; cat "$TMP/stderr"; }
-[ "$SECONDS" -le 10 ] || fail "--res 100000: refused after $SECONDS s"
+[ "$SECONDS" -le 30 ] || fail "--res 100000: refused after $SECONDS s"
 [ "${PEAK:-0}" -lt 1000000 ] || fail "--res 100000: peak memory ${PEAK} KB"
 [ -e "$TMP/huge.vdb" ] && fail "--res 100000: output written"
 expect_error "unknown --set" "$TMP/bad7.vdb" "$SCENE" -o "$TMP/bad7.vdb" --set nosuch=1
