@@ -48,6 +48,7 @@ include(cmake/openvdb.cmake)  # the OpenVDB::openvdb target
 include(cmake/gdcm.cmake)     # FIELDVOL_HAVE_GDCM, the gdcmMSFF target (DICOM)
 include(cmake/nanovdb.cmake)  # FIELDVOL_HAVE_NANOVDB, FIELDVOL_NANOVDB_INCLUDE (.nvdb output)
 include(cmake/python.cmake)   # FIELDVOL_HAVE_PYTHON (before the libraries: it sets PIC)
+include(cmake/mpi.cmake)      # FIELDVOL_HAVE_MPI, FIELDVOL_MPIEXEC (mpirun voxelize|render)
 
 # Bottom up: each library links only those above it in this list.
 add_subdirectory(fileio)

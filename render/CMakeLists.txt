@@ -19,10 +19,12 @@ add_library(renderlib STATIC
   src/scene_setup.cpp
   src/render_policy.cpp
   src/render_request.cpp
+  src/tile_bytes.cpp
 )
 target_include_directories(renderlib PUBLIC include)
 # fileio is PUBLIC: the integrator's output is a fileio::Image.
 target_link_libraries(renderlib PUBLIC field fileio TBB::tbb PRIVATE OpenVDB::openvdb)
 
 add_executable(render main.cpp)
-target_link_libraries(render PRIVATE renderlib cliutil field field_vdb CLI11::CLI11)
+# cli_mpi: `mpirun render` (render/mpi_pixel_deal.h); librender itself has no MPI.
+target_link_libraries(render PRIVATE renderlib cliutil cli_mpi field field_vdb CLI11::CLI11)

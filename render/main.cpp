@@ -8,13 +8,18 @@
 // (render/render_policy.h).
 // --frames A-B renders a sequence, the scene's `frame` param set per frame, through
 // cliutil's frame runner (cli/frame_runner.h: several frames at once when cores are free).
+// Under mpirun (cli/mpi_launch.h) the image's tiles are dealt to the ranks
+// (render/mpi_pixel_deal.h) and rank 0 writes it; errors are printed once, by rank 0.
 #include "cli/cli_args.h"
 #include "cli/frame_runner.h"
 #include "cli/frames.h"
+#include "cli/mpi_launch.h"
+#include "cli/mpi_start.h"
 #include "field/file_formats.h"
 #include "field/scene.h"
 #include "fileio/nanovdb_write.h"
 #include "fileio/output_path.h"
+#include "render/mpi_pixel_deal.h"
 #include "render/render_policy.h"
 #include "render/render_request.h"
 
@@ -26,7 +31,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 namespace {
@@ -80,6 +87,11 @@ render::LightDesc parseLight(const std::string& spec) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Under mpirun only rank 0 prints errors (every rank meets the same ones).
+  const bool speaks = cli::launchedRank() == 0;
+  int mpiStatus = 0;
+  const std::unique_ptr<cli::MpiSession> mpi = cli::startMpi("render", &argc, &argv, mpiStatus);
+  if (mpiStatus) return mpiStatus;
   field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{
       "render: ray-march volumes with one integrator for every input.\n"
@@ -176,79 +188,96 @@ int main(int argc, char** argv) {
   app.add_option("--jobs", jobs,
                  "With --frames: frames at once (default: auto, the first frame alone, then as "
                  "many as --threads and the memory the first took allow; at most 16)");
-  CLI11_PARSE(app, argc, argv);
+  cli::addMpiInfoFlag(app, "render", "`mpirun -np N render ...` deals the image's tiles to the ranks");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return speaks ? app.exit(e) : e.get_exit_code();
+  }
 
   // One image: the input with the overrides `ov`, the grids of `volume` (indirect; "":
   // none), written to `output`. Returns the summary lines ("" when quiet); `progressBar`:
   // the progress bar.
   auto renderOne = [&](const field::ParamOverrides& ov, const std::string& output,
                        const std::string& volume, bool progressBar) -> std::string {
-    fileio::checkImageOutputPath(output);  // refuse a bad output path before any work
-    fileio::checkNotAnInput(output, {input, volume});
-    fileio::checkInputFile(input);
-    if (!volume.empty()) fileio::checkInputFile(volume);
-    if (fileio::isNanoVdbPath(volume.empty() ? input : volume))
-      throw std::runtime_error("'" + (volume.empty() ? input : volume) +
-                               "': render reads OpenVDB (.vdb) files, not NanoVDB (.nvdb)");
-    const bool vdbInput = render::inputKind(input, volume) == render::InputKind::GridFile;
+    // The set-up, on every rank under mpirun, which agree on its errors.
+    bool vdbInput = false;
     field::Scene scene;
-    if (!vdbInput) {
-      scene = field::loadScene(input, ov);
-      for (const std::string& w : scene.warnings) std::fprintf(stderr, "render: warning: %s\n", w.c_str());
-      // Nor an included file or a data file the scene read (image("photo.png")).
-      std::vector<std::string> inputs = scene.files;
-      inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());
-      fileio::checkNotAnInput(output, inputs);
-    } else if (!ov.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
-    if (vdbInput && !volume.empty()) throw std::runtime_error("--volume needs a scene (.cvg) input");
-    // The options' text into values; librender checks them (render/render_request.h).
-    render::RenderRequest rq;
-    rq.gridFile = vdbInput ? input : volume;
-    rq.gridName = gridName;
-    rq.overridesGiven = !sets.empty();
-    if (!resStr.empty()) {
-      const cli::Size size = cli::parseSize("--res", resStr, 32768);
-      rq.width = size.width;
-      rq.height = size.height;
-    }
-    if (app.count("--spp")) rq.spp = spp;
-    if (app.count("--tolerance")) rq.tolerance = tolerance;
-    rq.antiAlias = antiAlias;
-    if (app.count("--max-spp")) rq.maxSpp = maxSpp;
-    rq.jitter = jitter;
-    if (app.count("--step")) rq.step = step;
-    if (app.count("--step-voxels")) rq.stepVoxels = stepVoxels;
-    rq.fixedSteps = fixedSteps;
-    if (app.count("--shadow-step")) rq.shadowStep = shadowStep;
-    if (app.count("--shadow-spread")) rq.shadowSpread = shadowSpread;
-    if (app.count("--fov")) rq.fov = fov;
-    if (!eyeS.empty()) rq.eye = toVec(cli::parseVec3("--eye", eyeS));
-    if (!lookS.empty()) rq.lookAt = toVec(cli::parseVec3("--look-at", lookS));
-    if (!upS.empty()) rq.up = toVec(cli::parseVec3("--up", upS));
-    for (const auto& s : lightSpecs) rq.lights.push_back(parseLight(s));
-    if (modeS == "dvr") rq.mode = render::RenderMode::Dvr;
-    else if (modeS == "mip") rq.mode = render::RenderMode::Mip;
-    else if (modeS.rfind("iso=", 0) == 0) {
-      rq.mode = render::RenderMode::Iso;
-      for (const std::string& tok : cli::splitList(modeS.substr(4)))
-        rq.isoLevels.push_back(cli::parseNumber(tok, "--mode iso"));
-    } else {
-      throw std::runtime_error("--mode '" + modeS + "': expected dvr, mip or iso=LEVELS");
-    }
-    rq.noShadows = noShadows;
-    rq.strict = strict;
-    rq.exactShadows = exactShadows;
-    rq.flat = flat;
-    rq.depth = depth;
-    rq.absorb = absorb;
-    rq.scatter = scatter;
-    rq.threads = threads;
-    rq.maxSamples = maxSamples;
-    rq.warn = [](const std::string& w) { std::fprintf(stderr, "render: warning: %s\n", w.c_str()); };
-    const auto tLoad = std::chrono::steady_clock::now();
-    render::PreparedRender prepared = render::prepareRender(vdbInput ? nullptr : &scene, rq);
+    std::optional<render::PreparedRender> preparedBox;
+    std::chrono::steady_clock::time_point tLoad;
+    auto setup = [&] {
+      fileio::checkImageOutputPath(output);  // refuse a bad output path before any work
+      fileio::checkNotAnInput(output, {input, volume});
+      fileio::checkInputFile(input);
+      if (!volume.empty()) fileio::checkInputFile(volume);
+      if (fileio::isNanoVdbPath(volume.empty() ? input : volume))
+        throw std::runtime_error("'" + (volume.empty() ? input : volume) +
+                                 "': render reads OpenVDB (.vdb) files, not NanoVDB (.nvdb)");
+      vdbInput = render::inputKind(input, volume) == render::InputKind::GridFile;
+      if (!vdbInput) {
+        scene = field::loadScene(input, ov);
+        if (speaks)
+          for (const std::string& w : scene.warnings) std::fprintf(stderr, "render: warning: %s\n", w.c_str());
+        // Nor an included file or a data file the scene read (image("photo.png")).
+        std::vector<std::string> inputs = scene.files;
+        inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());
+        fileio::checkNotAnInput(output, inputs);
+      } else if (!ov.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
+      if (vdbInput && !volume.empty()) throw std::runtime_error("--volume needs a scene (.cvg) input");
+      // The options' text into values; librender checks them (render/render_request.h).
+      render::RenderRequest rq;
+      rq.gridFile = vdbInput ? input : volume;
+      rq.gridName = gridName;
+      rq.overridesGiven = !sets.empty();
+      if (!resStr.empty()) {
+        const cli::Size size = cli::parseSize("--res", resStr, 32768);
+        rq.width = size.width;
+        rq.height = size.height;
+      }
+      if (app.count("--spp")) rq.spp = spp;
+      if (app.count("--tolerance")) rq.tolerance = tolerance;
+      rq.antiAlias = antiAlias;
+      if (app.count("--max-spp")) rq.maxSpp = maxSpp;
+      rq.jitter = jitter;
+      if (app.count("--step")) rq.step = step;
+      if (app.count("--step-voxels")) rq.stepVoxels = stepVoxels;
+      rq.fixedSteps = fixedSteps;
+      if (app.count("--shadow-step")) rq.shadowStep = shadowStep;
+      if (app.count("--shadow-spread")) rq.shadowSpread = shadowSpread;
+      if (app.count("--fov")) rq.fov = fov;
+      if (!eyeS.empty()) rq.eye = toVec(cli::parseVec3("--eye", eyeS));
+      if (!lookS.empty()) rq.lookAt = toVec(cli::parseVec3("--look-at", lookS));
+      if (!upS.empty()) rq.up = toVec(cli::parseVec3("--up", upS));
+      for (const auto& s : lightSpecs) rq.lights.push_back(parseLight(s));
+      if (modeS == "dvr") rq.mode = render::RenderMode::Dvr;
+      else if (modeS == "mip") rq.mode = render::RenderMode::Mip;
+      else if (modeS.rfind("iso=", 0) == 0) {
+        rq.mode = render::RenderMode::Iso;
+        for (const std::string& tok : cli::splitList(modeS.substr(4)))
+          rq.isoLevels.push_back(cli::parseNumber(tok, "--mode iso"));
+      } else {
+        throw std::runtime_error("--mode '" + modeS + "': expected dvr, mip or iso=LEVELS");
+      }
+      rq.noShadows = noShadows;
+      rq.strict = strict;
+      rq.exactShadows = exactShadows;
+      rq.flat = flat;
+      rq.depth = depth;
+      rq.absorb = absorb;
+      rq.scatter = scatter;
+      rq.threads = threads;
+      rq.maxSamples = maxSamples;
+      rq.warn = [&](const std::string& w) {
+        if (speaks) std::fprintf(stderr, "render: warning: %s\n", w.c_str());
+      };
+      tLoad = std::chrono::steady_clock::now();
+      preparedBox.emplace(render::prepareRender(vdbInput ? nullptr : &scene, rq));
+    };
+    if (mpi) mpi->step(setup);
+    else setup();
+    render::PreparedRender& prepared = *preparedBox;
     render::IntegratorSettings& st = prepared.settings;
-    if (!quiet && !prepared.framing.empty()) std::fprintf(stderr, "render: %s\n", prepared.framing.c_str());
+    if (!quiet && speaks && !prepared.framing.empty()) std::fprintf(stderr, "render: %s\n", prepared.framing.c_str());
 
     bool tty = progressBar;
     std::mutex mu;
@@ -264,14 +293,28 @@ int main(int argc, char** argv) {
       };
     const auto tRender = std::chrono::steady_clock::now();
     render::RenderStats stats;
-    fileio::Image img = render::runRender(prepared, &stats);
+    fileio::Image img;
+    std::optional<render::MpiPixelDeal> pixelDeal;
+    if (mpi) {
+      pixelDeal.emplace(*mpi);
+      st.deal = &*pixelDeal;
+      // The ranks meet in collectives inside: a rank that fails there ends the job.
+      try {
+        img = render::runRender(prepared, &stats);
+      } catch (const std::exception& e) {
+        mpi->abort("render", e.what());
+      }
+    } else {
+      img = render::runRender(prepared, &stats);
+    }
     if (tty) std::fprintf(stderr, "\n");
     const auto tWrite = std::chrono::steady_clock::now();
-    fileio::writeImage(img, output);
+    if (mpi) mpi->step([&] { if (mpi->root()) fileio::writeImage(img, output); });
+    else fileio::writeImage(img, output);
     const auto tEnd = std::chrono::steady_clock::now();
     auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     std::string summary;
-    if (!quiet) {
+    if (!quiet && speaks) {
       char stepText[64];
       if (stats.cellWalk) std::snprintf(stepText, sizeof stepText, "cell walk");
       else if (stats.intervalBisection)
@@ -305,6 +348,8 @@ int main(int argc, char** argv) {
   try {
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
+    if (mpi && app.count("--frames"))
+      throw std::runtime_error("--frames is not supported under mpirun yet");
     if (!app.count("--frames")) {
       if (app.count("--jobs")) throw std::runtime_error("--jobs needs --frames");
       std::fputs(renderOne(ov, outputArg, volumeArg, !quiet && ::isatty(2)).c_str(), stderr);
@@ -353,7 +398,7 @@ int main(int argc, char** argv) {
   } catch (const cli::FrameFailure& e) {
     return cli::printFrameFailure("render", e);
   } catch (const std::exception& e) {
-    return cli::printError("render", e);
+    return speaks ? cli::printError("render", e) : 1;
   }
   return 0;
 }

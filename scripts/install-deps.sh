@@ -19,6 +19,7 @@ packages=(
   libgdcm-dev                      # GDCM: DICOM series (optional at build time; without it, no DICOM)
   libnanovdb-dev                   # NanoVDB headers: .nvdb output (optional at build time; without it, no .nvdb)
   libcli11-dev                     # CLI11: command-line parsing
+  openmpi-bin libopenmpi-dev       # OpenMPI: mpirun voxelize|render (optional at build time; without it, no MPI)
   libgtest-dev libbenchmark-dev    # GoogleTest, Google Benchmark
   libopenvdb-tools                 # vdb_print, vdb_render, vdb_tool: peers and file checks
   pybind11-dev python3-dev python3-numpy  # the Python module (python/; optional at build time)

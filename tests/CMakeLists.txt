@@ -67,3 +67,7 @@ foreach(script ${FIELDVOL_CLI_TESTS})
   set_tests_properties(cli.${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900
     ENVIRONMENT "${FIELDVOL_TEST_ENV}")
 endforeach()
+# cli/mpi.sh runs the tools with `mpirun -np 2` (cmake/mpi.cmake's launcher; skips with a
+# notice without MPI): `ctest -L mpi`.
+set_tests_properties(cli.mpi PROPERTIES LABELS mpi
+  ENVIRONMENT "${FIELDVOL_TEST_ENV};FIELDVOL_MPIEXEC=${FIELDVOL_MPIEXEC}")

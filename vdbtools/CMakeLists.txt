@@ -28,5 +28,7 @@ add_executable(vdbtools
   cmd/bench.cpp
   cmd/convert.cpp
   cmd/import.cpp
+  cmd/merge.cpp
 )
-target_link_libraries(vdbtools PRIVATE vdbtools_bench vdbtoolslib cliutil field field_vdb CLI11::CLI11)
+# merge: libvoxel joins the parts of voxelize --brick.
+target_link_libraries(vdbtools PRIVATE vdbtools_bench vdbtoolslib voxel cliutil field field_vdb CLI11::CLI11)

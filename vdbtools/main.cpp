@@ -7,6 +7,7 @@
 //   vdbtools import IN.nrrd|IN.raw -o OUT.vdb [--dims NX NY NZ --type T ...]
 //   vdbtools convert IN.vdb -o OUT.vdb [--half | --float] [--compression none|zip|blosc]
 //                    [--no-active-mask] [--grid NAME ...]
+//   vdbtools merge PART.vdb... -o OUT.vdb   (the parts of voxelize --brick i/N)
 // (import and convert also take OUT as a second positional argument.)
 #include "cli/cli_args.h"
 #include "cmd/command.h"
@@ -21,12 +22,13 @@ int main(int argc, char** argv) {
   field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{
       "vdbtools: inspect and compare volumes and images.\n"
-      "Subcommands: info, compare, diff, bench, convert, import."};
+      "Subcommands: info, compare, diff, bench, convert, import, merge."};
   app.require_subcommand(1);
   namespace cmd = vdbtools::cmd;
   const std::vector<cmd::Command> commands = {
       cmd::addInfo(app),  cmd::addCompare(app), cmd::addDiff(app),
-      cmd::addBench(app), cmd::addConvert(app), cmd::addImport(app)};
+      cmd::addBench(app), cmd::addConvert(app), cmd::addImport(app),
+      cmd::addMerge(app)};
 
   try {
     app.parse(argc, argv);

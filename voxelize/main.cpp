@@ -5,10 +5,17 @@
 // (voxelize/src/tolerance.cpp), which checks E itself (the single place of that check).
 // --frames A-B voxelises a sequence, the scene's `frame` param set per frame, through
 // cliutil's frame runner (cli/frame_runner.h: several frames at once when cores are free).
+// --brick i/N writes part i of N (voxel/voxelize_parts.h; `vdbtools merge` joins them).
+// Under mpirun (cli/mpi_launch.h) each rank is a part and rank 0 writes the file
+// (voxel/voxelize_distributed.h); errors are printed once, by rank 0.
 #include "cli/cli_args.h"
 #include "cli/frame_runner.h"
 #include "cli/frames.h"
+#include "cli/mpi_launch.h"
+#include "cli/mpi_start.h"
 #include "field/file_formats.h"
+#include "voxel/voxelize_distributed.h"
+#include "voxel/voxelize_parts.h"
 #include "voxel/voxelize_request.h"
 #include "voxel/voxelizer.h"
 
@@ -21,20 +28,27 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <unistd.h>
 
 namespace {
 
-int fail(const std::string& msg) { return cli::printError("voxelize", msg); }
+// Under mpirun only rank 0 prints errors (every rank meets the same ones).
+const bool speaks = cli::launchedRank() == 0;
+
+int fail(const std::string& msg) { return speaks ? cli::printError("voxelize", msg) : 1; }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  int mpiStatus = 0;
+  const std::unique_ptr<cli::MpiSession> mpi = cli::startMpi("voxelize", &argc, &argv, mpiStatus);
+  if (mpiStatus) return mpiStatus;
   field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{"voxelize: sample a CVG scene onto sparse OpenVDB grids (density, color, "
                "attributes), ready for Blender and vdb_render"};
-  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr, framesStr;
+  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr, framesStr, brickStr;
   int res = 128, threads = 0, maxRes = 2048, jobs = 0;
   double voxelSize = 0;
   bool half = false, quiet = false, allowNan = false, sceneAxes = false;
@@ -101,6 +115,18 @@ int main(int argc, char** argv) {
                  "as many as --threads and the memory the first took allow; at most 16); "
                  "each frame's --max-memory is its own");
 
+  app.add_option("--brick", brickStr,
+                 "write part i of N (0 <= i < N) of the voxelisation, for batch schedulers "
+                 "without MPI (a Slurm array: --brick $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT): "
+                 "the bricks of 128^3 voxels dealt to it by the cost the interval pass "
+                 "estimates (every part computes the same deal). `vdbtools merge PARTS... -o "
+                 "OUT.vdb` joins the N parts into the file one run writes. A .vdb only; not with "
+                 "--tolerance or --frames")
+      ->type_name("i/N");
+  cli::addMpiInfoFlag(app, "voxelize",
+                      "`mpirun -np N voxelize ...` voxelises one part per rank (--brick i/N and "
+                      "vdbtools merge work without MPI too)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -143,6 +169,11 @@ int main(int argc, char** argv) {
     }
     if (!fieldsStr.empty()) rq.fields = cli::splitList(fieldsStr);
     if (!maxMem.empty()) rq.maxMemoryBytes = cli::parseBytes("--max-memory", maxMem);
+    if (app.count("--brick")) {
+      const voxel::PartSpec part = voxel::parsePartSpec(brickStr, "--brick");
+      rq.partIndex = part.index;
+      rq.partCount = part.count;
+    }
     settings = voxel::settingsFor(rq);
   } catch (const std::exception& e) {
     return fail(e.what());
@@ -153,6 +184,7 @@ int main(int argc, char** argv) {
     settings.tolerance.log = [](const std::string& line) { std::cerr << line << "\n"; };
   const bool sequence = app.count("--frames") > 0;
   if (!sequence && app.count("--jobs")) return fail("--jobs needs --frames");
+  if (sequence && app.count("--brick")) return fail("--brick cannot be combined with --frames");
   if (jobs < 0 || jobs > cli::kMaxJobs)
     return fail("--jobs must be 0 (auto) to " + std::to_string(cli::kMaxJobs));
   if (half && fileio::isNanoVdbPath(outPath))
@@ -163,6 +195,33 @@ int main(int argc, char** argv) {
     if (sequence) frames = cli::parseFrameRange("--frames", framesStr);
   } catch (const std::exception& e) {
     return fail(e.what());
+  }
+
+  if (mpi) {  // one part per rank, merged and written by rank 0
+    if (sequence) return fail("--frames is not supported under mpirun yet");
+    try {
+      const voxel::DistributedStats ds = voxel::runVoxelizeDistributed(
+          *mpi,
+          [&] {
+            field::ParamOverrides overrides;
+            for (auto& s : sets) field::parseOverride(s, overrides);
+            fileio::checkInputFile(scenePath);
+            field::Scene scene = field::loadScene(scenePath, overrides);
+            if (mpi->root())
+              for (const std::string& w : scene.warnings)
+                std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
+            return scene;
+          },
+          settings, outPath);
+      if (mpi->root() && !quiet) {
+        std::cerr << "wrote " << outPath << " from " << mpi->size() << " MPI rank(s)\n";
+        for (const std::string& line : ds.ranks) std::cerr << "  " << line << "\n";
+        std::cerr << voxel::formatMergeSummary(ds.merge);
+      }
+      return 0;
+    } catch (const std::exception& e) {
+      return speaks ? cli::printError("voxelize", e) : 1;
+    }
   }
 
   bool tty = !quiet && !sequence && ::isatty(STDERR_FILENO);

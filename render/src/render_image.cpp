@@ -5,8 +5,11 @@
 // anti-aliasing (pixels at edges refined until two levels of stratified samples agree
 // within the tolerance), then the background composited under the remaining
 // transmittance, and the statistics. Sample positions are hashes of (pixel, sample,
-// seed): the image does not depend on the thread count.
+// seed): the image does not depend on the thread count. With settings.deal (a render
+// over several processes, render/pixel_deal.h) each pass's tiles are dealt to the
+// processes and gathered (tile_bytes.h), and the root's image is the same.
 #include "marcher.h"
+#include "tile_bytes.h"
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -115,9 +118,29 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
   };
   const int sq = int(std::ceil(std::sqrt(double(spp))));
   const tbb::blocked_range2d<int> tiles(0, settings.height, 8, 0, settings.width, 8);
+  PixelDeal* const deal = settings.deal;
+  // A pass over the image: its 8x8 tiles in parallel, or, in a distributed render, those
+  // of the kDealTile^2 tiles dealt to this process (returned).
+  auto runTiles = [&](const std::function<void(const tbb::blocked_range2d<int>&)>& body) {
+    std::vector<long> mine;
+    if (!deal) {
+      arena.execute([&] { tbb::parallel_for(tiles, body); });
+      return mine;
+    }
+    const int tw = (settings.width + kDealTile - 1) / kDealTile;
+    const int th = (settings.height + kDealTile - 1) / kDealTile;
+    deal->deal(long(tw) * th, [&](long t) {
+      const int y0 = int(t / tw) * kDealTile, x0 = int(t % tw) * kDealTile;
+      const tbb::blocked_range2d<int> r(y0, std::min(settings.height, y0 + kDealTile), 8, x0,
+                                        std::min(settings.width, x0 + kDealTile), 8);
+      arena.execute([&] { tbb::parallel_for(r, body); });
+      mine.push_back(t);
+    });
+    return mine;
+  };
   // Pass 1: every pixel, `spp` samples (one at the centre, or in sq x sq strata).
-  arena.execute([&] {
-    tbb::parallel_for(tiles, [&](const tbb::blocked_range2d<int>& r) {
+  {
+    const std::vector<long> mine = runTiles([&](const tbb::blocked_range2d<int>& r) {
       Context& c = contexts.local();
       for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
         for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
@@ -135,7 +158,13 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
       }
       tileDone(r);
     });
-  });
+    if (deal) {  // the whole first image: everywhere for the edge test, else on the root
+      const std::string b = detail::packTiles(img, mine);
+      for (const std::string& part : adaptive ? deal->allGather(b) : deal->gather(b))
+        detail::unpackTiles(img, part);
+    }
+  }
+  std::vector<long> refinedTiles;
   // Pass 2 (adaptive anti-aliasing): a pixel that differs from the mean of its two
   // neighbours along some direction by more than the tolerance (any channel of
   // premultiplied RGBA: silhouettes, hard shadow edges, checkerboards; not a smooth
@@ -183,8 +212,7 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
         }
       });
     });
-    arena.execute([&] {
-      tbb::parallel_for(tiles, [&](const tbb::blocked_range2d<int>& r) {
+    refinedTiles = runTiles([&](const tbb::blocked_range2d<int>& r) {
         Context& c = contexts.local();
         for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
           double rowErr = 0;
@@ -217,7 +245,30 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
         }
         tileDone(r);
       });
-    });
+  }
+  // The statistics of this process.
+  RenderStats local;
+  for (const Context& c : contexts) {
+    local.rays += c.n.rays;
+    local.opacitySamples += c.n.opacity;
+    local.shadingSamples += c.n.shading;
+    local.shadowSamples += c.n.shadow;
+    local.secondaryRays += c.n.secondary;
+    local.bends += c.n.bends;
+    local.maxLevel = std::max(local.maxLevel, c.n.maxLevel);
+  }
+  local.refinedPixels = refined;
+  local.cappedPixels = capped;
+  if (deal) {  // the refined tiles and every process's statistics on the root
+    std::string b = detail::packTiles(img, adaptive ? refinedTiles : std::vector<long>());
+    detail::packStats(local, sqErr, b);
+    const std::vector<std::string> all = deal->gather(b);
+    if (deal->root()) {
+      local = RenderStats();
+      std::fill(sqErr.begin(), sqErr.end(), 0.0);
+      for (const std::string& part : all)
+        detail::addStats(part, detail::unpackTiles(img, part), local, sqErr);
+    }
   }
   if (composite) {  // the background under the remaining transmittance
     for (int y = 0; y < settings.height; ++y)
@@ -231,20 +282,9 @@ fileio::Image renderImage(const FieldSource& source, const Camera& camera,
       }
   }
   if (stats) {
-    *stats = RenderStats();
-    for (const Context& c : contexts) {
-      stats->rays += c.n.rays;
-      stats->opacitySamples += c.n.opacity;
-      stats->shadingSamples += c.n.shading;
-      stats->shadowSamples += c.n.shadow;
-      stats->secondaryRays += c.n.secondary;
-      stats->bends += c.n.bends;
-      stats->maxLevel = std::max(stats->maxLevel, c.n.maxLevel);
-    }
+    *stats = local;
     stats->cellWalk = marcher.cells();
     stats->intervalBisection = marcher.intervals();
-    stats->refinedPixels = refined;
-    stats->cappedPixels = capped;
     double e = 0;
     for (double v : sqErr) e += v;
     stats->pixelErrorRms = std::sqrt(e / (double(settings.width) * settings.height));

@@ -19,6 +19,7 @@ Command addDiff(CLI::App& app);
 Command addBench(CLI::App& app);
 Command addConvert(CLI::App& app);
 Command addImport(CLI::App& app);
+Command addMerge(CLI::App& app);
 
 // The output file of a subcommand that writes one, as every tool takes it: -o,--output
 // OUT, or (kept for the existing command lines) a positional OUT after the input. Both

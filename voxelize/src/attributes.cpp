@@ -137,28 +137,34 @@ AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, con
                     half, stop, mine, part[c], nIntervals, at);
       };
   // Above the blocks (serially): each block gets the programs of the 2x larger box
-  // holding it; below them (in parallel, per block) the blocks, 32^3 and 16^3 boxes, then
-  // each leaf with its own interval check.
+  // holding it (a brick of 128^3, part_plan.h), shortened down the octree from the
+  // 4096^3 box (a root node's) holding it; below them (in parallel, per block) the
+  // blocks, 32^3 and 16^3 boxes, then each leaf with its own interval check. The boxes
+  // are aligned to the VDB tree, so a block's programs do not depend on which other
+  // blocks there are: a part of a voxelisation (voxel/voxelize_parts.h) gets the whole
+  // run's.
   std::vector<Progs> blockProgs(numBlocks);
   {
+    constexpr int kRoot = 4096;
+    auto rootOf = [](const Coord& c) {
+      return Coord(c[0] & ~(kRoot - 1), c[1] & ~(kRoot - 1), c[2] & ~(kRoot - 1));
+    };
     std::vector<Coord> origins(numBlocks);
-    std::vector<size_t> all(numBlocks);
-    Coord lo(INT32_MAX, INT32_MAX, INT32_MAX), hi(INT32_MIN, INT32_MIN, INT32_MIN);
-    for (size_t b = 0; b < numBlocks; ++b) {
-      origins[b] = blockOf(items[groupStart[b]].origin);
-      all[b] = b;
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::min(lo[a], origins[b][a]);
-        hi[a] = std::max(hi[a], origins[b][a]);
-      }
-    }
-    int size = kBlockSize;
-    while (numBlocks && (hi[0] - lo[0] >= size || hi[1] - lo[1] >= size || hi[2] - lo[2] >= size))
-      size *= 2;
+    for (size_t b = 0; b < numBlocks; ++b) origins[b] = blockOf(items[groupStart[b]].origin);
+    // Blocks are sorted by origin; gather them by root box.
+    std::vector<size_t> order(numBlocks);
+    for (size_t b = 0; b < numBlocks; ++b) order[b] = b;
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      return rootOf(origins[a]) < rootOf(origins[b]);
+    });
     uint64_t n = 0;
-    if (numBlocks)
-      descend(origins, lo, size, 2 * kBlockSize, spec.progs, all, n,
+    for (size_t i = 0; i < numBlocks;) {
+      const Coord root = rootOf(origins[order[i]]);
+      std::vector<size_t> members;
+      for (; i < numBlocks && rootOf(origins[order[i]]) == root; ++i) members.push_back(order[i]);
+      descend(origins, root, kRoot, 2 * kBlockSize, spec.progs, members, n,
               [&](size_t b, const Progs& p) { blockProgs[b] = p; });
+    }
     intervals += n;
   }
 

@@ -2,8 +2,9 @@
 // (the density topology dilated by one voxel, tiles kept), private to voxelize/src. The
 // support's tiles are interval-checked for constancy (else split down to leaves), its
 // leaves grouped by kBlockSize^3 block; the programs are shortened top-down over an
-// octree of the boxes that hold leaves (above the blocks serially, then per block in
-// parallel: 64, 32, 16 and each leaf), each box from its parent's program; constant
+// octree of the boxes that hold leaves, aligned to the VDB tree (above the blocks
+// serially from each 4096^3 root box down to 128, then per block in parallel: 64, 32,
+// 16 and each leaf), each box from its parent's program; constant
 // leaves need no samples, other leaves are evaluated at their active voxels only.
 #pragma once
 #include "field_plan.h"

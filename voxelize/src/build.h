@@ -7,6 +7,7 @@
 #pragma once
 #include "field_plan.h"
 #include "lattice.h"
+#include "part_plan.h"
 #include "programs.h"
 #include "voxel/voxelizer.h"
 
@@ -38,6 +39,8 @@ struct BuiltGrids {
   double extent = 0;          // their longest side
   bool empty = false;         // opacity provably 0 everywhere
   Stats stats;                // everything but the time of the write
+  PartPlan part;              // a part's bricks (voxel/voxelize_parts.h); inactive: the whole
+  openvdb::MetaMap partMeta;  // a part's metadata (fileio/grid_contract.h, kMetaPart*)
   double startSeconds = 0;    // steady-clock time buildGrids began (for Stats::seconds)
 };
 
@@ -63,7 +66,7 @@ void checkOutputPath(const field::Scene& scene, const Options& opt, const std::s
 BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::string& outPath,
                       bool suggestResolution = true);
 
-// Step 5: the file (unless opt.skipWrite), with `extraMeta` added to the file's and
+// Step 5: the file (unless opt.skipWrite), with built.partMeta and `extraMeta` added to the file's and
 // every grid's metadata (the file's also into *metaOut, when given); returns the
 // statistics with the total time.
 Stats writeGrids(BuiltGrids& built, const field::Scene& scene, const Options& opt,

@@ -1,6 +1,8 @@
 // The density topology (density_topology.h): step 2 of the voxeliser.
 #include "density_topology.h"
 
+#include "part_plan.h"
+
 #include "fileio/grid_contract.h"
 
 #include <tbb/blocked_range.h>
@@ -10,10 +12,11 @@ namespace voxel {
 
 
 void DensityBuilder::recurse(const Coord& lo, int size, const ProgPtr& prog,
-                             DensityCollect& out, bool collectTasks) {
+                             DensityCollect& out, bool collectTasks, const PartPlan* halo) {
   if (aborted.load(std::memory_order_relaxed)) return;
   int a[3], b[3];
   if (!geo.clip(lo, size, a, b)) return;
+  if (halo && !halo->inHalo(lo, size)) return;
   if (collectTasks && size == kTaskSize) {
     out.tasks.emplace_back(lo, prog);
     return;
@@ -38,10 +41,10 @@ void DensityBuilder::recurse(const Coord& lo, int size, const ProgPtr& prog,
   int half = size / 2;
   for (int i = 0; i < 8; ++i)
     recurse(lo.offsetBy((i & 4) ? half : 0, (i & 2) ? half : 0, (i & 1) ? half : 0), half,
-            next, out, collectTasks);
+            next, out, collectTasks, halo);
 }
 
-DensityCollect DensityBuilder::run(const ProgPtr& root) {
+DensityCollect DensityBuilder::top(const ProgPtr& root) {
   DensityCollect top;
   const int S = 4096;
   auto floorDiv = [](int v, int d) { return (v >= 0 ? v / d : -((-v + d - 1) / d)) * d; };
@@ -49,12 +52,30 @@ DensityCollect DensityBuilder::run(const ProgPtr& root) {
     for (int y = floorDiv(geo.imin[1], S); y <= geo.imax[1]; y += S)
       for (int z = floorDiv(geo.imin[2], S); z <= geo.imax[2]; z += S)
         recurse(Coord(x, y, z), S, root, top, true);
+  return top;
+}
+
+void DensityBuilder::runTasks(DensityCollect& top, const PartPlan* part) {
+  if (part) {
+    // The part's tiles above the tasks, and those of its neighbours (the dilation reads
+    // them); a 4096^3 tile is kept whole.
+    std::vector<ValuedTile<float>> kept;
+    for (const auto& t : top.tiles)
+      if (t.tile.level > 2 || part->nearOwn(brickOf(t.tile.origin))) kept.push_back(t);
+    top.tiles.swap(kept);
+  }
   std::vector<DensityCollect> parts(top.tasks.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, top.tasks.size(), 1),
                     [&](const tbb::blocked_range<size_t>& rg) {
-                      for (size_t i = rg.begin(); i != rg.end(); ++i)
-                        recurse(top.tasks[i].first, kTaskSize, top.tasks[i].second, parts[i],
-                                false);
+                      for (size_t i = rg.begin(); i != rg.end(); ++i) {
+                        const Coord& lo = top.tasks[i].first;
+                        const PartPlan* halo = nullptr;
+                        if (part && !part->ownsBrick(lo)) {
+                          if (!part->nearOwn(lo)) continue;
+                          halo = part;
+                        }
+                        recurse(lo, kTaskSize, top.tasks[i].second, parts[i], false, halo);
+                      }
                     });
   for (auto& p : parts) {
     top.leaves.insert(top.leaves.end(), std::make_move_iterator(p.leaves.begin()),
@@ -63,7 +84,12 @@ DensityCollect DensityBuilder::run(const ProgPtr& root) {
     top.intervals += p.intervals;
   }
   top.tasks.clear();
-  return top;
+}
+
+DensityCollect DensityBuilder::run(const ProgPtr& root) {
+  DensityCollect c = top(root);
+  runTasks(c);
+  return c;
 }
 
 }  // namespace voxel

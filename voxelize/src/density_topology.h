@@ -4,6 +4,10 @@
 // constant within the tolerance become active tiles, and 8^3 boxes become leaf work
 // items carrying the program shortened for them. The boxes of kTaskSize voxels are the
 // parallel tasks; the recursion stops as soon as the leaf count exceeds maxLeaves.
+// top() is the serial part above the tasks (every part of a voxelisation in parts runs
+// it: part_plan.h), runTasks() the tasks, all of them or a part's: its own bricks whole,
+// its neighbours' only where they meet its bricks grown by one voxel (the density the
+// dilation of its attribute support reads), the boxes elsewhere skipped unevaluated.
 #pragma once
 #include "lattice.h"
 #include "programs.h"
@@ -14,6 +18,8 @@
 #include <vector>
 
 namespace voxel {
+
+struct PartPlan;  // part_plan.h
 
 constexpr int kTaskSize = 128;  // parallel tasks of the density recursion
 
@@ -39,8 +45,14 @@ struct DensityBuilder {
   std::atomic<bool> aborted{false};
 
   void recurse(const Coord& lo, int size, const ProgPtr& prog, DensityCollect& out,
-               bool collectTasks);
-  // The whole topology: serial above kTaskSize, parallel below.
+               bool collectTasks, const PartPlan* halo = nullptr);
+  // The serial part: the tasks (boxes of kTaskSize) and the tiles above them.
+  DensityCollect top(const ProgPtr& root);
+  // The tasks of `top` in parallel, their leaves and tiles added to it (tasks cleared);
+  // with `part`, only the part's bricks and, restricted to its halo, their neighbours
+  // (its tiles above the tasks too).
+  void runTasks(DensityCollect& top, const PartPlan* part = nullptr);
+  // The whole topology: top() then runTasks().
   DensityCollect run(const ProgPtr& root);
 };
 

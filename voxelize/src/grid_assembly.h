@@ -5,9 +5,14 @@
 // so trilinear interpolation never reads an unsampled voxel; their apron extrapolated
 // from matter (attribute_apron.h) except for the geometry and the view grids, each
 // grid's choice in its metadata (fileio/grid_contract.h, kMetaAttributeApron).
+// A part (part_plan.h) keeps its bricks' nodes only (brick_copy.h): the density it was
+// given reaches one leaf beyond them, so its bricks' share of the dilated support is the
+// whole run's; the apron is left to the merge (voxel/voxelize_parts.h), and a density
+// the plan leaves out is kept as kPartDensityGrid for it.
 #pragma once
 #include "field_plan.h"
 #include "lattice.h"
+#include "part_plan.h"
 #include "reporting.h"
 #include "voxel/voxelizer.h"
 
@@ -22,10 +27,14 @@ struct AssembledGrids {
   openvdb::GridPtrVec grids;     // named, with the transform and half storage set
   std::vector<GridStats> stats;  // in the same order
   uint64_t intervals = 0;        // interval evaluations of the attributes
+  FloatTree::Ptr density;        // a part's density (its bricks); null without parts
 };
+
+// The counts and memory of `grid` (a float or vec3s grid) into gs.
+void countGrid(const openvdb::GridBase& grid, GridStats& gs);
 
 AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Ptr& density,
                              uint64_t densityEvals, const Geometry& geo, NanTracker& nans,
-                             const Options& opt);
+                             const Options& opt, const PartPlan& part = PartPlan());
 
 }  // namespace voxel

@@ -37,6 +37,16 @@ VoxelizeSettings settingsFor(const VoxelizeRequest& r) {
     if (r.warn) r.warn(opt("threads") + " " + std::to_string(r.threads) + " clamped to 4096");
     o.threads = 4096;
   }
+  if (r.partCount != 0) {
+    if (r.partCount < 0 || r.partIndex < 0 || r.partIndex >= r.partCount)
+      throw VoxelizeError(opt("brick") + " " + std::to_string(r.partIndex) + "/" +
+                          std::to_string(r.partCount) + " is out of range: parts are numbered 0 to N-1");
+    if (s.byTolerance)
+      throw VoxelizeError(opt("brick") + " cannot be combined with " + opt("tolerance") +
+                          " (the search for the voxel size needs the whole; give --res)");
+    o.partIndex = r.partIndex;
+    o.partCount = r.partCount;
+  }
   if (r.bounds) {
     for (int d = 0; d < 3; ++d) {
       o.boundsMin[d] = (*r.bounds)[d];

@@ -29,7 +29,8 @@
 //     (26-neighbourhood, tiles preserved) is the attribute support. Its tiles are
 //     interval-checked for constancy (else split down to leaves); its leaves are grouped
 //     by 64^3 block, the programs are shortened top-down over the boxes holding leaves
-//     (each box from its parent's: blocks, 32^3, 16^3, leaves), constant leaves need no
+//     (each box from its parent's: from the 4096^3 root boxes down to 128^3, then
+//     blocks, 32^3, 16^3, leaves), constant leaves need no
 //     samples, and other leaves are evaluated at their active voxels only.
 //     Then the apron (the support's voxels outside matter) of the colour and of every
 //     attribute but the geometry is set to the density-weighted mean of its neighbours
@@ -39,6 +40,12 @@
 //     fileio/scene_axes.h) and written atomically: temporary file in the output
 //     directory, rename (fileio/grid_file_write.h, shared with `vdbtools convert`: a
 //     .vdb, or NanoVDB for an output named .nvdb).
+//
+// In parts (voxelize --brick i/N, mpirun voxelize; voxel/voxelize_parts.h): step 2's
+// serial top is run whole and its bricks dealt (part_plan.*); the part runs its bricks
+// and the density one leaf beyond them, keeps its bricks' nodes (brick_copy.h) and
+// leaves the apron of step 4 to the merge (voxelize_parts.cpp); part_key.* names the
+// voxelisation a part belongs to.
 //
 // Files: this one runs the steps (checks, bounds, the lattice and its local frame, the
 // memory check with a resolution that fits, the statistics), split in two (build.h:
@@ -56,12 +63,15 @@
 #include "file_metadata.h"
 #include "grid_assembly.h"
 #include "lattice.h"
+#include "part_key.h"
+#include "part_plan.h"
 #include "programs.h"
 #include "reporting.h"
 
 #include "fileio/grid_contract.h"
 #include "fileio/output_path.h"
 #include "fileio/grid_file_write.h"
+#include "fileio/nanovdb_write.h"
 #include "fileio/scene_axes.h"
 
 #include <openvdb/openvdb.h>
@@ -162,6 +172,14 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
     throw VoxelizeError("voxel size must be positive, got " + fmtDouble(opt.voxelSize));
   if (!(opt.tileTolerance >= 0))
     throw VoxelizeError("tile tolerance must be >= 0");
+  const bool inParts = opt.partCount > 0;
+  if (inParts && (opt.partIndex < 0 || opt.partIndex >= opt.partCount))
+    throw VoxelizeError("part " + std::to_string(opt.partIndex) + "/" +
+                        std::to_string(opt.partCount) + " is out of range (0 to " +
+                        std::to_string(opt.partCount - 1) + ")");
+  if (inParts && !opt.skipWrite && fileio::isNanoVdbPath(outPath))
+    throw VoxelizeError("'" + outPath + "': a part (--brick) is a .vdb file; merge the parts "
+                        "with vdbtools merge, which writes .nvdb");
 
   // Step 0: the fields to write.
   std::vector<Plan> plans = planFields(scene, opt);
@@ -239,7 +257,16 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
         std::unordered_map<field::NodeId, field::NodeId> memo;  // another lattice, another frame
         prog = compileIn(g, memo, supportOpacity);
       }
-      DensityCollect c = db.run(prog);
+      DensityCollect c;
+      if (inParts && &g == &geo) {
+        // A part: every part runs the serial top and deals the bricks alike
+        // (part_plan.h), then runs its own bricks and their halo.
+        c = db.top(prog);
+        out.part = planParts(c, g, opt.partIndex, opt.partCount);
+        db.runTasks(c, &out.part);
+      } else {
+        c = db.run(prog);
+      }
       aborted = db.aborted.load();
       leaves = db.leafCount.load();
       return c;
@@ -270,8 +297,9 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
     // grows as res, a surface as res^2, a volume as res^3: a lower bound for all but
     // sub-voxel points). When even that is over the limit, refuse now, before the fine
     // pass would spend minutes reaching the limit.
+    // (A part's limit is its own: no extrapolation of the whole.)
     constexpr double kCoarse = 256;
-    if (!empty && res > 4 * kCoarse) {
+    if (!empty && res > 4 * kCoarse && !inParts) {
       bool ab1 = false, ab2 = false;
       uint64_t l1 = 0, l2 = 0;
       runTopology(geometryFor(extent / (kCoarse / 2)), maxLeaves, ab1, l1);
@@ -297,7 +325,7 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
     st.estimatedBytes = uint64_t(double(leaves) * perLeaf);
     if (aborted) {
       // `est` is only a lower bound while the recursion aborts: findFit shrinks by 30%+.
-      std::string suggestion = findFit(res, double(leaves) * perLeaf);
+      std::string suggestion = inParts ? std::string() : findFit(res, double(leaves) * perLeaf);
       throw MemoryLimitError("voxelising at voxel size " + fmtDouble(h) + " needs more than " +
                           fmtBytes(double(leaves) * perLeaf) + ", over the memory limit of " +
                           fmtBytes(double(limit)) + " (--max-memory)" +
@@ -314,8 +342,13 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
   const FloatTree::Ptr& density = dv.tree;
   const uint64_t densityEvals = dv.evaluations;
 
-  // Step 4: the grids, attributes on the dilated support.
-  AssembledGrids assembled = assembleGrids(plans, density, densityEvals, geo, nans, opt);
+  // Step 4: the grids, attributes on the dilated support (a part's: on its bricks).
+  if (inParts) {
+    out.part.index = opt.partIndex;  // (an empty scene ran no topology)
+    out.part.count = opt.partCount;
+  }
+  AssembledGrids assembled =
+      assembleGrids(plans, density, densityEvals, geo, nans, opt, out.part);
   openvdb::GridPtrVec& grids = assembled.grids;
   const std::vector<GridStats>& gstats = assembled.stats;
   st.intervalEvaluations += assembled.intervals;
@@ -353,9 +386,24 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
     st.indexMin[d] = geo.imin[d], st.indexMax[d] = geo.imax[d];
     st.localOrigin[d] = geo.origin(d);
   }
+  if (inParts) {
+    // The part's metadata (grid_contract.h); its grids store full floats.
+    out.partMeta.insertMeta(fileio::kMetaPartKey, openvdb::StringMetadata(partKey(scene, opt)));
+    out.partMeta.insertMeta(fileio::kMetaPartIndex, openvdb::Int32Metadata(opt.partIndex));
+    out.partMeta.insertMeta(fileio::kMetaPartCount, openvdb::Int32Metadata(opt.partCount));
+    out.partMeta.insertMeta(fileio::kMetaPartBricks,
+                            openvdb::Int64Metadata(int64_t(out.part.bricks.size())));
+    out.partMeta.insertMeta(fileio::kMetaPartOwnBricks,
+                            openvdb::Int64Metadata(int64_t(out.part.own.size())));
+    out.partMeta.insertMeta(fileio::kMetaPartHalf, openvdb::BoolMetadata(opt.half));
+    for (size_t i = 0; i < grids.size(); ++i) {
+      grids[i]->setSaveFloatAsHalf(false);
+      grids[i]->insertMeta(fileio::kMetaPartGridIndex, openvdb::Int32Metadata(int32_t(i)));
+    }
+  }
   out.grids = std::move(grids);
   out.plans = std::move(plans);
-  out.density = density;
+  out.density = assembled.density ? assembled.density : density;
   out.opacity = opacity;
   out.geo = geo;
   out.delta = delta;
@@ -371,8 +419,8 @@ Stats writeGrids(BuiltGrids& b, const field::Scene& scene, const Options& opt,
                  openvdb::MetaMap* metaOut) {
   // Step 5: metadata, then the file.
   openvdb::MetaMap meta = fileMetadata(scene, b.delta, b.stats.resolution, b.geo.h, b.lo, b.hi);
-  for (auto it = extraMeta.beginMeta(); it != extraMeta.endMeta(); ++it)
-    meta.insertMeta(it->first, *it->second);
+  for (const openvdb::MetaMap* m : {static_cast<const openvdb::MetaMap*>(&b.partMeta), &extraMeta})
+    for (auto it = m->beginMeta(); it != m->endMeta(); ++it) meta.insertMeta(it->first, *it->second);
   // The file's axes: the scene's up onto +Z (Blender's), unless kept. Composed into the
   // transforms only now: every step before (the tolerance's measurement included) works
   // in the scene's axes.

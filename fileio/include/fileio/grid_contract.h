@@ -101,6 +101,20 @@ inline constexpr const char* kMetaView = "fieldvol_view";                       
 inline constexpr const char* kMetaAttributeApron = "fieldvol_attribute_apron";  // string
 inline constexpr const char* kApronExtrapolated = "extrapolated from matter";
 inline constexpr const char* kApronField = "field";
+// A part of a voxelisation in parts (voxelize --brick i/N; voxel/voxelize_parts.h),
+// removed by the merge: which voxelisation (a hash of the scene's text, params and
+// options), part i of N, the voxelisation's bricks and the part's, and --half (parts
+// store full floats; the merge applies it); on each grid, its place in the file (OpenVDB's
+// reader returns the grids by name). kPartDensityGrid: the density of a part
+// whose --fields leave it out (the merge's apron reads it; not in the merged file).
+inline constexpr const char* kMetaPartKey = "fieldvol_part_key";                // string
+inline constexpr const char* kMetaPartIndex = "fieldvol_part_index";            // int32
+inline constexpr const char* kMetaPartCount = "fieldvol_part_count";            // int32
+inline constexpr const char* kMetaPartBricks = "fieldvol_part_bricks";          // int64
+inline constexpr const char* kMetaPartOwnBricks = "fieldvol_part_own_bricks";   // int64
+inline constexpr const char* kMetaPartHalf = "fieldvol_part_half";              // bool
+inline constexpr const char* kMetaPartGridIndex = "fieldvol_part_grid_index";   // int32
+inline constexpr const char* kPartDensityGrid = "fieldvol_part_density";
 // Written by `voxelize --tolerance E` only (voxel/voxelizer.h, "voxelising to an error"):
 inline constexpr const char* kMetaTolerance = "fieldvol_tolerance";            // double: E
 inline constexpr const char* kMetaToleranceCriterion = "fieldvol_tolerance_criterion";  // string

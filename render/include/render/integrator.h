@@ -18,6 +18,7 @@
 #include "render/camera.h"
 #include "render/field_source.h"
 #include "render/npr.h"
+#include "render/pixel_deal.h"
 
 #include <cstdint>
 #include <functional>
@@ -96,6 +97,9 @@ struct IntegratorSettings {
   // evaluation each, at most this cubed). Tiny images (the fuzzer's) need fewer.
   int occupancyCells = 64;
   std::function<void(double)> progress;  // fraction done, from any thread
+  // A render over several processes (render/pixel_deal.h): this one renders the tiles
+  // dealt to it; the image is complete on the deal's root only. Null: all of it here.
+  PixelDeal* deal = nullptr;
 };
 
 struct RenderStats {

@@ -29,6 +29,7 @@ struct VoxelizeRequest {
   uint64_t maxMemoryBytes = 0;          // --max-memory (0: half the RAM)
   bool allowNonFinite = false;          // --allow-nonfinite
   bool sceneAxes = false;               // --scene-axes
+  int partIndex = 0, partCount = 0;     // --brick i/N (partCount 0: not given)
   bool quiet = false;                   // --quiet
   // How an error names an option, given its CLI name without dashes ("voxel-size"):
   // "--voxel-size" by default; the Python module names its keyword.
@@ -46,7 +47,8 @@ struct VoxelizeSettings {
 
 // Throws VoxelizeError naming the option for combinations and values the voxeliser
 // cannot mean (--tolerance with --res or --voxel-size, --max-res without --tolerance, a
-// voxel size or resolution that is not positive, negative threads, empty fields).
+// voxel size or resolution that is not positive, negative threads, empty fields, a part
+// out of range or with --tolerance).
 VoxelizeSettings settingsFor(const VoxelizeRequest& request);
 
 // Runs settings as the voxelize CLI does: voxelizeToTolerance when byTolerance (its

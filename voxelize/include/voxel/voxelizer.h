@@ -64,6 +64,10 @@ struct Options {
   // camera's `up`, snapped to the nearest axis) is turned onto the file's +Z, Blender's
   // up (fileio/scene_axes.h); the rotation is recorded and undone by our readers.
   bool sceneAxes = false;
+  // partCount > 0: only part partIndex of partCount (voxelize --brick i/N): the bricks
+  // dealt to it, before the apron, in full float, with the part's metadata; merged by
+  // mergePartFiles (voxel/voxelize_parts.h, which describes parts).
+  int partIndex = 0, partCount = 0;
   // Called from worker threads, serialised, at most a few hundred times:
   // (stage name, fraction done in [0, 1]).
   std::function<void(const char* stage, double fraction)> progress;
