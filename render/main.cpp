@@ -9,7 +9,8 @@
 // --frames A-B renders a sequence, the scene's `frame` param set per frame, through
 // cliutil's frame runner (cli/frame_runner.h: several frames at once when cores are free).
 // Under mpirun (cli/mpi_launch.h) the image's tiles are dealt to the ranks
-// (render/mpi_pixel_deal.h) and rank 0 writes it; errors are printed once, by rank 0.
+// (render/mpi_pixel_deal.h) and rank 0 writes it, or a sequence's frames are dealt to the
+// ranks, each writing its own; errors are printed once, by rank 0.
 #include "cli/cli_args.h"
 #include "cli/frame_runner.h"
 #include "cli/frames.h"
@@ -197,10 +198,13 @@ int main(int argc, char** argv) {
 
   // One image: the input with the overrides `ov`, the grids of `volume` (indirect; "":
   // none), written to `output`. Returns the summary lines ("" when quiet); `progressBar`:
-  // the progress bar.
+  // the progress bar. Under mpirun with `spread` its tiles are dealt to the ranks (the
+  // ranks agree on every error, rank 0 writes); without, this rank renders it alone.
   auto renderOne = [&](const field::ParamOverrides& ov, const std::string& output,
-                       const std::string& volume, bool progressBar) -> std::string {
-    // The set-up, on every rank under mpirun, which agree on its errors.
+                       const std::string& volume, bool progressBar,
+                       bool spread = true) -> std::string {
+    cli::MpiSession* const dist = spread ? mpi.get() : nullptr;
+    // The set-up, on every rank of `dist`, which agree on its errors.
     bool vdbInput = false;
     field::Scene scene;
     std::optional<render::PreparedRender> preparedBox;
@@ -273,7 +277,7 @@ int main(int argc, char** argv) {
       tLoad = std::chrono::steady_clock::now();
       preparedBox.emplace(render::prepareRender(vdbInput ? nullptr : &scene, rq));
     };
-    if (mpi) mpi->step(setup);
+    if (dist) dist->step(setup);
     else setup();
     render::PreparedRender& prepared = *preparedBox;
     render::IntegratorSettings& st = prepared.settings;
@@ -295,26 +299,26 @@ int main(int argc, char** argv) {
     render::RenderStats stats;
     fileio::Image img;
     std::optional<render::MpiPixelDeal> pixelDeal;
-    if (mpi) {
-      pixelDeal.emplace(*mpi);
+    if (dist) {
+      pixelDeal.emplace(*dist);
       st.deal = &*pixelDeal;
       // The ranks meet in collectives inside: a rank that fails there ends the job.
       try {
         img = render::runRender(prepared, &stats);
       } catch (const std::exception& e) {
-        mpi->abort("render", e.what());
+        dist->abort("render", e.what());
       }
     } else {
       img = render::runRender(prepared, &stats);
     }
     if (tty) std::fprintf(stderr, "\n");
     const auto tWrite = std::chrono::steady_clock::now();
-    if (mpi) mpi->step([&] { if (mpi->root()) fileio::writeImage(img, output); });
+    if (dist) dist->step([&] { if (dist->root()) fileio::writeImage(img, output); });
     else fileio::writeImage(img, output);
     const auto tEnd = std::chrono::steady_clock::now();
     auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
     std::string summary;
-    if (!quiet && speaks) {
+    if (!quiet && (!dist || dist->root())) {
       char stepText[64];
       if (stats.cellWalk) std::snprintf(stepText, sizeof stepText, "cell walk");
       else if (stats.intervalBisection)
@@ -348,8 +352,6 @@ int main(int argc, char** argv) {
   try {
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
-    if (mpi && app.count("--frames"))
-      throw std::runtime_error("--frames is not supported under mpirun yet");
     if (!app.count("--frames")) {
       if (app.count("--jobs")) throw std::runtime_error("--jobs needs --frames");
       std::fputs(renderOne(ov, outputArg, volumeArg, !quiet && ::isatty(2)).c_str(), stderr);
@@ -378,19 +380,46 @@ int main(int argc, char** argv) {
     run.threads = threads > 4096 ? 4096 : threads;
     run.jobs = jobs;
     threads = 0;  // each frame: the runner holds the run to --threads
-    const cli::FrameRunStats rs = cli::runFrames(frames.frames(), run, [&](long f) {
+    // Frame f to its file; its summary, "render: wrote ..." as "render: frame N: wrote ...".
+    auto renderFrame = [&](long f, bool spread) {
       field::ParamOverrides frameOv = ov;
       frameOv["frame"] = std::to_string(f);
-      return cli::FrameWork([&, f, frameOv] {
-        const std::string summary =
-            renderOne(frameOv, cli::framePath(outputArg, f),
-                      volumePerFrame ? cli::framePath(volumeArg, f) : volumeArg, false);
-        // "render: wrote ..." -> "render: frame N: wrote ..."
-        const std::string tag = "render: ";
-        return summary.rfind(tag, 0) == 0
-                   ? tag + "frame " + std::to_string(f) + ": " + summary.substr(tag.size())
-                   : summary;
-      });
+      const std::string summary =
+          renderOne(frameOv, cli::framePath(outputArg, f),
+                    volumePerFrame ? cli::framePath(volumeArg, f) : volumeArg, false, spread);
+      const std::string tag = "render: ";
+      return summary.rfind(tag, 0) == 0
+                 ? tag + "frame " + std::to_string(f) + ": " + summary.substr(tag.size())
+                 : summary;
+    };
+    if (mpi) {
+      // Under mpirun the frames are dealt to the ranks dynamically; each renders its
+      // frames whole and writes them (atomically, as always). A failing frame stops its
+      // rank's part of the run; after the deal every rank learns it and exits non-zero
+      // (frames written by then keep their files).
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::vector<long> list = frames.frames();
+      std::string error;
+      {
+        cli::MpiSession::WorkDeal deal(*mpi, long(list.size()));
+        for (long i; (i = deal.next()) >= 0;) {
+          if (!error.empty()) continue;
+          const long f = list[size_t(i)];
+          try {
+            std::fputs(renderFrame(f, false).c_str(), stderr);
+          } catch (const std::exception& e) {
+            error = "frame " + std::to_string(f) + ": " + e.what();
+          }
+        }
+      }
+      mpi->step([&] { if (!error.empty()) throw std::runtime_error(error); });
+      if (!quiet && mpi->root())
+        std::fprintf(stderr, "render: %zu frame(s) written by %d MPI rank(s) in %.2f s\n", list.size(),
+                     mpi->size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      return 0;
+    }
+    const cli::FrameRunStats rs = cli::runFrames(frames.frames(), run, [&](long f) {
+      return cli::FrameWork([&, f] { return renderFrame(f, true); });
     });
     if (!quiet)
       std::fprintf(stderr, "render: %zu frame(s) written, %d at once, in %.2f s\n", rs.frames,

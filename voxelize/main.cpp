@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
   field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{"voxelize: sample a CVG scene onto sparse OpenVDB grids (density, color, "
                "attributes), ready for Blender and vdb_render"};
-  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr, framesStr, brickStr;
+  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr, framesStr, brickStr, brickPlan;
   int res = 128, threads = 0, maxRes = 2048, jobs = 0;
   double voxelSize = 0;
   bool half = false, quiet = false, allowNan = false, sceneAxes = false;
@@ -123,6 +123,10 @@ int main(int argc, char** argv) {
                  "OUT.vdb` joins the N parts into the file one run writes. A .vdb only; not with "
                  "--tolerance or --frames")
       ->type_name("i/N");
+  app.add_option("--brick-plan", brickPlan,
+                 "with --brick: also write the deal as CSV (every brick's origin, the cost the "
+                 "interval pass estimates for it, its part), e.g. to choose N")
+      ->type_name("FILE");
   cli::addMpiInfoFlag(app, "voxelize",
                       "`mpirun -np N voxelize ...` voxelises one part per rank (--brick i/N and "
                       "vdbtools merge work without MPI too)");
@@ -174,6 +178,7 @@ int main(int argc, char** argv) {
       rq.partIndex = part.index;
       rq.partCount = part.count;
     }
+    rq.partPlanPath = brickPlan;
     settings = voxel::settingsFor(rq);
   } catch (const std::exception& e) {
     return fail(e.what());

@@ -3,7 +3,7 @@
 # `mpirun -np 2 voxelize` writes the file one voxelize run writes
 # (tests/support/vdb_identity.sh), for fig1a (several objects, colour and geometry) and
 # the smoke; `mpirun -np 2 render` the same image bit for bit (direct, with the adaptive
-# anti-aliasing and depth, and indirect). A failing rank stops every rank with the
+# anti-aliasing and depth, and indirect), and a --frames sequence. A failing rank stops every rank with the
 # message once, a non-zero exit and no output file: an unwritable output and a bad
 # scene (every rank fails) and tests/data/corner_overflow.cvg (only rank 1 fails).
 # Skips (77) with a notice when the tools are built without MPI or mpirun is missing.
@@ -54,6 +54,17 @@ for case in "--res 128x96" "--res 128x96 --anti-alias --max-spp 4 --depth" "--re
     FIELDVOL_MPI_DEAL=$deal mpi2 -x FIELDVOL_MPI_DEAL "$BIN/render" "$SCENES/fig1a.cvg" $case -q -o "$TMP/two.exr" >"$TMP/mpi.out" 2>&1 ||
       { fail "mpirun render $case ($deal)"; cat "$TMP/mpi.out"; }
     cmp -s "$TMP/one.exr" "$TMP/two.exr" || fail "render $case: 2 ranks' image ($deal deal) differs"
+  done
+done
+
+# render --frames: the frames dealt to the ranks, each the file one process writes.
+"$BIN/render" "$SRC/tests/data/moving_ball.cvg" --frames 1-4 --res 40x40 -q -o "$TMP/one.png" || fail "render --frames"
+for deal in dynamic turns; do
+  rm -f "$TMP"/two_*.png
+  FIELDVOL_MPI_DEAL=$deal mpi2 -x FIELDVOL_MPI_DEAL "$BIN/render" "$SRC/tests/data/moving_ball.cvg" --frames 1-4 --res 40x40 -q -o "$TMP/two.png" >"$TMP/mpi.out" 2>&1 ||
+    { fail "mpirun render --frames ($deal)"; cat "$TMP/mpi.out"; }
+  for f in 1 2 3 4; do
+    cmp -s "$TMP/one_000$f.png" "$TMP/two_000$f.png" || fail "render --frames ($deal deal): frame $f differs"
   done
 done
 

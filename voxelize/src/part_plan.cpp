@@ -1,6 +1,9 @@
 // The bricks and their deal to the parts (part_plan.h).
 #include "part_plan.h"
 
+#include "fileio/atomic_write.h"
+#include "voxel/voxelizer.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -122,6 +125,19 @@ PartPlan planParts(const DensityCollect& top, const Geometry& geo, int index, in
   }
   std::sort(plan.own.begin(), plan.own.end());
   return plan;
+}
+
+void writePartPlan(const PartPlan& plan, const std::string& path) {
+  try {
+    fileio::writeAtomically(path, [&](std::ostream& os) {
+      os << "brick_x,brick_y,brick_z,cost,part\n";
+      for (size_t i = 0; i < plan.bricks.size(); ++i)
+        os << plan.bricks[i][0] << "," << plan.bricks[i][1] << "," << plan.bricks[i][2] << ","
+           << plan.costs[i] << "," << plan.owner[i] << "\n";
+    });
+  } catch (const std::runtime_error& e) {
+    throw VoxelizeError(e.what());
+  }
 }
 
 }  // namespace voxel

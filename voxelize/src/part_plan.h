@@ -12,6 +12,7 @@
 #include "lattice.h"
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace voxel {
@@ -44,5 +45,9 @@ struct PartPlan {
 // The plan of part `index` of `count` from the serial top of the density recursion
 // (`top`: its tasks and tiles; density_topology.h). Costs are estimated in parallel.
 PartPlan planParts(const DensityCollect& top, const Geometry& geo, int index, int count);
+
+// The deal as CSV (brick_x,brick_y,brick_z,cost,part; one row per brick in deal order),
+// written atomically to `path`. Throws VoxelizeError naming the file.
+void writePartPlan(const PartPlan& plan, const std::string& path);
 
 }  // namespace voxel

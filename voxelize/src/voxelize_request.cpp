@@ -46,6 +46,9 @@ VoxelizeSettings settingsFor(const VoxelizeRequest& r) {
                           " (the search for the voxel size needs the whole; give --res)");
     o.partIndex = r.partIndex;
     o.partCount = r.partCount;
+    o.partPlanPath = r.partPlanPath;
+  } else if (!r.partPlanPath.empty()) {
+    throw VoxelizeError(opt("brick-plan") + " needs " + opt("brick"));
   }
   if (r.bounds) {
     for (int d = 0; d < 3; ++d) {

@@ -263,6 +263,7 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
         // (part_plan.h), then runs its own bricks and their halo.
         c = db.top(prog);
         out.part = planParts(c, g, opt.partIndex, opt.partCount);
+        if (!opt.partPlanPath.empty()) writePartPlan(out.part, opt.partPlanPath);
         db.runTasks(c, &out.part);
       } else {
         c = db.run(prog);

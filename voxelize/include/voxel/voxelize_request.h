@@ -30,6 +30,7 @@ struct VoxelizeRequest {
   bool allowNonFinite = false;          // --allow-nonfinite
   bool sceneAxes = false;               // --scene-axes
   int partIndex = 0, partCount = 0;     // --brick i/N (partCount 0: not given)
+  std::string partPlanPath;             // --brick-plan FILE (needs --brick)
   bool quiet = false;                   // --quiet
   // How an error names an option, given its CLI name without dashes ("voxel-size"):
   // "--voxel-size" by default; the Python module names its keyword.

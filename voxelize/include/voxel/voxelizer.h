@@ -68,6 +68,9 @@ struct Options {
   // dealt to it, before the apron, in full float, with the part's metadata; merged by
   // mergePartFiles (voxel/voxelize_parts.h, which describes parts).
   int partIndex = 0, partCount = 0;
+  // With partCount > 0: write the deal to this file (CSV: every brick's origin, its
+  // estimated cost and its part; voxelize --brick-plan), "" none.
+  std::string partPlanPath;
   // Called from worker threads, serialised, at most a few hundred times:
   // (stage name, fraction done in [0, 1]).
   std::function<void(const char* stage, double fraction)> progress;
