@@ -3,7 +3,8 @@
 # `voxelize --brick i/N` parts joined by `vdbtools merge` are the file one voxelize run
 # writes (tests/support/vdb_identity.sh: the same bytes after the header, diff zero, the
 # same info): a multi-object scene with colour and geometry grids (fig1a), the smoke
-# with more parts than bricks (empty parts), --half with --fields color (the density
+# with more parts than bricks (empty parts) and at --res 256 (the support reaching
+# bricks outside the index box), --half with --fields color (the density
 # travels in the parts for the merge's apron only), --scene-axes. Then what merge
 # refuses (another resolution, params, scene text, split; a duplicated or a missing
 # part; a file that is not a part) and the --brick values voxelize refuses; no output
@@ -35,6 +36,9 @@ parts_vs_one() {
 parts_vs_one "fig1a in 3 parts" "$SCENES/fig1a.cvg" 3 --res 120
 parts_vs_one "fig1a --half --fields color in 2 parts" "$SCENES/fig1a.cvg" 2 --res 64 --half --fields color
 parts_vs_one "fig1a --scene-axes in 4 parts" "$SCENES/fig1a.cvg" 4 --res 100 --scene-axes
+# smoke at --res 256: the index box starts on a brick's edge (-128), so the attribute
+# support's dilation reaches into bricks outside it (dealt too: part_plan.h).
+parts_vs_one "smoke --res 256 in 3 parts" "$SCENES/smoke.cvg" 3 --res 256
 # smoke at --res 64: a handful of bricks, dealt to 12 parts: some get none.
 parts_vs_one "smoke in 12 parts" "$SCENES/smoke.cvg" 12 --res 64
 empty=0

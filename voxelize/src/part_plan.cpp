@@ -88,6 +88,24 @@ PartPlan planParts(const DensityCollect& top, const Geometry& geo, int index, in
   items.erase(std::unique(items.begin(), items.end(),
                           [](const Item& a, const Item& b) { return a.brick == b.brick; }),
               items.end());
+  // The bricks next to them (outside the index box, or pruned by the top pass): the
+  // dilation of the attribute support reaches one voxel into them, so they are dealt
+  // too (cost 1: no density, a few support voxels).
+  {
+    std::vector<Coord> listed;
+    for (const Item& it : items) listed.push_back(it.brick);
+    std::vector<Coord> around;
+    for (const Coord& b : listed)
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const Coord n = b.offsetBy(dx * kBrickSize, dy * kBrickSize, dz * kBrickSize);
+            if (!std::binary_search(listed.begin(), listed.end(), n)) around.push_back(n);
+          }
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    for (const Coord& n : around) items.push_back({n, nullptr});
+  }
   // Morton order of the brick indices, relative to the smallest.
   Coord mn(INT32_MAX, INT32_MAX, INT32_MAX);
   for (const Item& it : items)

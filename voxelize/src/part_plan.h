@@ -2,8 +2,10 @@
 // private to voxelize/src). A brick is a kTaskSize^3 box of index space (128^3: a lower
 // internal node of the 5-4-3 tree). The bricks are the density recursion's tasks and the
 // tiles its serial top emits (density_topology.h), so every part finds the same list.
-// Each brick's cost is estimated by the interval pass over its 32^3 sub-boxes with the
-// brick's program: 1 + (sub-boxes where the opacity may be > 0 and is not constant) x
+// The bricks next to those (26-neighbours: outside the index box or pruned by the top
+// pass) are bricks too, of cost 1: the attribute support's dilation reaches one voxel
+// into them. Each brick's cost is estimated by the interval pass over its 32^3 sub-boxes
+// with the brick's program: 1 + (sub-boxes where the opacity may be > 0 and is not constant) x
 // (program length). The bricks, in Morton order of their index, are dealt as
 // contiguous runs of equal cost: brick k, with the cost c before it, goes to part
 // floor((2c + cost_k) N / (2 total)), integer arithmetic, the same on every machine.
