@@ -40,12 +40,15 @@ DistributedStats runVoxelizeDistributed(cli::MpiSession& session,
   opt.progress = nullptr;
   std::string bytes;
   Stats st;
-  const auto t0 = std::chrono::steady_clock::now();
-  session.step([&] { bytes = voxelizePartToBytes(*scene, opt, &st); });
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double seconds = 0;  // this rank's build, not the wait for the others
+  session.step([&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    bytes = voxelizePartToBytes(*scene, opt, &st);
+    seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  });
   char line[200];
-  std::snprintf(line, sizeof line, "rank %d: %.3f s, %zu byte(s) sent, peak memory %.0f MiB",
-                session.rank(), seconds, bytes.size(), peakMiB());
+  std::snprintf(line, sizeof line, "rank %d: %.3f s, %llu active voxels, %zu byte(s) sent, peak memory %.0f MiB",
+                session.rank(), seconds, (unsigned long long)st.activeVoxels, bytes.size(), peakMiB());
   std::vector<std::string> lines = session.gather(line);
   std::vector<std::string> parts = session.gather(bytes);
   bytes.clear();

@@ -3,8 +3,9 @@
 // The index space is cut into bricks of 128^3 voxels, aligned to the lower internal
 // nodes of the default 5-4-3 tree (the voxeliser's parallel tasks). The serial top of
 // the density recursion (the boxes of 4096 .. 256 voxels, cheap) is run by every part;
-// it gives the bricks that may hold matter, and each brick's cost is estimated by the
-// interval pass over its 32^3 sub-boxes (live sub-boxes x program length). The bricks,
+// it gives the bricks that may hold matter (and their neighbours, into which the
+// attribute support reaches), and each brick's cost is estimated by the interval pass
+// over its 32^3 sub-boxes (live sub-boxes x program length). The bricks,
 // in Morton order, are dealt to the N parts as contiguous runs of equal cost: every
 // part computes the same deal on its own (voxelize/src/part_plan.*).
 //
