@@ -6,7 +6,8 @@ target_include_directories(cliutil PUBLIC include)
 target_link_libraries(cliutil PUBLIC field PRIVATE TBB::tbb)
 
 # cli_mpi: the MPI job of `mpirun voxelize|render` (cli/mpi_session.h) and how a tool
-# starts under mpirun (cli/mpi_start.h); without MPI the session is the stub whose
+# starts under mpirun (cli/mpi_start.h) and runs a sequence's frames on the ranks
+# (cli/mpi_frames.h); without MPI the session is the stub whose
 # constructor says "built without MPI support".
 if(FIELDVOL_HAVE_MPI)
   add_library(cli_mpi STATIC src/mpi_session.cpp)
@@ -14,7 +15,7 @@ if(FIELDVOL_HAVE_MPI)
 else()
   add_library(cli_mpi STATIC src/mpi_session_none.cpp)
 endif()
-target_sources(cli_mpi PRIVATE src/mpi_start.cpp)
+target_sources(cli_mpi PRIVATE src/mpi_start.cpp src/mpi_frames.cpp)
 target_include_directories(cli_mpi PUBLIC include)
 find_package(Threads REQUIRED)
 target_link_libraries(cli_mpi PUBLIC Threads::Threads CLI11::CLI11 PRIVATE cliutil)

@@ -14,6 +14,7 @@
 #include "cli/cli_args.h"
 #include "cli/frame_runner.h"
 #include "cli/frames.h"
+#include "cli/mpi_frames.h"
 #include "cli/mpi_launch.h"
 #include "cli/mpi_start.h"
 #include "field/file_formats.h"
@@ -393,26 +394,11 @@ int main(int argc, char** argv) {
                  : summary;
     };
     if (mpi) {
-      // Under mpirun the frames are dealt to the ranks dynamically; each renders its
-      // frames whole and writes them (atomically, as always). A failing frame stops its
-      // rank's part of the run; after the deal every rank learns it and exits non-zero
-      // (frames written by then keep their files).
+      // Under mpirun the frames are dealt to the ranks (cli/mpi_frames.h); each renders
+      // its frames whole and writes them (atomically, as always).
       const auto t0 = std::chrono::steady_clock::now();
       const std::vector<long> list = frames.frames();
-      std::string error;
-      {
-        cli::MpiSession::WorkDeal deal(*mpi, long(list.size()));
-        for (long i; (i = deal.next()) >= 0;) {
-          if (!error.empty()) continue;
-          const long f = list[size_t(i)];
-          try {
-            std::fputs(renderFrame(f, false).c_str(), stderr);
-          } catch (const std::exception& e) {
-            error = "frame " + std::to_string(f) + ": " + e.what();
-          }
-        }
-      }
-      mpi->step([&] { if (!error.empty()) throw std::runtime_error(error); });
+      cli::runFramesOnRanks(*mpi, list, [&](long f) { std::fputs(renderFrame(f, false).c_str(), stderr); });
       if (!quiet && mpi->root())
         std::fprintf(stderr, "render: %zu frame(s) written by %d MPI rank(s) in %.2f s\n", list.size(),
                      mpi->size(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

@@ -7,10 +7,12 @@
 // cliutil's frame runner (cli/frame_runner.h: several frames at once when cores are free).
 // --brick i/N writes part i of N (voxel/voxelize_parts.h; `vdbtools merge` joins them).
 // Under mpirun (cli/mpi_launch.h) each rank is a part and rank 0 writes the file
-// (voxel/voxelize_distributed.h); errors are printed once, by rank 0.
+// (voxel/voxelize_distributed.h), or with --frames the frames are dealt to the ranks,
+// each writing its own; errors are printed once, by rank 0.
 #include "cli/cli_args.h"
 #include "cli/frame_runner.h"
 #include "cli/frames.h"
+#include "cli/mpi_frames.h"
 #include "cli/mpi_launch.h"
 #include "cli/mpi_start.h"
 #include "field/file_formats.h"
@@ -30,6 +32,8 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
+#include <vector>
 #include <unistd.h>
 
 namespace {
@@ -202,8 +206,7 @@ int main(int argc, char** argv) {
     return fail(e.what());
   }
 
-  if (mpi) {  // one part per rank, merged and written by rank 0
-    if (sequence) return fail("--frames is not supported under mpirun yet");
+  if (mpi && !sequence) {  // one part per rank, merged and written by rank 0
     try {
       const voxel::DistributedStats ds = voxel::runVoxelizeDistributed(
           *mpi,
@@ -285,6 +288,21 @@ int main(int argc, char** argv) {
                   "`param frame = 1` and use it; its params: " +
                   (names.empty() ? std::string("none") : names) + ")");
     }
+    if (mpi) {
+      // Under mpirun the frames are dealt to the ranks (cli/mpi_frames.h); each
+      // voxelises its frames whole and writes them.
+      const std::vector<long> list = frames.frames();
+      cli::runFramesOnRanks(*mpi, list, [&](long f) {
+        field::ParamOverrides ov = overrides;
+        ov["frame"] = std::to_string(f);
+        const field::Scene frameScene = field::loadScene(scenePath, ov);
+        const std::string summary = voxelizeOne(frameScene, settings, cli::framePath(outPath, f), nullptr);
+        if (!quiet) std::cerr << "frame " << f << ": " << summary;
+      });
+      if (!quiet && mpi->root())
+        std::fprintf(stderr, "voxelize: %zu frame(s) written by %d MPI rank(s)\n", list.size(), mpi->size());
+      return 0;
+    }
     voxel::VoxelizeSettings frameSettings = settings;
     frameSettings.options.threads = 0;  // the runner holds the run to --threads
     cli::FrameRunOptions run;
@@ -312,7 +330,7 @@ int main(int argc, char** argv) {
     return cli::printFrameFailure("voxelize", e);
   } catch (const std::exception& e) {
     if (tty && !dynamic_cast<const field::SceneError*>(&e)) std::fprintf(stderr, "\n");
-    return cli::printError("voxelize", e);
+    return speaks ? cli::printError("voxelize", e) : 1;
   }
   return 0;
 }

@@ -2,7 +2,7 @@
 # The tools on MPI ranks: bash mpi.sh BIN_DIR SOURCE_DIR (CTest label `mpi`)
 # `mpirun -np 2 voxelize` writes the file one voxelize run writes
 # (tests/support/vdb_identity.sh), for fig1a (several objects, colour and geometry) and
-# the smoke; `mpirun -np 2 render` the same image bit for bit (direct, with the adaptive
+# the smoke, and the files of a --frames sequence; `mpirun -np 2 render` the same image bit for bit (direct, with the adaptive
 # anti-aliasing and depth, and indirect), and a --frames sequence. A failing rank stops every rank with the
 # message once, a non-zero exit and no output file: an unwritable output and a bad
 # scene (every rank fails) and tests/data/corner_overflow.cvg (only rank 1 fails).
@@ -40,6 +40,12 @@ for case in "fig1a.cvg --res 96" "smoke.cvg --res 80"; do
     { fail "mpirun voxelize $case"; cat "$TMP/mpi.out"; }
   same_vdb "voxelize $case on 2 ranks" "$TMP/one.vdb" "$TMP/two.vdb"
 done
+
+# voxelize --frames: the frames dealt to the ranks, each the file one process writes.
+"$BIN/voxelize" "$SRC/tests/data/moving_ball.cvg" --frames 1-3 --res 40 -q -o "$TMP/seq.vdb" || fail "voxelize --frames"
+mpi2 "$BIN/voxelize" "$SRC/tests/data/moving_ball.cvg" --frames 1-3 --res 40 -q -o "$TMP/mseq.vdb" >"$TMP/mpi.out" 2>&1 ||
+  { fail "mpirun voxelize --frames"; cat "$TMP/mpi.out"; }
+for f in 1 2 3; do same_vdb "voxelize --frames on 2 ranks, frame $f" "$TMP/seq_000$f.vdb" "$TMP/mseq_000$f.vdb"; done
 
 # render: 1 process against 2 ranks, the same bytes.
 "$BIN/voxelize" "$SCENES/fig1a.cvg" --res 48 -q -o "$TMP/grid.vdb" || fail "voxelize for render"
