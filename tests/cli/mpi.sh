@@ -29,6 +29,12 @@ if [ -z "$MPIEXEC" ] || [ ! -x "$MPIEXEC" ]; then
   exit 77
 fi
 mpi2() { "$MPIEXEC" -np 2 --allow-run-as-root --oversubscribe "$@"; }
+# A sanitizer build (FIELDVOL_SANITIZE): OpenMPI's own allocations outlive MPI_Finalize,
+# so LeakSanitizer is off here (tests/cli/bricks.sh checks the parts' code for leaks).
+if ldd "$BIN/voxelize" 2>/dev/null | grep -q libasan; then
+  echo "NOTICE: sanitizer build: leak detection off under mpirun (OpenMPI's allocations)"
+  export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+fi
 
 # voxelize: 1 process against 2 ranks.
 for case in "fig1a.cvg --res 96" "smoke.cvg --res 80"; do
