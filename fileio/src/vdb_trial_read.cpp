@@ -32,9 +32,30 @@ namespace fileio {
 namespace {
 
 #if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
-constexpr bool kLimitMemory = false;  // ASan reserves terabytes of address space
+constexpr bool kSanitizer = true;  // ASan reserves terabytes of address space: no RLIMIT_AS
 #else
-constexpr bool kLimitMemory = true;
+constexpr bool kSanitizer = false;
+#endif
+
+// What the child has mapped as data now (VmData, bytes), 0 when unknown.
+unsigned long long dataMapped() {
+  unsigned long long kb = 0;
+  if (FILE* f = std::fopen("/proc/self/status", "r")) {
+    char line[256];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "VmData: %llu kB", &kb) == 1) break;
+    std::fclose(f);
+  }
+  return kb * 1024;
+}
+
+#if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
+int gReportFd = -1;  // the child's pipe, for the sanitizer's death callback
+void sanitizerStopped() {
+  static const char kLine[] = "Z\n";
+  if (gReportFd >= 0 && ::write(gReportFd, kLine, sizeof kLine - 1) < 0) {
+  }
+}
 #endif
 
 void writeAll(int fd, const std::string& s) {
@@ -50,9 +71,12 @@ void writeAll(int fd, const std::string& s) {
 }
 
 // The child: lines "G name" before each grid, "E message" on an exception, "M" when out
-// of memory.
+// of memory, "Z" when a sanitizer ended it (its allocator refused the memory limit, or
+// it found a memory error). memLimit bounds the address space; budget is what the read
+// may add to it (sanitizer builds bound the data mappings by it instead).
 [[noreturn]] void child(const std::string& path, int out, unsigned long long memLimit,
-                        double cpuSeconds, const TrialReadOptions& options, int attempt) {
+                        unsigned long long budget, double cpuSeconds,
+                        const TrialReadOptions& options, int attempt) {
   // A crash here must end this process and be seen by the parent as a signal, whatever
   // handlers the process installed (a host application's crash reporter, libFuzzer's,
   // a sanitizer's), and a sanitizer's report must not run the host's death callback
@@ -60,7 +84,8 @@ void writeAll(int fd, const std::string& s) {
   for (int sig : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL, SIGTRAP, SIGXCPU})
     ::signal(sig, SIG_DFL);
 #if defined(__SANITIZE_ADDRESS__) || defined(FIELDVOL_ASAN)
-  __sanitizer_set_death_callback(nullptr);
+  gReportFd = out;
+  __sanitizer_set_death_callback(sanitizerStopped);
 #endif
   int devnull = ::open("/dev/null", O_WRONLY);  // OpenVDB's warnings: the parent prints them
   if (devnull >= 0) {
@@ -72,9 +97,17 @@ void writeAll(int fd, const std::string& s) {
   rlim_t cpu = rlim_t(std::ceil(cpuSeconds));
   rlimit cpuLimit{cpu, cpu + 1};  // SIGXCPU at the soft limit, SIGKILL a second later
   ::setrlimit(RLIMIT_CPU, &cpuLimit);
-  if (kLimitMemory && memLimit > 0) {
+  if (!kSanitizer && memLimit > 0) {
     rlimit rl{memLimit, memLimit};
     ::setrlimit(RLIMIT_AS, &rl);
+  } else if (kSanitizer && budget > 0) {
+    // The sanitizer's heap grows by private mappings, which RLIMIT_DATA counts: without
+    // it a corrupt length had the child allocate 9 GB for a minute (a fuzzer timeout).
+    const unsigned long long now = dataMapped();
+    if (now > 0) {
+      rlimit rd{now + budget, now + budget};
+      ::setrlimit(RLIMIT_DATA, &rd);
+    }
   }
   try {
     if (options.inChild) options.inChild(attempt);
@@ -172,7 +205,7 @@ TrialReadOutcome trialReadVdbFile(const std::string& path, const TrialReadOption
     }
     if (pid == 0) {
       ::close(fds[0]);
-      child(path, fds[1], mapped + memLimit, seconds, options, attempt);
+      child(path, fds[1], mapped + memLimit, memLimit, seconds, options, attempt);
     }
     ::close(fds[1]);
 
@@ -218,7 +251,7 @@ TrialReadOutcome trialReadVdbFile(const std::string& path, const TrialReadOption
   }
 
   std::string grid, message;
-  bool outOfMemory = false;
+  bool outOfMemory = false, sanitizerStop = false;
   size_t at = 0;
   while (at < report.size()) {
     size_t end = report.find('\n', at);
@@ -227,6 +260,7 @@ TrialReadOutcome trialReadVdbFile(const std::string& path, const TrialReadOption
     if (line.rfind("G ", 0) == 0) grid = line.substr(2);
     else if (line.rfind("E ", 0) == 0) message = line.substr(2);
     else if (line == "M") outOfMemory = true;
+    else if (line == "Z") sanitizerStop = true;
     at = end + 1;
   }
   if (!timedOut && WIFEXITED(status) && WEXITSTATUS(status) == 0) {
@@ -243,6 +277,9 @@ TrialReadOutcome trialReadVdbFile(const std::string& path, const TrialReadOption
     why = where + " took longer than " + s + (timedOut ? " s" : " s of CPU time");
   } else if (outOfMemory || (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)) {
     why = where + " needs more than " + gib(memLimit) + " of memory";
+  } else if (sanitizerStop) {
+    why = where + " was stopped by the sanitizer (more than " + gib(memLimit) +
+          " of memory, or a memory error it reports)";
   } else if (WIFSIGNALED(status)) {
     const char* name = sigabbrev_np(WTERMSIG(status));
     why = where + " crashed OpenVDB's reader (SIG" + std::string(name ? name : "?") + ")";

@@ -3,8 +3,10 @@
 // bit in a node mask, a compressed size or a type name can make it crash (SIGSEGV, or
 // SIGABRT from an assertion), loop or allocate without bound, and no exception handler
 // can catch that. The child reads every grid exactly as readVdbFile does (delay-loaded,
-// then every leaf buffer), under a memory limit and a CPU-time limit; the parent reads
-// the file only when the child succeeded, so it runs the same code on the same bytes.
+// then every leaf buffer), under a memory limit (RLIMIT_AS; in sanitizer builds, which
+// reserve terabytes of address space, RLIMIT_DATA over what is mapped at the fork) and a
+// CPU-time limit; the parent reads the file only when the child succeeded, so it runs
+// the same code on the same bytes.
 //
 // The child is forked, not exec'd, so it starts with every lock as the parent's other
 // threads held it at the fork. One held then (the sanitizers' allocator has no fork
@@ -45,7 +47,9 @@ struct TrialReadOutcome {
 // Throws std::runtime_error naming the file, and the grid being read when it failed:
 // "'F': corrupt OpenVDB file: reading grid 'density' crashed OpenVDB's reader
 // (SIGSEGV)", "... took longer than 10 s", "... needs more than 1.0 GiB of memory", or
-// OpenVDB's own exception text after "reading grid 'density': ".
+// OpenVDB's own exception text after "reading grid 'density': ". Sanitizer builds: "...
+// was stopped by the sanitizer (more than 1.0 GiB of memory, or a memory error it
+// reports)" when their allocator refuses the limit.
 TrialReadOutcome trialReadVdbFile(const std::string& path, const TrialReadOptions& options = {});
 
 }  // namespace fileio
