@@ -137,3 +137,20 @@ TEST(TrialRead, ABusyMachineDoesNotMakeAWorkingChildStuckOrLate) {
   EXPECT_LE(o.stuckChildren, 1);  // 0 in a plain build; see AValidFileIsChecked
   std::printf("the working child took %.1f s of wall time for 1.2 s of CPU\n", wall);
 }
+
+// fuzz/regressions/vdb/trial-read-memory-hog.vdb (the long fuzz_vdb run): a mutated
+// Blender smoke file whose corrupt length asks the reader for more memory than the
+// limit. A plain build's child meets RLIMIT_AS; a sanitizer build's had no limit and
+// allocated 9.3 GB for 64 s (a fuzzer timeout) until RLIMIT_DATA bounded it.
+TEST(TrialRead, ACorruptLengthMeetsTheMemoryLimit) {
+  openvdb::initialize();
+  const std::string path = std::string(FIELDVOL_SOURCE_DIR) + "/fuzz/regressions/vdb/trial-read-memory-hog.vdb";
+  try {
+    fileio::trialReadVdbFile(path);
+    FAIL() << "the file must fail its trial read";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+    EXPECT_NE(what.find("more than 1.0 GiB of memory"), std::string::npos) << what;
+  }
+}
