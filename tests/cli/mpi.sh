@@ -31,7 +31,8 @@ fi
 mpi2() { "$MPIEXEC" -np 2 --allow-run-as-root --oversubscribe "$@"; }
 # A sanitizer build (FIELDVOL_SANITIZE): OpenMPI's own allocations outlive MPI_Finalize,
 # so LeakSanitizer is off here (tests/cli/bricks.sh checks the parts' code for leaks).
-if ldd "$BIN/voxelize" 2>/dev/null | grep -q libasan; then
+# gcc links ASan's runtime as a library, clang into the executable.
+if ldd "$BIN/voxelize" 2>/dev/null | grep -q libasan || grep -q -a __asan_init "$BIN/voxelize"; then
   echo "NOTICE: sanitizer build: leak detection off under mpirun (OpenMPI's allocations)"
   export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 fi
