@@ -2,7 +2,8 @@
 // without CPU (as one stuck on a lock held at the fork does) is killed and tried again,
 // and after every attempt is stuck the file is read without the trial rather than
 // refused; a child that spins is stopped by its CPU-time limit with the file named; a
-// child kept busy by a loaded machine is neither.
+// child kept busy by a loaded machine is neither; a corrupt length meets the memory
+// limit, in sanitizer builds too (a regression seed of the fuzzer).
 #include "fileio/vdb_trial_read.h"
 
 #include <openvdb/openvdb.h>
