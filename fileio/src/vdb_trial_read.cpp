@@ -167,13 +167,9 @@ std::string gib(unsigned long long b) {
 TrialReadOutcome trialReadVdbFile(const std::string& path, const TrialReadOptions& options) {
   TrialReadOutcome outcome;
   struct stat st {};
-  double seconds = options.cpuSeconds;
-  if (seconds <= 0) {
-    seconds = 10;
-    if (::stat(path.c_str(), &st) == 0) seconds += double(st.st_size) / 20e6;  // 20 MB/s at worst
-  } else {
-    ::stat(path.c_str(), &st);
-  }
+  ::stat(path.c_str(), &st);  // st_size stays 0 when it fails
+  const double seconds = options.cpuSeconds > 0 ? options.cpuSeconds
+                                                : 10 + double(st.st_size) / 20e6;  // 20 MB/s at worst
   const double wallSeconds = 10 * seconds;  // the backstop: a child that neither works nor sleeps
   // What a valid file can need: its values expand (compression, half floats, tiles
   // expanded to leaves do not happen on reading), but not by more than ~256x; a corrupt
