@@ -12,6 +12,8 @@
 # by hand wants FUZZ_SEED=0 (libFuzzer picks one).
 set -uo pipefail
 target=$1 bin=$2 src=$3 work=$4 seconds=$5
+# Absolute paths: the fuzzer runs in WORK_DIR.
+bin=$(realpath -m "$bin") src=$(realpath -m "$src") work=$(realpath -m "$work")
 exe="$bin/fuzz_$target"
 [ -x "$exe" ] || { echo "run-fuzzer: $exe not built"; exit 1; }
 rm -rf "$work" && mkdir -p "$work/seeds" "$work/corpus" || exit 1
