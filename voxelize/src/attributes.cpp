@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <functional>
+#include <optional>
 
 namespace voxel {
 
@@ -24,9 +25,23 @@ struct AttrLeafItem {
   LeafMask mask;
 };
 
+// The voxels of the leaf at `o` that hold matter (density > 0) among `support`'s.
+LeafMask matterIn(const openvdb::tree::ValueAccessor<const FloatTree>& d, const Coord& o,
+                  const LeafMask& support) {
+  if (const FloatLeaf* leaf = d.probeConstLeaf(o)) {
+    LeafMask m;
+    const float* v = leaf->buffer().data();
+    for (auto on = support.beginOn(); on; ++on)
+      if (v[on.pos()] > 0.f) m.setOn(on.pos());
+    return m;
+  }
+  return d.getValue(o) > 0.f ? support : LeafMask();  // a tile of matter, or none
+}
+
 template <class TreeT>
 AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, const Geometry& geo,
-                                 double tol, NanTracker& nans, const Options& opt) {
+                                 double tol, NanTracker& nans, const Options& opt,
+                                 const FloatTree* matterOnly) {
   using V = typename TreeT::ValueType;
   using LeafT = typename TreeT::LeafNodeType;
   const size_t K = spec.progs.size();
@@ -175,18 +190,22 @@ AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, con
     uint16_t idx[512];
     uint64_t myEvals = 0, myIntervals = 0;
     // One leaf with the programs of the 16^3 box holding it.
+    std::optional<openvdb::tree::ValueAccessor<const FloatTree>> dacc;
+    if (matterOnly) dacc.emplace(*matterOnly);
     auto leafWork = [&](size_t i, const Progs& progs) {
       const AttrLeafItem& item = items[i];
+      // The voxels evaluated: the support's, or (the apron extrapolated later) its matter.
+      const LeafMask where = matterOnly ? matterIn(*dacc, item.origin, item.mask) : item.mask;
       size_t n = 0;
-      for (auto on = item.mask.beginOn(); on; ++on) {
+      for (auto on = where.beginOn(); on; ++on) {
         Coord c = LeafT::offsetToLocalCoord(on.pos()) + item.origin;
         idx[n] = uint16_t(on.pos());
         xs[n] = float(geo.local(c[0], 0)), ys[n] = float(geo.local(c[1], 1)),
         zs[n] = float(geo.local(c[2], 2));
         ++n;
       }
-      if (n == 0) return;
-      for (size_t k = 0; k < K; ++k) {
+      if (n == 0 && !matterOnly) return;
+      for (size_t k = 0; k < K && n > 0; ++k) {
         float cval = spec.constants[k];
         ProgPtr p = progs[k];
         if (p) {
@@ -210,9 +229,10 @@ AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, con
         if (bad) nans.record(spec.fields[k], bad, be, xs, ys, zs, n);
       }
       LeafT* leaf = new LeafT(item.origin, packValue<V>(background), false);
+      leaf->setValueMask(item.mask);  // the support: its apron holds the background so far
       for (size_t j = 0; j < n; ++j) {
         float c[3] = {out[0][j], K > 1 ? out[1][j] : 0.f, K > 2 ? out[2][j] : 0.f};
-        leaf->setValueOn(idx[j], packValue<V>(c));
+        leaf->setValueOnly(idx[j], packValue<V>(c));
       }
       leaves[i] = leaf;
     };
@@ -242,13 +262,13 @@ AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, con
 
 AttrResult<FloatTree> buildFloatAttribute(const AttrSpec& spec, const MaskTree& mask,
                                           const Geometry& geo, double tol, NanTracker& nans,
-                                          const Options& opt) {
-  return buildAttribute<FloatTree>(spec, mask, geo, tol, nans, opt);
+                                          const Options& opt, const FloatTree* matterOnly) {
+  return buildAttribute<FloatTree>(spec, mask, geo, tol, nans, opt, matterOnly);
 }
 AttrResult<Vec3Tree> buildColorAttribute(const AttrSpec& spec, const MaskTree& mask,
                                          const Geometry& geo, double tol, NanTracker& nans,
-                                         const Options& opt) {
-  return buildAttribute<Vec3Tree>(spec, mask, geo, tol, nans, opt);
+                                         const Options& opt, const FloatTree* matterOnly) {
+  return buildAttribute<Vec3Tree>(spec, mask, geo, tol, nans, opt, matterOnly);
 }
 
 }  // namespace voxel

@@ -5,7 +5,10 @@
 // octree of the boxes that hold leaves, aligned to the VDB tree (above the blocks
 // serially from each 4096^3 root box down to 128, then per block in parallel: 64, 32,
 // 16 and each leaf), each box from its parent's program; constant
-// leaves need no samples, other leaves are evaluated at their active voxels only.
+// leaves need no samples, other leaves are evaluated at their active voxels only. With
+// `matterOnly` (the density, for a grid whose apron is extrapolated afterwards,
+// attribute_apron.h), only at those that hold matter (density > 0): the apron voxels are
+// active and hold the background until the extrapolation sets them.
 #pragma once
 #include "field_plan.h"
 #include "lattice.h"
@@ -31,9 +34,9 @@ struct AttrResult {
 // A float attribute (one component) or the colour (three).
 AttrResult<FloatTree> buildFloatAttribute(const AttrSpec& spec, const MaskTree& mask,
                                           const Geometry& geo, double tol, NanTracker& nans,
-                                          const Options& opt);
+                                          const Options& opt, const FloatTree* matterOnly = nullptr);
 AttrResult<Vec3Tree> buildColorAttribute(const AttrSpec& spec, const MaskTree& mask,
                                          const Geometry& geo, double tol, NanTracker& nans,
-                                         const Options& opt);
+                                         const Options& opt, const FloatTree* matterOnly = nullptr);
 
 }  // namespace voxel

@@ -61,7 +61,8 @@ AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Pt
       const bool extrapolate = fileio::apronExtrapolated(p.name);
       const bool apronHere = extrapolate && !part.active();  // a part's: at the merge
       if (p.kind == Plan::Color) {
-        auto r = buildColorAttribute(p.spec, *support, geo, opt.tileTolerance, nans, opt);
+        auto r = buildColorAttribute(p.spec, *support, geo, opt.tileTolerance, nans, opt,
+                                     extrapolate ? density.get() : nullptr);
         if (apronHere) extrapolateApron(*r.tree, *density);
         auto g = openvdb::Vec3SGrid::create(r.tree);
         g->setVectorType(openvdb::VEC_INVARIANT);
@@ -70,7 +71,8 @@ AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Pt
         out.intervals += r.intervals;
         grid = g;
       } else {
-        auto r = buildFloatAttribute(p.spec, *support, geo, opt.tileTolerance, nans, opt);
+        auto r = buildFloatAttribute(p.spec, *support, geo, opt.tileTolerance, nans, opt,
+                                     extrapolate ? density.get() : nullptr);
         if (apronHere) extrapolateApron(*r.tree, *density);
         auto g = openvdb::FloatGrid::create(r.tree);
         gs.type = "float";

@@ -31,7 +31,8 @@
 //     by 64^3 block, the programs are shortened top-down over the boxes holding leaves
 //     (each box from its parent's: from the 4096^3 root boxes down to 128^3, then
 //     blocks, 32^3, 16^3, leaves), constant leaves need no
-//     samples, and other leaves are evaluated at their active voxels only.
+//     samples, and other leaves are evaluated at their active voxels only (the colour
+//     and every attribute but the geometry: at those in matter only).
 //     Then the apron (the support's voxels outside matter) of the colour and of every
 //     attribute but the geometry is set to the density-weighted mean of its neighbours
 //     in matter (attribute_apron.h), in parallel over the leaves, tiles over the apron
