@@ -1,5 +1,6 @@
-// Evaluators against the scalar reference: batch values, interval enclosures (with
-// tape shortening) and forward-mode gradients, on hand-picked and random expressions.
+// Evaluators against the scalar reference: batch values (the same bits for any batch
+// size), interval enclosures (with tape shortening) and forward-mode gradients, on
+// hand-picked and random expressions.
 #include "field/batch_eval.h"
 #include "field/dag.h"
 #include "field/dense_volume.h"
@@ -11,8 +12,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 #include <random>
 
 using namespace field;
@@ -205,6 +208,33 @@ TEST(Batch, NoNaNLeaks) {
   EXPECT_EQ(replaced, 2u);
   EXPECT_EQ(out[0], 0.f);       // NaN -> 0
   EXPECT_EQ(out[1], FLT_MAX);   // inf -> FLT_MAX
+}
+
+TEST(Batch, APointsValueDoesNotDependOnTheBatch) {
+  // The same points evaluated whole and in short, odd batches: the same bits. (A short
+  // block used to run through the kernels' scalar remainders, which round differently
+  // from the vector bodies where FMA contracts a product and a sum: 1 ulp in 0.1% of
+  // length(p) - r on an AVX-512 machine.)
+  for (uint32_t seed = 0; seed < 40; ++seed) {
+    Dag d;
+    RandomExpr gen(d, seed);
+    NodeId root = d.sub(sphereField(d, 0.1, -0.2, 0.3, 0.7), gen.gen(4));
+    Program prog = Program::compile(d, root);
+    Tape tape = Tape::compile(prog);
+    BatchEvaluator be(tape);
+    Points pts(2048, seed);
+    std::vector<float> whole(2048), parts(2048);
+    be.eval(pts.x.data(), pts.y.data(), pts.z.data(), whole.data(), whole.size());
+    for (size_t i = 0, k = 1; i < 2048; k = k % 37 + 1) {
+      const size_t m = std::min<size_t>(k, 2048 - i);
+      be.eval(pts.x.data() + i, pts.y.data() + i, pts.z.data() + i, parts.data() + i, m);
+      i += m;
+    }
+    size_t differ = 0;
+    for (size_t i = 0; i < whole.size(); ++i)
+      differ += std::memcmp(&whole[i], &parts[i], sizeof(float)) != 0;
+    EXPECT_EQ(differ, 0u) << "seed " << seed;
+  }
 }
 
 TEST(Batch, RandomExpressionsMatchReference) {

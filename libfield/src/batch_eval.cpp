@@ -1,6 +1,7 @@
 #include "field/batch_eval.h"
 #include "field/noise.h"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -230,7 +231,20 @@ size_t BatchEvaluator::evalBlock(const float* x, const float* y, const float* z,
   R[1] = const_cast<float*>(y);
   R[2] = const_cast<float*>(z);
   for (uint16_t k = 0; k < t.numVars(); ++k) R[3 + k] = const_cast<float*>(vars[k] + offset);
-  runTape(t, R, n);
+  size_t run = n;
+  if (n % kPad != 0) {
+    // The inputs copied and padded with their last point (n <= kLanes here).
+    run = (n + kPad - 1) / kPad * kPad;
+    const size_t inputs = 3 + t.numVars();
+    if (padded_.size() < inputs * kLanes) padded_.assign(inputs * kLanes, 0.f);
+    for (size_t r = 0; r < inputs; ++r) {
+      float* p = padded_.data() + r * kLanes;
+      std::memcpy(p, R[r], n * sizeof(float));
+      std::fill(p + n, p + run, R[r][n - 1]);
+      R[r] = p;
+    }
+  }
+  runTape(t, R, run);
   std::memcpy(out, R[t.outputRegister()], n * sizeof(float));
   return sanitize(out, n);
 }

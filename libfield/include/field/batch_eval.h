@@ -12,12 +12,17 @@ namespace field {
 class BatchEvaluator {
  public:
   static constexpr size_t kLanes = 256;
+  static constexpr size_t kPad = 16;  // the widest vector (AVX-512: 16 floats)
 
   explicit BatchEvaluator(const Tape& tape);
   // Evaluate another tape from now on (the register file grows when it needs more).
   void bind(const Tape& tape);
 
-  // Evaluates n points (any n; processed kLanes at a time) into out[0..n).
+  // Evaluates n points (any n; processed kLanes at a time) into out[0..n). A point's
+  // value does not depend on n or on where in the batch it is: a block of fewer than
+  // kLanes points is padded to a multiple of kPad, so every point goes through the
+  // kernels' vector bodies (a loop's scalar remainder may round differently: fused
+  // multiply-adds, another instruction set).
   // Non-finite results are replaced (NaN -> 0, +-inf -> +-FLT_MAX); returns how many.
   size_t eval(const float* x, const float* y, const float* z, float* out, size_t n);
   // The same for a tape with extra inputs (Op::Var): vars[k][0..n) is input k, for
@@ -33,6 +38,7 @@ class BatchEvaluator {
   const Tape* tape_;
   std::vector<float> storage_;
   std::vector<float*> regs_;
+  std::vector<float> padded_;  // a short block's inputs, padded (3 + vars) x kLanes
 };
 
 // Replace non-finite values in place (NaN -> 0, +-inf -> +-FLT_MAX); returns the count.
