@@ -1,6 +1,7 @@
 // The interval bisection on live fields (render/src/sample_schedule.h) and the adaptive
 // anti-aliasing (render_image.cpp) against truth: a shell thinner than the step lying
-// between two lattice points, a smooth field against a fine quadrature, and an image of
+// between two lattice points, a smooth field against a fine quadrature, an opaque slab's
+// corner clipped by grazing rays against its exact transmittance, and an image of
 // hard edges against a brute-force reference of 256 stratified samples per pixel
 // (RMSE <= E, 99th percentile <= 4 E), the same for any thread count.
 #include "render/camera.h"
@@ -52,6 +53,40 @@ render { sampling_distance = 0.01  bounds = (-1, -1, -1, 1, 1, 1) }
   std::printf("smooth blob: optical depth %.6f (reference %.6f), %llu samples\n", got, ref,
               (unsigned long long)n);
   EXPECT_NEAR(got, ref, 1e-3 * ref);
+}
+
+TEST(Intervals, AnOpaqueSlabsCornerClippedAtGrazingIncidenceIsFound) {
+  // smoke.cvg's floor seen at its far edge: an opaque slab (opacity 1, the largest
+  // optical depth, -ln 1e-6 per Delta) whose top face a grazing ray enters and whose end
+  // face z = -1 it leaves after a chord of Delta/8 .. Delta/2. The bisection's pieces
+  // next to the chord straddle one face each, so both are undecided; accepting them at
+  // their midpoints as "loose" bounds (right for noise) misses the chord, an error of up
+  // to 0.8 in 1 - T. Every chord is at least two of the finest pieces (Delta/16).
+  auto sc = testsupport::scene(R"(
+object ground { opacity = abs(y) <= 0.03 && z >= -1 ? 1 : 0 }
+render { sampling_distance = 0.01  bounds = (-1.5, -1.5, -1.5, 1.5, 1.5, 1.5) }
+)");
+  LiveSource src(sc);
+  const double delta = 0.01, tauMax = -std::log(1e-6), slope = 0.05;
+  const dvec3 dir = normalize(dvec3(0, -slope, -1));
+  double worst = 0, worstChord = 0;
+  int n = 0;
+  for (int i = 0; i < 400; ++i) {
+    const double along = delta * (0.125 + 0.375 * i / 399.0);  // z distance to the end face
+    const dvec3 entry(0.01 * (i % 7), 0.03, -1 + along);
+    const double chord = along * std::sqrt(1 + slope * slope);
+    // Rays starting at different offsets: the chord falls anywhere in the lattice pieces.
+    const dvec3 a = entry - dir * (0.3 + 0.0013 * i), b = entry + dir * 0.3;
+    const double got = std::exp(-adaptiveOpticalDepth(src, a, b, delta, 1.0 / 255, true));
+    const double exact = std::exp(-tauMax * chord / delta);
+    if (std::fabs(got - exact) > worst) worst = std::fabs(got - exact), worstChord = chord;
+    ++n;
+  }
+  std::printf("grazing slab corner: %d rays, largest transmittance error %.3f (chord %.5f)\n", n,
+              worst, worstChord);
+  // A chord of Delta/8 is two finest pieces; each sample stands for Delta/16, so the
+  // transmittance is right to within one such sample's absorption on either end.
+  EXPECT_LT(worst, 0.3) << "chord " << worstChord;
 }
 
 namespace {

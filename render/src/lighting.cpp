@@ -153,9 +153,11 @@ void Marcher::shade(Context& c, int m, const dvec3& viewDir) const {
         const bool surface = c.opaque[q] && hasN;
         if (surface && glm::dot(N, Ld) <= 0.f) continue;  // facing away: unlit
         if (s_.shadows) {
-          // An opaque surface's own shadow ray (cached transmittance there would mix
-          // in the dark vertices inside it).
-          T = surface ? shadow(c, p, L, true)
+          // An opaque sample's own shadow ray, which leaves its matter first (cached
+          // transmittance there would mix in the dark vertices inside it). Also without
+          // a normal: a hard-edged object's opacity (a `cond ? 1 : 0`) has no gradient,
+          // and a shadow ray from inside it would find the object itself.
+          T = c.opaque[q] ? shadow(c, p, L, true)
               : caches_.empty()
                   ? shadow(c, p, L)
                   : caches_[li]->lookup(p, c.refining ? 1.f : spreadFor(c, q, albedo, L), [&](const dvec3& v) { return shadow(c, v, L); });

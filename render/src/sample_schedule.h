@@ -303,7 +303,9 @@ class SampleSchedule {
   // bisected on, down to maxDepth_: the half away from the feature shrinks, the half
   // holding it does not. When neither half shrinks, two levels down, the bounds are
   // loose rather than localising anything (noise: fBm's interval is nearly its whole
-  // range over any box), and both halves are accepted.
+  // range over any box), and both halves are accepted, provided neither leaves more than
+  // kLooseTau of optical depth unsettled (else two faces of a hard surface, one in each
+  // half, would pass for noise).
   struct Bound {
     bool known;
     float lo, hi;
@@ -320,8 +322,16 @@ class SampleSchedule {
   bool fine(const Bound& B, double len, float parentWidth) const {
     if (!B.known) return false;
     const float width = B.hi - B.lo;
+    // (An unbounded width, opacity 1's, never shrank: inf <= 0.6 * inf would accept it.)
     return B.lo == B.hi || double(width) * len * invDelta_ <= tolTau_ ||
-           width <= kSmooth * parentWidth;
+           (std::isfinite(width) && width <= kSmooth * parentWidth);
+  }
+  // Whether a piece's bounds leave at most kLooseTau of optical depth unsettled: only
+  // then may loose bounds accept it. A hard surface's are as loose as noise's, but
+  // settle up to the largest optical depth there is: a midpoint there can miss an opaque
+  // chord (a slab's corner clipped at grazing incidence) whole.
+  bool smallUncertainty(const Bound& B, double len) const {
+    return B.known && double(B.hi - B.lo) * len * invDelta_ <= kLooseTau;
   }
   void accept(double a, double b) {
     pend_[np_++] = {0.5 * (a + b), float((b - a) * invDelta_), seq_++};
@@ -342,7 +352,8 @@ class SampleSchedule {
     const Bound H[2] = {boundOf(a, m), boundOf(m, b)};
     bool ok[2];
     for (int i = 0; i < 2; ++i) ok[i] = emptyBound(H[i]) || fine(H[i], half, w);
-    const bool loose = depth >= 1 && !ok[0] && !ok[1];
+    const bool loose = depth >= 1 && !ok[0] && !ok[1] && smallUncertainty(H[0], half) &&
+                       smallUncertainty(H[1], half);
     for (int i = 0; i < 2; ++i) {
       const double ha = i ? m : a, hb = i ? b : m;
       if (emptyBound(H[i])) seq_ += 2;
@@ -358,6 +369,7 @@ class SampleSchedule {
   };
   static constexpr int kMaxDepth = 4;  // pieces down to H / 16
   static constexpr float kSmooth = 0.6f;  // bounds of a half at most this of the whole
+  static constexpr double kLooseTau = 0.25;  // loose bounds accepted up to this optical depth
   static constexpr double kMaxParts = 32;
 
   SpanWalker* walker_ = nullptr;

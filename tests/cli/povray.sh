@@ -7,12 +7,14 @@
 # (camera, checker texture, shadow) and a close-up of the sphere. Skips (77) when
 # povray is absent. See data/peers/povray/README.md.
 #
-# Measured (160x120, no antialiasing): glass full 0.0061, close-up 0.0031; opaque full
-# 0.0042, close-up 0.0040 (checker-edge and silhouette pixels, in the glass also edges
-# of the refracted checkerboard, where a pixel centre falls within a ray step of an
-# edge; the rest agrees to 1e-4). One such pixel more adds about 0.0015 to these RMSEs.
-# Tolerances: glass 0.010 (ior 1.45 or 1.55 instead of 1.5 gives 0.041 / 0.144 at
-# least, ior 1.3 0.073, ior 1 -- no refraction -- 0.090), opaque 0.008 (a 0.5 degree
+# Measured (160x120, no antialiasing): glass full 0.00006, close-up 0.00011; opaque full
+# 0.00008, close-up 0.0026 (a few silhouette pixels; the rest agrees to 1e-4). Before
+# the interval bisection resolved a surface's edge to a 16th of the step (the shell
+# below that): 0.0061, 0.0031, 0.0042 and 0.0040, from checker-edge and silhouette
+# pixels whose centre fell within a ray step of an edge. One such pixel more adds
+# about 0.0015 to these RMSEs.
+# Tolerances: glass 0.003 (ior 1.45 or 1.55 instead of 1.5 gives 0.041 / 0.144 at
+# least, ior 1.3 0.073, ior 1 -- no refraction -- 0.090), opaque 0.005 (a 0.5 degree
 # fov change gives 0.10, the camera moved by 0.01 gives 0.035, shadows off 0.048,
 # POV-Ray's assumed_gamma 2.2 gives 0.18, and in the close-up ambient 0.12 instead of
 # 0.1 gives 0.0125).
@@ -20,8 +22,8 @@
 set -u
 BIN=$1
 SRC=$2
-TOL_GLASS=0.010
-TOL_OPAQUE=0.008
+TOL_GLASS=0.003
+TOL_OPAQUE=0.005
 RES=160x120
 if ! command -v povray >/dev/null 2>&1; then
   echo "povray not installed: skipped (scripts/install-deps.sh --test installs it)"
