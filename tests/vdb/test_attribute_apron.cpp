@@ -320,7 +320,7 @@ TEST(AttributeApron, TheRuleHoldsInTilesToo) {
   ASSERT_TRUE(density && color);
   EXPECT_GT(color->tree().activeTileCount(), 0u);
   // Every apron voxel of the colour, in leaves and in tiles, is the mean of its
-  // neighbours in matter weighted by density * 2^-(|dx| + |dy| + |dz|).
+  // neighbours in matter weighted by density / |offset|^2.
   auto dacc = density->getConstAccessor();
   auto cacc = color->getConstAccessor();
   uint64_t apron = 0, inTiles = 0, wrong = 0;
@@ -339,7 +339,7 @@ TEST(AttributeApron, TheRuleHoldsInTilesToo) {
             const openvdb::Coord q = c.offsetBy(dx, dy, dz);
             const int n = (dx != 0) + (dy != 0) + (dz != 0);
             if (n == 0 || !(dacc.getValue(q) > 0.f)) continue;
-            const double w = dacc.getValue(q) * std::pow(0.5, n);  // 1/2, 1/4, 1/8
+            const double w = dacc.getValue(q) / double(n);
             for (int k = 0; k < 3; ++k) sum[k] += w * cacc.getValue(q)[k];
             W += w;
           }

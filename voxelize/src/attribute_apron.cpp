@@ -5,7 +5,6 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <algorithm>
 #include <vector>
 
 namespace voxel {
@@ -85,49 +84,30 @@ void gather(const openvdb::tree::ValueAccessor<const TreeT>& acc, const Coord& o
       }
 }
 
-// A value's components as floats (1 for a float, 3 for a Vec3s, contiguous).
-template <class V> constexpr int kComponents = 1;
-template <> constexpr int kComponents<openvdb::Vec3s> = 3;
-inline float* components(float& v) { return &v; }
-inline float* components(openvdb::Vec3s& v) { return v.asPointer(); }
-inline const float* components(const float& v) { return &v; }
-inline const float* components(const openvdb::Vec3s& v) { return v.asPointer(); }
-
-// The weight of a neighbour at offset (dx, dy, dz) is kSide^(|dx| + |dy| + |dz|): 1/2,
-// 1/4, 1/8 for face, edge and corner neighbours. A product of one weight per axis, so the
-// 26-neighbour sums of a leaf are three passes of the 1-D filter (kSide, 1, kSide) over
-// its padded box (the centre's own term is 0: an apron voxel has no matter).
-constexpr double kSide = 0.5;
-
-// The 26-neighbour sums of channel `in` (10^3, padded index) at the leaf's 8^3 voxels
-// (out: leaf offset, x slowest), through two 10x10x8 and 10x8x8 temporaries.
-inline void neighbourSums(const double* in, double* out, double* t1, double* t2) {
-  // z: in (x, y, z) 10^3 -> t1 (x, y, z') 10 x 10 x 8, index (x * 10 + y) * 8 + z'.
-  for (int l = 0; l < 100; ++l)
-    for (int z = 1; z <= 8; ++z) {
-      const double* a = in + l * kPad;
-      t1[l * 8 + z - 1] = a[z] + kSide * (a[z - 1] + a[z + 1]);
-    }
-  // y: t1 -> t2 (x, y', z') 10 x 8 x 8, index (x * 8 + y') * 8 + z'.
-  for (int x = 0; x < kPad; ++x)
-    for (int y = 1; y <= 8; ++y)
-      for (int z = 0; z < 8; ++z) {
-        const double* a = t1 + x * 80 + z;
-        t2[(x * 8 + y - 1) * 8 + z] = a[y * 8] + kSide * (a[(y - 1) * 8] + a[(y + 1) * 8]);
-      }
-  // x: t2 -> out (x', y', z') 8^3, the leaf's offset (x' << 6 | y' << 3 | z').
-  for (int x = 1; x <= 8; ++x)
-    for (int yz = 0; yz < 64; ++yz) {
-      const double* a = t2 + yz;
-      out[(x - 1) * 64 + yz] = a[x * 64] + kSide * (a[(x - 1) * 64] + a[(x + 1) * 64]);
-    }
-}
+// Accumulation in double, one value type at a time.
+struct Sum1 {
+  double s = 0;
+  void add(float v, double w) { s += w * v; }
+  float mean(double W) const { return float(s / W); }
+};
+struct Sum3 {
+  double s[3] = {0, 0, 0};
+  void add(const openvdb::Vec3s& v, double w) {
+    for (int k = 0; k < 3; ++k) s[k] += w * v[k];
+  }
+  openvdb::Vec3s mean(double W) const {
+    return openvdb::Vec3s(float(s[0] / W), float(s[1] / W), float(s[2] / W));
+  }
+};
+template <class V> struct SumOf;
+template <> struct SumOf<float> { using type = Sum1; };
+template <> struct SumOf<openvdb::Vec3s> { using type = Sum3; };
 
 template <class TreeT>
 uint64_t extrapolate(TreeT& attr, const FloatTree& density) {
   using LeafT = typename TreeT::LeafNodeType;
   using V = typename TreeT::ValueType;
-  constexpr int kC = kComponents<V>;
+  using Sum = typename SumOf<V>::type;
 
   // Tiles over anything but matter become leaves (serial: it changes the tree).
   std::vector<Coord> split;
@@ -148,39 +128,37 @@ uint64_t extrapolate(TreeT& attr, const FloatTree& density) {
   leaves.reserve(attr.leafCount());
   attr.getNodes(leaves);
   std::vector<uint64_t> written(leaves.size(), 0);
+  // 1 / |offset|^2 for 1, 2, 3 non-zero offsets (face, edge, corner neighbours).
+  constexpr double kInvDist2[4] = {0.0, 1.0, 1.0 / 2, 1.0 / 3};
   tbb::parallel_for(tbb::blocked_range<size_t>(0, leaves.size(), 16),
                     [&](const tbb::blocked_range<size_t>& rg) {
     DensityAccessor d(density);
     openvdb::tree::ValueAccessor<const TreeT> a(attr);  // reads matter voxels only
-    constexpr int kBox = kPad * kPad * kPad;
-    float dp[kBox];
-    V ap[kBox];
-    double ch[kC + 1][kBox];          // density (matter only, else 0), then density * value
-    double sums[kC + 1][512];         // their 26-neighbour sums at the leaf's voxels
-    double t1[kPad * kPad * 8], t2[kPad * 8 * 8];
+    float dp[kPad * kPad * kPad];
+    V ap[kPad * kPad * kPad];
     for (size_t i = rg.begin(); i != rg.end(); ++i) {
       LeafT& leaf = *leaves[i];
       if (allMatter(d, leaf.origin(), 1)) continue;
       gather(d, leaf.origin(), dp);
-      std::fill(ap, ap + kBox, openvdb::zeroVal<V>());
       gather(a, leaf.origin(), ap, dp);
-      for (int q = 0; q < kBox; ++q) {
-        const double w = dp[q] > 0.f ? double(dp[q]) : 0.0;
-        const float* v = components(ap[q]);
-        ch[0][q] = w;
-        for (int k = 0; k < kC; ++k) ch[k + 1][q] = w * double(v[k]);
-      }
-      for (int k = 0; k <= kC; ++k) neighbourSums(ch[k], sums[k], t1, t2);
       for (auto on = leaf.cbeginValueOn(); on; ++on) {
         const openvdb::Index pos = on.pos();
-        if (dp[padIndex(int(pos >> 6), int((pos >> 3) & 7), int(pos & 7))] > 0.f)
-          continue;  // matter: the object's own value
-        const double W = sums[0][pos];
+        const int x = int(pos >> 6), y = int((pos >> 3) & 7), z = int(pos & 7);
+        if (dp[padIndex(x, y, z)] > 0.f) continue;  // matter: the object's own value
+        Sum sum;
+        double W = 0;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz) {
+              const int n = (dx != 0) + (dy != 0) + (dz != 0);
+              const int q = padIndex(x + dx, y + dy, z + dz);
+              if (n == 0 || !(dp[q] > 0.f)) continue;
+              const double w = double(dp[q]) * kInvDist2[n];
+              sum.add(ap[q], w);
+              W += w;
+            }
         if (W > 0) {
-          V mean;
-          float* m = components(mean);
-          for (int k = 0; k < kC; ++k) m[k] = float(sums[k + 1][pos] / W);
-          leaf.setValueOnly(pos, mean);
+          leaf.setValueOnly(pos, sum.mean(W));
           ++written[i];
         }
       }

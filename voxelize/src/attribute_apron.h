@@ -6,10 +6,8 @@
 // whatever CVG gives outside every object (on a union's tie, the first operand's
 // attribute), so a plain trilinear client would show a fringe of another object's
 // colour at every boundary. Each apron voxel instead gets the mean of its 26 neighbours
-// that hold matter (density > 0), weighted by density * 2^-(|dx| + |dy| + |dz|) (1/2,
-// 1/4, 1/8 for face, edge and corner neighbours: one factor per axis, so a leaf's sums
-// are three passes of a 1-D filter over its padded box), so it continues the matter
-// beside it, mostly the densest and nearest. Matter voxels (any density > 0,
+// that hold matter (density > 0), weighted by density / |offset|^2, so it continues the
+// matter beside it, mostly the densest and nearest. Matter voxels (any density > 0,
 // however low) keep their values: they are the object's own field, and they are all our
 // renderer's density-weighted interpolation reads.
 //
