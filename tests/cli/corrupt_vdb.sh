@@ -19,9 +19,12 @@ mkdir -p "$TMP/tmpdir"
 export TMPDIR="$TMP/tmpdir"
 fails=0
 fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-# 2 s per run; 10 s for a sanitizer build (ASan's start-up and checks cost several times)
+# 2 s per run; 10 s for a sanitizer build (ASan's start-up and checks cost several times;
+# gcc links libasan, clang links ASan into the executable)
 LIMIT_MS=2000
-if ldd "$BIN/vdbtools" 2>/dev/null | grep -q libasan; then LIMIT_MS=10000; fi
+if ldd "$BIN/vdbtools" 2>/dev/null | grep -q libasan || grep -q -a __asan_init "$BIN/vdbtools"; then
+  LIMIT_MS=10000
+fi
 
 "$BIN/voxelize" -q "$SRC/data/scenes/fig1a.cvg" -o "$TMP/fig1a.vdb" --res 24 || fail "voxelize fig1a"
 "$BIN/voxelize" -q "$SRC/data/scenes/smoke.cvg" -o "$TMP/smoke_half.vdb" --res 20 --half || fail "voxelize smoke --half"
