@@ -1,10 +1,11 @@
 // trialReadVdbFile (vdb_trial_read.h): fork, read in the child under limits, report
-// through a pipe; the parent watches the child's CPU time in /proc to tell a child stuck
-// on a lock from the fork (tried again) from one at work.
+// through a pipe; the parent watches the child's CPU time (and its own children) in /proc
+// to tell a child stuck on a lock from the fork (tried again) from one at work.
 #include "fileio/vdb_trial_read.h"
 
 #include <openvdb/openvdb.h>
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -156,6 +157,30 @@ bool childCpu(pid_t pid, char& state, unsigned long long& ticks) {
   return true;
 }
 
+// Whether the child has children of its own (any of its threads'): one waiting for them
+// is at work, not stuck. A sanitizer that found an error forks llvm-symbolizer for its
+// report and waits for it, asleep, for a second or more on a busy machine (seen: all 3
+// children taken for stuck, and the corrupt file then read in this process).
+bool hasChildren(pid_t pid) {
+  char dir[64];
+  std::snprintf(dir, sizeof dir, "/proc/%d/task", int(pid));
+  DIR* d = ::opendir(dir);
+  if (!d) return false;
+  bool any = false;
+  while (dirent* e = ::readdir(d)) {
+    if (e->d_name[0] == '.') continue;
+    std::string name = std::string(dir) + "/" + e->d_name + "/children";
+    if (FILE* f = std::fopen(name.c_str(), "r")) {
+      int c = std::fgetc(f);
+      std::fclose(f);
+      if (c != EOF && c != ' ' && c != '\n') any = true;
+    }
+    if (any) break;
+  }
+  ::closedir(d);
+  return any;
+}
+
 std::string gib(unsigned long long b) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f GiB", double(b) / double(1ull << 30));
@@ -220,7 +245,8 @@ TrialReadOutcome trialReadVdbFile(const std::string& path, const TrialReadOption
       }
       char state = 0;
       unsigned long long ticks = 0;
-      if (!childCpu(pid, state, ticks) || state != 'S' || ticks != lastTicks) lastProgress = now;
+      if (!childCpu(pid, state, ticks) || state != 'S' || ticks != lastTicks || hasChildren(pid))
+        lastProgress = now;
       lastTicks = ticks;
       if (now - lastProgress > std::chrono::duration<double>(options.stuckSeconds)) {
         stuck = true;

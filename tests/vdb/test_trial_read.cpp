@@ -1,7 +1,8 @@
 // The trial read's watch over its child (fileio/vdb_trial_read.h): a child that sleeps
 // without CPU (as one stuck on a lock held at the fork does) is killed and tried again,
-// and after every attempt is stuck the file is read without the trial rather than
-// refused; a child that spins is stopped by its CPU-time limit with the file named; a
+// but not one waiting for a child of its own (a sanitizer's symbolizer), and after
+// every attempt is stuck the file is read without the trial rather than refused; a
+// child that spins is stopped by its CPU-time limit with the file named; a
 // child kept busy by a loaded machine is neither; a corrupt length meets the memory
 // limit, in sanitizer builds too (a regression seed of the fuzzer).
 #include "fileio/vdb_trial_read.h"
@@ -22,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace {
@@ -95,6 +97,28 @@ TEST(TrialRead, OnlyStuckChildrenMeanTheFileIsReadWithoutTheTrial) {
   EXPECT_NO_THROW(o = fileio::trialReadVdbFile(smallFile(), opt)) << "a stuck child says nothing about the file";
   EXPECT_FALSE(o.checked);
   EXPECT_EQ(o.stuckChildren, 3);
+}
+
+TEST(TrialRead, AChildWaitingForItsOwnChildIsNotStuck) {
+  // What a sanitizer's report does: fork llvm-symbolizer and wait for it, asleep, longer
+  // than stuckSeconds on a busy machine. Taken for stuck, every attempt was, and the
+  // corrupt file was read in the calling process (the sanitizer then reported there).
+  fileio::TrialReadOptions opt;
+  opt.cpuSeconds = 2;
+  opt.stuckSeconds = 0.3;
+  opt.inChild = [](int) {
+    pid_t p = ::fork();
+    if (p == 0) {
+      ::usleep(1200 * 1000);  // four times stuckSeconds, asleep
+      ::_exit(0);
+    }
+    int status = 0;
+    if (p > 0) ::waitpid(p, &status, 0);
+  };
+  fileio::TrialReadOutcome o;
+  EXPECT_NO_THROW(o = fileio::trialReadVdbFile(smallFile(), opt));
+  EXPECT_TRUE(o.checked);
+  EXPECT_EQ(o.stuckChildren, 0);
 }
 
 TEST(TrialRead, ASpinningChildIsStoppedByItsCpuLimit) {
