@@ -1,9 +1,10 @@
 // The interval bisection on live fields (render/src/sample_schedule.h) and the adaptive
 // anti-aliasing (render_image.cpp) against truth: a shell thinner than the step lying
 // between two lattice points, a smooth field against a fine quadrature, an opaque slab's
-// corner clipped by grazing rays against its exact transmittance, and an image of
-// hard edges against a brute-force reference of 256 stratified samples per pixel
-// (RMSE <= E, 99th percentile <= 4 E), the same for any thread count.
+// corner clipped by grazing rays against its exact transmittance, an opaque striped
+// floor shaded where each ray enters it, and an image of hard edges against a
+// brute-force reference of 256 stratified samples per pixel (RMSE <= E, 99th
+// percentile <= 4 E), the same for any thread count.
 #include "render/camera.h"
 #include "render/integrator.h"
 #include "render/live_source.h"
@@ -87,6 +88,47 @@ render { sampling_distance = 0.01  bounds = (-1.5, -1.5, -1.5, 1.5, 1.5, 1.5) }
   // A chord of Delta/8 is two finest pieces; each sample stands for Delta/16, so the
   // transmittance is right to within one such sample's absorption on either end.
   EXPECT_LT(worst, 0.3) << "chord " << worstChord;
+}
+
+TEST(Intervals, AnOpaqueSurfaceIsShadedWhereTheRayEntersIt) {
+  // smoke.cvg's checker floor, seen obliquely: an opaque slab (opacity 1) finely striped
+  // across the rays' direction. An opaque sample stands for a piece of ray of up to a
+  // step behind the face; shaded at the sample, a pixel near a stripe's edge takes the
+  // colour from across the edge. Flat shading: a pixel's red is the red where it is
+  // shaded, so it must be the red where its ray meets the face y = 0.03 (exact here).
+  auto sc = testsupport::scene(R"(
+object ground { opacity = abs(y) <= 0.03 && abs(x) < 0.9 && abs(z) < 0.9 ? 1 : 0
+  red = mod(floor(200 * z), 2)  green = 0.5  blue = 0.5 }
+camera { eye = (0, 1.2, 2.2)  look_at = (0, 0, 0)  up = (0, 1, 0)  fov = 50 }
+render { sampling_distance = 0.01  bounds = (-1, -1, -1, 1, 1, 1) }
+)");
+  LiveSource src(sc);
+  const int W = 96, H = 96;
+  const Camera cam = cameraFromScene(sc, W, H);
+  for (Stepping stepping : {Stepping::Adaptive, Stepping::Fixed}) {
+    IntegratorSettings s = testsupport::flatSettings(W, H, 0.01);
+    s.stepping = stepping;
+    const fileio::Image img = renderImage(src, cam, s);
+    int floorPixels = 0, wrong = 0;
+    for (int py = 0; py < H; ++py)
+      for (int px = 0; px < W; ++px) {
+        const Ray r = cam.ray(px + 0.5, py + 0.5);
+        if (!(r.dir.y < 0)) continue;
+        const double t = (0.03 - r.origin.y) / r.dir.y;
+        const dvec3 hit = r.origin + t * r.dir;
+        if (!(std::abs(hit.x) < 0.89 && std::abs(hit.z) < 0.89)) continue;  // the top face
+        const double zs = 200 * hit.z;
+        if (std::abs(zs - std::round(zs)) < 4e-3) continue;  // within 2e-5 of an edge
+        const double red = std::fmod(std::floor(zs), 2.0) == 0 ? 0.0 : 1.0;
+        const float* p = &img.rgba[4 * (size_t(py) * W + px)];
+        ++floorPixels;
+        if (std::abs(p[0] - red) > 0.25 || std::abs(p[3] - 1.f) > 0.01f) ++wrong;
+      }
+    std::printf("%s: %d of %d floor pixels shaded across a stripe's edge\n",
+                stepping == Stepping::Fixed ? "fixed lattice" : "bisection", wrong, floorPixels);
+    EXPECT_GT(floorPixels, 1000);
+    EXPECT_EQ(wrong, 0);
+  }
 }
 
 namespace {

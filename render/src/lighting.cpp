@@ -111,6 +111,24 @@ dvec3 Marcher::boundary(Context& c, FieldSampler& S, dvec3 in, dvec3 out, const 
   return in;
 }
 
+dvec3 Marcher::surfaceEntry(Context& c, FieldSampler& S, dvec3 before, dvec3 at) const {
+  const double len = glm::length(at - before);
+  // to step / 1024, at most 10 halvings (a piece of the bisection: fewer)
+  int n = 0;
+  for (double l = len; l > step_ / 1024 && n < 10; l *= 0.5) ++n;
+  float x, y, z, tau;
+  for (int k = 0; k < n; ++k) {
+    const dvec3 mid = 0.5 * (before + at);
+    x = float(mid.x - origin_.x);
+    y = float(mid.y - origin_.y);
+    z = float(mid.z - origin_.z);
+    S.opticalDepth(&x, &y, &z, &tau, 1);
+    ++c.n.opacity;
+    (std::isinf(tau) ? at : before) = mid;
+  }
+  return at;
+}
+
 // The largest spread of the 8 cached transmittances around sample q that may be
 // interpolated: the spread, at most, is what interpolation can get wrong, and the pixel
 // pays it times the sample's weight and its colour per unit of light (diffuse albedo

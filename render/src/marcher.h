@@ -142,6 +142,14 @@ class Marcher {
   // up to a step behind the surface (which offsets the refracted view systematically).
   dvec3 boundary(Context& c, FieldSampler& S, dvec3 in, dvec3 out, const dvec3& dir,
                  dvec3& N) const;
+  // Where a ray enters opaque matter (optical depth infinite: opacity 1 in the field,
+  // a hard surface such as `cond ? 1 : 0`) between `before` (not opaque) and `at`
+  // (opaque): bisection on tau to the step / 1024. Returns the first point found in the
+  // opaque matter. An opaque sample is shaded there, not at its piece's midpoint: the
+  // sample lies up to a piece behind the surface, which at grazing incidence
+  // moves the shaded point across a texture's edge (smoke's checker floor), and the
+  // offset differs between schedules and steps.
+  dvec3 surfaceEntry(Context& c, FieldSampler& S, dvec3 before, dvec3 at) const;
   // Shade the samples listed in c.idx[0..m) (their attributes already in the block
   // arrays at the same list positions); writes RGB into r/g/b.
   void shade(Context& c, int m, const dvec3& viewDir) const;

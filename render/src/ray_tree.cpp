@@ -130,6 +130,10 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
   };
   bool restart = false;
   dvec3 nextO(0), nextDir(0);
+  // The last sample seen (listed or not): where an opaque sample's surface is searched.
+  double lastT = 0;
+  int lastSeqSeen = INT_MIN;
+  bool lastHard = false;
   // The ray leaves refracting matter (found at a gap or at the ray's end).
   auto exitEvent = [&]() -> bool {
     if (!(inside && refract && level < maxDepth_ && prevHasN && prevRefr > 0.f &&
@@ -172,6 +176,18 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
       float Tsim = T;
       for (int i = 0; i < m && Tsim > Tend; ++i) {
         float a = alphaOf(c.op[i], c.rat[i]);
+        // Opaque in the field itself (tau infinite) after a sample that was not, or
+        // after empty space: shaded where the ray enters it (surfaceEntry). After empty
+        // space the search starts at the piece's start (bisection: what lies before it
+        // was empty), or at the lattice point before (fixed: the walker skipped it).
+        const bool hard = std::isinf(c.op[i]);
+        const bool entersHard = hard && !(c.seq[i] == lastSeqSeen + 1 && lastHard);
+        const double tBefore = c.seq[i] == lastSeqSeen + 1
+                                   ? lastT
+                                   : c.t[i] - (intervals() ? 0.5 : 1.0) * double(c.rat[i]) * delta_;
+        lastT = c.t[i];
+        lastSeqSeen = c.seq[i];
+        lastHard = hard;
         if (skipUntil > -INFINITY) {
           if (a > 0.f && c.t[i] < skipUntil && c.seq[i] == lastSkipped + 1) {
             lastSkipped = c.seq[i];
@@ -180,6 +196,13 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
           skipUntil = -INFINITY;
         }
         if (a <= 0.f) continue;
+        if (entersHard) {
+          const dvec3 at = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);
+          const dvec3 q = surfaceEntry(c, *S, at - (c.t[i] - tBefore) * ray.dir, at);
+          c.x[i] = float(q.x - origin_.x);
+          c.y[i] = float(q.y - origin_.y);
+          c.z[i] = float(q.z - origin_.z);
+        }
         c.eyeW[cnt] = pathW * Tsim * a;
         Tsim *= 1.f - a;
         c.w[cnt] = a;
@@ -281,6 +304,7 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
     if (adaptive()) tNear += 0.5 * step_;
     beginSamples(sched, walker, sampler(), ray, tNear + step_, tNear, tFar, true, step_, ratio_);
     prevSeq = -1;
+    lastSeqSeen = INT_MIN;
     batch = 8;
   }
   out[0] = C[0];
