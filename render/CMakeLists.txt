@@ -8,6 +8,7 @@ add_library(renderlib STATIC
   src/occupancy.cpp
   src/integrator.cpp
   src/lighting.cpp
+  src/shading_refinement.cpp
   src/ray_tree.cpp
   src/modes.cpp
   src/render_image.cpp

@@ -2,7 +2,8 @@
 // anti-aliasing (render_image.cpp) against truth: a shell thinner than the step lying
 // between two lattice points, a smooth field against a fine quadrature, an opaque slab's
 // corner clipped by grazing rays against its exact transmittance, an opaque striped
-// floor shaded where each ray enters it, and an image of hard edges against a
+// floor shaded where each ray enters it, a colour varying along a piece the opacity
+// test accepts against a fine lattice, and an image of hard edges against a
 // brute-force reference of 256 stratified samples per pixel (RMSE <= E, 99th
 // percentile <= 4 E), the same for any thread count.
 #include "render/camera.h"
@@ -129,6 +130,41 @@ render { sampling_distance = 0.01  bounds = (-1, -1, -1, 1, 1, 1) }
     EXPECT_GT(floorPixels, 1000);
     EXPECT_EQ(wrong, 0);
   }
+}
+
+TEST(Intervals, ColourVaryingAlongAnAcceptedPieceIsRefined) {
+  // A slab of constant opacity: its bounds are exact, so the opacity test accepts whole
+  // pieces of the step, one midpoint each. Its colour turns over twice a step along the
+  // rays, which one point per piece cannot integrate; the shading's error estimate
+  // (shading_refinement.cpp) halves those pieces until the colour is within the budget.
+  // Flat shading, against the fixed lattice at 1/64 of the step.
+  auto sc = testsupport::scene(R"(
+object slab { opacity = abs(z) < 0.05 && abs(x) < 0.5 && abs(y) < 0.5 ? 0.3 : 0
+  red = 0.5 + 0.5 * sin(600 * z + 6 * x)  green = 0.5 + 0.5 * cos(600 * z - 4 * y)  blue = 0.5 }
+camera { eye = (0.2, 0.1, 2)  look_at = (0, 0, 0)  up = (0, 1, 0)  fov = 25 }
+render { sampling_distance = 0.01  bounds = (-0.6, -0.6, -0.6, 0.6, 0.6, 0.6) }
+)");
+  LiveSource src(sc);
+  const int W = 24, H = 24;
+  const Camera cam = cameraFromScene(sc, W, H);
+  IntegratorSettings rs = testsupport::flatSettings(W, H, 0.01 / 64);
+  rs.stepping = Stepping::Fixed;
+  const fileio::Image ref = renderImage(src, cam, rs);
+  IntegratorSettings s = testsupport::flatSettings(W, H, 0);
+  const fileio::Image img = renderImage(src, cam, s);
+  double sum = 0, worst = 0;
+  int n = 0;
+  for (size_t i = 0; i < img.rgba.size(); i += 4)
+    for (int k = 0; k < 3; ++k) {
+      const double d = double(img.rgba[i + k]) - ref.rgba[i + k];
+      sum += d * d;
+      worst = std::max(worst, std::abs(d));
+      ++n;
+    }
+  const double rmse = std::sqrt(sum / n);
+  std::printf("colour along accepted pieces: RMSE %.5f, max %.5f (E = %.5f)\n", rmse, worst, 1.0 / 255);
+  EXPECT_LE(rmse, 1.0 / 255);
+  EXPECT_LE(worst, 4.0 / 255);
 }
 
 namespace {

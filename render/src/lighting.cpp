@@ -144,9 +144,9 @@ float Marcher::spreadFor(const Context& c, int q, const vec3& albedo, const Ligh
   return perT > 0.f ? std::min(cacheSpread_, cacheBudget_ / perT) : cacheSpread_;
 }
 
-void Marcher::shade(Context& c, int m, const dvec3& viewDir) const {
+void Marcher::shade(Context& c, int m, const dvec3& viewDir, int first) const {
   if (!s_.shading && !s_.npr) return;
-  for (int q = 0; q < m; ++q) {
+  for (int q = first; q < first + m; ++q) {
     int i = c.idx[q];
     dvec3 p = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);  // world
     vec3 albedo(c.r[q], c.g[q], c.b[q]);

@@ -3,7 +3,8 @@
 // samples, and the Marcher class whose members are defined one concern per file:
 // integrator.cpp (set-up from the settings), sample_schedule.h (where a ray is sampled:
 // the cell walk, interval bisection, the fixed lattice), lighting.cpp (shading, shadow
-// rays, the boundary search), ray_tree.cpp (dvr as a ray tree of reflection and refraction),
+// rays, the boundary search), shading_refinement.cpp (the shading's error along a
+// piece), ray_tree.cpp (dvr as a ray tree of reflection and refraction),
 // modes.cpp (dvr with a tuple transfer function, mip, iso) and render_image.cpp (the
 // pixel loop over tiles and threads).
 #pragma once
@@ -24,6 +25,8 @@ namespace render {
 namespace detail {
 
 constexpr int K = 64;  // samples evaluated per batch along a ray
+// Per-sample arrays hold two more: scratch slots at K, K + 1 (shading_refinement.cpp).
+constexpr int KS = K + 2;
 constexpr double kShellSkip = 8;  // steps: the longest mirror shell a reflected ray skips
 constexpr int kSurfaceExit = 8;   // steps: the deepest an opaque sample's own surface is left
 constexpr int kSurfaceBisections = 10;  // adaptive: where a shadow ray leaves opaque matter, to step / 1024
@@ -63,23 +66,23 @@ struct Context {
   // Secondary rays of the ray tree: one walker per recursion level, made on demand.
   std::vector<std::unique_ptr<SpanWalker>> nested;
   std::function<std::unique_ptr<SpanWalker>()> makeWalker;
-  float x[K], y[K], z[K], t[K], op[K], w[K];
+  float x[KS], y[KS], z[KS], t[KS], op[KS], w[KS];
   // Per listed sample: its weight in the pixel (the ray's path weight x the
   // transmittance up to it x its alpha), which bounds what an error in its cached light
   // transmittance costs the pixel (lighting.cpp); npr: all the ray has left (it may
   // raise any opacity to 1); 0 where not known (iso: the spread alone decides).
-  float eyeW[K];
-  float rat[K];  // per sample: the length it stands for / Delta (sample_schedule.h)
-  int seq[K];    // per sample: consecutive exactly where the pieces adjoin
-  float r[K], g[K], b[K], ka[K], kd[K], ks[K], shin[K], gx[K], gy[K], gz[K];
-  float refl[K], refr[K], ior[K], recv[K];
+  float eyeW[KS];
+  float rat[KS];  // per sample: the length it stands for / Delta (sample_schedule.h)
+  int seq[KS];    // per sample: consecutive exactly where the pieces adjoin
+  float r[KS], g[KS], b[KS], ka[KS], kd[KS], ks[KS], shin[KS], gx[KS], gy[KS], gz[KS];
+  float refl[KS], refr[KS], ior[KS], recv[KS];
   float sx[K], sy[K], sz[K], sop[K], st[K], srat[K];
   int sseq[K];
-  int idx[K];
+  int idx[KS];
   // Listed samples that are opaque (alpha 1: a hard surface, such as a level set's
   // inside): lit from where their shadow ray leaves the matter they lie in.
-  bool opaque[K];
-  float lum[K];  // the illumination L at shaded samples (render/npr.h)
+  bool opaque[KS];
+  float lum[KS];  // the illumination L at shaded samples (render/npr.h)
   std::unique_ptr<field::BatchEvaluator> npr[4];  // opacity, red, green, blue
   Counters n;
   // Rendering the extra samples of adaptive anti-aliasing: the light cache interpolates
@@ -87,8 +90,14 @@ struct Context {
   // the extra samples resolve geometry within the pixel and are averaged).
   bool refining = false;
   ShadingBlock block() {
-    std::fill(recv, recv + K, 1.f);  // sources without receives_shadows leave it
+    std::fill(recv, recv + KS, 1.f);  // sources without receives_shadows leave it
     return {r, g, b, ka, kd, ks, shin, gx, gy, gz, refl, refr, ior, recv};
+  }
+  // The block from list position `at` on (shading_refinement.cpp's scratch slots).
+  ShadingBlock block(int at) {
+    std::fill(recv + at, recv + KS, 1.f);
+    return {r + at, g + at, b + at, ka + at, kd + at, ks + at, shin + at, gx + at, gy + at,
+            gz + at, refl + at, refr + at, ior + at, recv + at};
   }
   SpanWalker* walker(int nest) {
     if (nest == 0) return walk.get();
@@ -150,9 +159,21 @@ class Marcher {
   // moves the shaded point across a texture's edge (smoke's checker floor), and the
   // offset differs between schedules and steps.
   dvec3 surfaceEntry(Context& c, FieldSampler& S, dvec3 before, dvec3 at) const;
-  // Shade the samples listed in c.idx[0..m) (their attributes already in the block
-  // arrays at the same list positions); writes RGB into r/g/b.
-  void shade(Context& c, int m, const dvec3& viewDir) const;
+  // Shade the samples listed in c.idx[first..first + m) (their attributes already in
+  // the block arrays at the same list positions); writes RGB into r/g/b.
+  void shade(Context& c, int m, const dvec3& viewDir, int first = 0) const;
+
+  // shading_refinement.cpp
+  // The shading's error along the pieces the opacity test accepted (interval bisection):
+  // a listed sample q stands for its piece with one shaded point, its midpoint. Where
+  // what it gives the pixel could be off by more than the tolerance (one point against
+  // the two halves' midpoints, composited), the piece is halved, down to the finest
+  // piece, and q's colour becomes the pieces' composite (its alpha stays). Samples that
+  // are opaque keep their point, and so do those that reflect or refract when `events`
+  // (the ray tree may spawn rays here). `pathT`: the weight in the pixel of what reaches
+  // the sample (the path weight times the transmittance before it).
+  void refineShading(Context& c, FieldSampler& S, const Ray& ray, int q, float pathT,
+                     bool events) const;
   float spreadFor(const Context& c, int q, const vec3& albedo, const LightDesc& L) const;
 
   // ray_tree.cpp

@@ -221,6 +221,9 @@ void Marcher::trace(Context& c, Ray ray, double tNear, double tFar, float jitter
       S->shading(px, py, pz, cnt, blk);
       c.n.shading += cnt;
       shade(c, cnt, ray.dir);
+      if (intervals())  // the shading's error along each piece (shading_refinement.cpp)
+        for (int q = 0; q < cnt; ++q)
+          if (c.w[q] > 0.f) refineShading(c, *S, ray, q, c.eyeW[q] / c.w[q], level < maxDepth_);
     }
     for (int q = 0; q < cnt && T > Tend; ++q) {
       const int i = c.idx[q];

@@ -1,0 +1,90 @@
+// The shading's error along a piece of ray (marcher.h, Marcher::refineShading). The
+// interval bisection (sample_schedule.h) bounds the opacity's error only: a piece it
+// accepts is one sample at its midpoint, and the colour there (albedo, normal, light)
+// stands for the whole piece. Where the colour varies along the piece (bump-mapped
+// normals, CT data, a texture), that one point is a quadrature with no error estimate.
+// Here it gets one, as an embedded pair of rules: the midpoint's colour against the
+// composite of the two halves' midpoints. Their difference, times what the piece gives
+// the pixel, is the estimate; within the budget (half the tolerance), the halves'
+// composite is kept (the better rule), else each half is refined with half the budget,
+// down to the bisection's finest piece. Only the colour changes: the sample's alpha is
+// the opacity test's, so fields that only shade (a bump map) leave the alpha alone.
+#include "marcher.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace render {
+namespace detail {
+
+namespace {
+
+struct Piece {
+  vec3 P;   // premultiplied colour: what the piece gives per unit of light reaching it
+  float A;  // alpha
+};
+
+}  // namespace
+
+void Marcher::refineShading(Context& c, FieldSampler& S, const Ray& ray, int q, float pathT,
+                            bool events) const {
+  const int i = c.idx[q];
+  const float a0 = c.w[q];
+  if (!(a0 > 0.f) || !(a0 < 1.f) || c.opaque[q]) return;
+  if (events && (c.refl[q] > 0.f || c.refr[q] > 0.f)) return;
+  const float budget = float(s_.tolerance) / 2;
+  const double finest = step_ / 16;  // the bisection's finest piece (kMaxDepth levels)
+  const double len = double(c.rat[i]) * delta_;
+  const dvec3 dir = ray.dir;
+  auto put = [&](int slot, const dvec3& p) {
+    c.x[slot] = float(p.x - origin_.x);
+    c.y[slot] = float(p.y - origin_.y);
+    c.z[slot] = float(p.z - origin_.z);
+    c.idx[slot] = slot;
+  };
+  // The piece of length `len` centred at `mid`, whose one-point rule gave (col, a);
+  // `reach`: the weight in the pixel of what reaches the piece.
+  auto refine = [&](auto&& self, const dvec3& mid, double len, const vec3& col, float a,
+                    float reach, float budget) -> Piece {
+    const Piece one{a * col, a};
+    // All the piece gives the pixel is within the budget: so is any error of its colour
+    // (taken as at most 1 per channel). Or it is the finest piece.
+    if (!(len > 1.5 * finest) || !(reach * a > budget)) return one;
+    const dvec3 m1 = mid - 0.25 * len * dir, m2 = mid + 0.25 * len * dir;
+    put(K, m1);
+    put(K + 1, m2);
+    S.opticalDepth(c.x + K, c.y + K, c.z + K, c.op + K, 2);
+    const float ratio = float(0.5 * len / delta_);
+    const float a1 = alphaOf(c.op[K], ratio), a2 = alphaOf(c.op[K + 1], ratio);
+    ShadingBlock blk = c.block(K);
+    S.shading(c.x + K, c.y + K, c.z + K, 2, blk);
+    c.n.opacity += 2;
+    c.n.shading += 2;
+    for (int k = 0; k < 2; ++k) {
+      const float ak = k == 0 ? a1 : a2;
+      c.opaque[K + k] = !(ak < 1.f);
+      c.eyeW[K + k] = reach * (k == 0 ? a1 : (1.f - a1) * a2);
+    }
+    shade(c, 2, dir, K);
+    const vec3 c1(c.r[K], c.g[K], c.b[K]), c2(c.r[K + 1], c.g[K + 1], c.b[K + 1]);
+    const Piece two{a1 * c1 + (1.f - a1) * a2 * c2, 1.f - (1.f - a1) * (1.f - a2)};
+    // (colours compared at the one-point alpha: the alpha is not this test's)
+    const vec3 d = (two.A > 0.f ? two.P / two.A : vec3(0)) - col;
+    const float err = reach * a * std::max({std::fabs(d.r), std::fabs(d.g), std::fabs(d.b)});
+    if (err <= budget) return two;
+    const Piece f = self(self, m1, 0.5 * len, c1, a1, reach, 0.5f * budget);
+    const Piece b = self(self, m2, 0.5 * len, c2, a2, reach * (1.f - f.A), 0.5f * budget);
+    return {f.P + (1.f - f.A) * b.P, 1.f - (1.f - f.A) * (1.f - b.A)};
+  };
+  const dvec3 mid = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);
+  const Piece p = refine(refine, mid, len, vec3(c.r[q], c.g[q], c.b[q]), a0, pathT, budget);
+  // The colour only: the alpha stays the opacity test's (within its own tolerance), so
+  // what the shading fields (a bump map's geometry, say) change is the colour alone.
+  if (!(p.A > 0.f)) return;
+  c.r[q] = p.P.r / p.A;
+  c.g[q] = p.P.g / p.A;
+  c.b[q] = p.P.b / p.A;
+}
+
+}  // namespace detail
+}  // namespace render
