@@ -9,6 +9,7 @@
 #include "render/camera.h"
 #include "render/integrator.h"
 #include "render/live_source.h"
+#include "render/npr.h"
 #include "support/render_settings.h"
 
 #include <gtest/gtest.h>
@@ -137,34 +138,49 @@ TEST(Intervals, ColourVaryingAlongAnAcceptedPieceIsRefined) {
   // pieces of the step, one midpoint each. Its colour turns over twice a step along the
   // rays, which one point per piece cannot integrate; the shading's error estimate
   // (shading_refinement.cpp) halves those pieces until the colour is within the budget.
-  // Flat shading, against the fixed lattice at 1/64 of the step.
-  auto sc = testsupport::scene(R"(
+  // Flat shading (dvr), and an npr block that thresholds the colour (npr's own loop),
+  // each against the fixed lattice at 1/64 of the step.
+  const std::string slab = R"(
 object slab { opacity = abs(z) < 0.05 && abs(x) < 0.5 && abs(y) < 0.5 ? 0.3 : 0
   red = 0.5 + 0.5 * sin(600 * z + 6 * x)  green = 0.5 + 0.5 * cos(600 * z - 4 * y)  blue = 0.5 }
 camera { eye = (0.2, 0.1, 2)  look_at = (0, 0, 0)  up = (0, 1, 0)  fov = 25 }
 render { sampling_distance = 0.01  bounds = (-0.6, -0.6, -0.6, 0.6, 0.6, 0.6) }
-)");
-  LiveSource src(sc);
-  const int W = 24, H = 24;
-  const Camera cam = cameraFromScene(sc, W, H);
-  IntegratorSettings rs = testsupport::flatSettings(W, H, 0.01 / 64);
-  rs.stepping = Stepping::Fixed;
-  const fileio::Image ref = renderImage(src, cam, rs);
-  IntegratorSettings s = testsupport::flatSettings(W, H, 0);
-  const fileio::Image img = renderImage(src, cam, s);
-  double sum = 0, worst = 0;
-  int n = 0;
-  for (size_t i = 0; i < img.rgba.size(); i += 4)
-    for (int k = 0; k < 3; ++k) {
-      const double d = double(img.rgba[i + k]) - ref.rgba[i + k];
-      sum += d * d;
-      worst = std::max(worst, std::abs(d));
-      ++n;
+)";
+  for (bool npr : {false, true}) {
+    auto sc = testsupport::scene(
+        slab + (npr ? "npr { opacity = O  red = R > 0.5 ? 1 : 0  green = G  blue = B }\n" : ""));
+    LiveSource src(sc);
+    const int W = 24, H = 24;
+    const Camera cam = cameraFromScene(sc, W, H);
+    IntegratorSettings rs = testsupport::flatSettings(W, H, 0.01 / 64);
+    rs.stepping = Stepping::Fixed;
+    IntegratorSettings s = testsupport::flatSettings(W, H, 0);
+    if (npr) rs.npr = s.npr = NprProgram::compile(sc, src.origin());
+    ASSERT_EQ(bool(s.npr), npr);
+    const fileio::Image ref = renderImage(src, cam, rs), img = renderImage(src, cam, s);
+    double sum = 0, worst = 0;
+    int n = 0;
+    for (size_t i = 0; i < img.rgba.size(); i += 4)
+      for (int k = 0; k < 3; ++k) {
+        const double d = double(img.rgba[i + k]) - ref.rgba[i + k];
+        sum += d * d;
+        worst = std::max(worst, std::abs(d));
+        ++n;
+      }
+    const double rmse = std::sqrt(sum / n);
+    std::printf("colour along accepted pieces%s: RMSE %.5f, max %.5f (E = %.5f)\n",
+                npr ? " (npr)" : "", rmse, worst, 1.0 / 255);
+    if (!npr) {
+      EXPECT_LE(rmse, 1.0 / 255);  // 0.1506 with one point per piece
+      EXPECT_LE(worst, 4.0 / 255);
+    } else {
+      // A thresholded colour is a step function along the ray: each of its ~20
+      // crossings leaves up to a finest piece's share (step/16) unresolved, and the
+      // embedded rule's three points can agree across a crossing by chance. Measured:
+      // 0.176 with one point per piece, 0.0098 refined: within 4 E, not E.
+      EXPECT_LE(rmse, 4.0 / 255);
     }
-  const double rmse = std::sqrt(sum / n);
-  std::printf("colour along accepted pieces: RMSE %.5f, max %.5f (E = %.5f)\n", rmse, worst, 1.0 / 255);
-  EXPECT_LE(rmse, 1.0 / 255);
-  EXPECT_LE(worst, 4.0 / 255);
+  }
 }
 
 namespace {

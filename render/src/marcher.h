@@ -164,6 +164,15 @@ class Marcher {
   void shade(Context& c, int m, const dvec3& viewDir, int first = 0) const;
 
   // shading_refinement.cpp
+  // What the two points in the scratch slots K, K + 1 give (their positions set): their
+  // colours and their alphas for pieces of `ratio` (length / Delta); `reach`: the weight
+  // in the pixel of what reaches the piece they halve.
+  using PairShader =
+      std::function<void(Context& c, float ratio, float reach, vec3* col, float* alpha)>;
+  // The colour of the piece of length `len` centred at `mid` whose one point gave
+  // (col, a), refined as refineShading says; `reach`: as above; `pair` evaluates halves.
+  vec3 refinedColour(Context& c, const Ray& ray, const dvec3& mid, double len, const vec3& col,
+                     float a, float reach, const PairShader& pair) const;
   // The shading's error along the pieces the opacity test accepted (interval bisection):
   // a listed sample q stands for its piece with one shaded point, its midpoint. Where
   // what it gives the pixel could be off by more than the tolerance (one point against

@@ -1,6 +1,7 @@
 // The ray marcher's other modes (marcher.h): dvr with the scene's tuple transfer
-// function (npr, render/npr.h), maximum intensity projection, and multiple
-// semi-transparent iso-surfaces.
+// function (npr, render/npr.h; its colour refined along each piece as dvr's is,
+// shading_refinement.cpp), maximum intensity projection, and multiple semi-transparent
+// iso-surfaces.
 #include "marcher.h"
 
 #include <algorithm>
@@ -45,10 +46,40 @@ void Marcher::dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, floa
     // vars: L, O, R, G, B (field::NprFunction)
     const float* vars[5] = {c.lum, O, c.r, c.g, c.b};
     for (int k = 0; k < 4; ++k) c.npr[k]->evalWithVars(px, py, pz, vars, res[k], size_t(cnt));
+    // The npr colour's error along a piece (shading_refinement.cpp): npr's pair is
+    // the same chain (optical depth, shading, lights, the tuple transfer function).
+    auto pair = [&](Context& c, float ratio, float reach, vec3* col, float* alpha) {
+      c.sampler->opticalDepth(c.x + K, c.y + K, c.z + K, c.op + K, 2);
+      ShadingBlock pb = c.block(K);
+      c.sampler->shading(c.x + K, c.y + K, c.z + K, 2, pb);
+      c.n.opacity += 2;
+      c.n.shading += 2;
+      float O2[2], res2[4][2];
+      for (int k = 0; k < 2; ++k) {
+        O2[k] = -std::expm1(-c.op[K + k]);
+        c.opaque[K + k] = std::isinf(c.op[K + k]);
+        c.eyeW[K + k] = reach;
+      }
+      shade(c, 2, ray.dir, K);
+      const float* vars2[5] = {c.lum + K, O2, c.r + K, c.g + K, c.b + K};
+      for (int k = 0; k < 4; ++k) c.npr[k]->evalWithVars(c.x + K, c.y + K, c.z + K, vars2, res2[k], 2);
+      for (int k = 0; k < 2; ++k) {
+        const float o = std::min(std::max(res2[0][k], 0.f), 1.f);
+        alpha[k] = o >= 1.f ? 1.f : -std::expm1(std::log1p(-o) * ratio);
+        col[k] = vec3(res2[1][k], res2[2][k], res2[3][k]);
+      }
+    };
     for (int q = 0; q < cnt && A < termAlpha_; ++q) {
       float o = std::min(std::max(res[0][q], 0.f), 1.f);
       float a = o >= 1.f ? 1.f : -std::expm1(std::log1p(-o) * c.rat[c.idx[q]]);
       if (!(a > 0.f)) continue;
+      if (intervals() && a < 1.f && !c.opaque[q]) {
+        const int i = c.idx[q];
+        const vec3 col = refinedColour(c, ray, origin_ + dvec3(c.x[i], c.y[i], c.z[i]),
+                                       double(c.rat[i]) * delta_,
+                                       vec3(res[1][q], res[2][q], res[3][q]), a, 1.f - A, pair);
+        for (int k = 0; k < 3; ++k) res[1 + k][q] = col[k];
+      }
       float w = (1.f - A) * a;
       if (depth == INFINITY && A + w > 0.5f) depth = c.t[c.idx[q]];
       A += w;

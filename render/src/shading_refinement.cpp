@@ -26,15 +26,10 @@ struct Piece {
 
 }  // namespace
 
-void Marcher::refineShading(Context& c, FieldSampler& S, const Ray& ray, int q, float pathT,
-                            bool events) const {
-  const int i = c.idx[q];
-  const float a0 = c.w[q];
-  if (!(a0 > 0.f) || !(a0 < 1.f) || c.opaque[q]) return;
-  if (events && (c.refl[q] > 0.f || c.refr[q] > 0.f)) return;
-  const float budget = float(s_.tolerance) / 2;
+vec3 Marcher::refinedColour(Context& c, const Ray& ray, const dvec3& mid, double len,
+                            const vec3& col, float a, float reach,
+                            const PairShader& pair) const {
   const double finest = step_ / 16;  // the bisection's finest piece (kMaxDepth levels)
-  const double len = double(c.rat[i]) * delta_;
   const dvec3 dir = ray.dir;
   auto put = [&](int slot, const dvec3& p) {
     c.x[slot] = float(p.x - origin_.x);
@@ -53,20 +48,11 @@ void Marcher::refineShading(Context& c, FieldSampler& S, const Ray& ray, int q, 
     const dvec3 m1 = mid - 0.25 * len * dir, m2 = mid + 0.25 * len * dir;
     put(K, m1);
     put(K + 1, m2);
-    S.opticalDepth(c.x + K, c.y + K, c.z + K, c.op + K, 2);
-    const float ratio = float(0.5 * len / delta_);
-    const float a1 = alphaOf(c.op[K], ratio), a2 = alphaOf(c.op[K + 1], ratio);
-    ShadingBlock blk = c.block(K);
-    S.shading(c.x + K, c.y + K, c.z + K, 2, blk);
-    c.n.opacity += 2;
-    c.n.shading += 2;
-    for (int k = 0; k < 2; ++k) {
-      const float ak = k == 0 ? a1 : a2;
-      c.opaque[K + k] = !(ak < 1.f);
-      c.eyeW[K + k] = reach * (k == 0 ? a1 : (1.f - a1) * a2);
-    }
-    shade(c, 2, dir, K);
-    const vec3 c1(c.r[K], c.g[K], c.b[K]), c2(c.r[K + 1], c.g[K + 1], c.b[K + 1]);
+    vec3 cs[2];
+    float as[2];
+    pair(c, float(0.5 * len / delta_), reach, cs, as);
+    const vec3 c1 = cs[0], c2 = cs[1];
+    const float a1 = as[0], a2 = as[1];
     const Piece two{a1 * c1 + (1.f - a1) * a2 * c2, 1.f - (1.f - a1) * (1.f - a2)};
     // (colours compared at the one-point alpha: the alpha is not this test's)
     const vec3 d = (two.A > 0.f ? two.P / two.A : vec3(0)) - col;
@@ -76,14 +62,39 @@ void Marcher::refineShading(Context& c, FieldSampler& S, const Ray& ray, int q, 
     const Piece b = self(self, m2, 0.5 * len, c2, a2, reach * (1.f - f.A), 0.5f * budget);
     return {f.P + (1.f - f.A) * b.P, 1.f - (1.f - f.A) * (1.f - b.A)};
   };
-  const dvec3 mid = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);
-  const Piece p = refine(refine, mid, len, vec3(c.r[q], c.g[q], c.b[q]), a0, pathT, budget);
+  const Piece p = refine(refine, mid, len, col, a, reach, float(s_.tolerance) / 2);
   // The colour only: the alpha stays the opacity test's (within its own tolerance), so
   // what the shading fields (a bump map's geometry, say) change is the colour alone.
-  if (!(p.A > 0.f)) return;
-  c.r[q] = p.P.r / p.A;
-  c.g[q] = p.P.g / p.A;
-  c.b[q] = p.P.b / p.A;
+  return p.A > 0.f ? p.P / p.A : col;
+}
+
+void Marcher::refineShading(Context& c, FieldSampler& S, const Ray& ray, int q, float pathT,
+                            bool events) const {
+  const int i = c.idx[q];
+  const float a0 = c.w[q];
+  if (!(a0 > 0.f) || !(a0 < 1.f) || c.opaque[q]) return;
+  if (events && (c.refl[q] > 0.f || c.refr[q] > 0.f)) return;
+  // dvr's pair: optical depth, the shading fields and the lights at the two points
+  auto pair = [&](Context& c, float ratio, float reach, vec3* col, float* alpha) {
+    S.opticalDepth(c.x + K, c.y + K, c.z + K, c.op + K, 2);
+    ShadingBlock blk = c.block(K);
+    S.shading(c.x + K, c.y + K, c.z + K, 2, blk);
+    c.n.opacity += 2;
+    c.n.shading += 2;
+    for (int k = 0; k < 2; ++k) alpha[k] = alphaOf(c.op[K + k], ratio);
+    for (int k = 0; k < 2; ++k) {
+      c.opaque[K + k] = !(alpha[k] < 1.f);
+      c.eyeW[K + k] = reach * (k == 0 ? alpha[0] : (1.f - alpha[0]) * alpha[1]);
+    }
+    shade(c, 2, ray.dir, K);
+    for (int k = 0; k < 2; ++k) col[k] = vec3(c.r[K + k], c.g[K + k], c.b[K + k]);
+  };
+  const dvec3 mid = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);
+  const vec3 col = refinedColour(c, ray, mid, double(c.rat[i]) * delta_,
+                                 vec3(c.r[q], c.g[q], c.b[q]), a0, pathT, pair);
+  c.r[q] = col.r;
+  c.g[q] = col.g;
+  c.b[q] = col.b;
 }
 
 }  // namespace detail
