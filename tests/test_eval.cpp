@@ -509,6 +509,27 @@ TEST(RegionPrograms, RegionsEncloseLikeTheWholeProgramAtTheCostOfWhatReachesThem
     std::uniform_real_distribution<float> m(-1.6f, 1.6f);
     ASSERT_NE(rp.at(m(rng), m(rng), m(rng)).tape, nullptr) << i;
   }
+  // at() looks a point's leaf up in a table: the leaf find() reaches by descending (a
+  // point on a cell's face may get the neighbour's, which holds there too: below).
+  for (int i = 0; i < 4000; ++i) {
+    std::uniform_real_distribution<float> m(-1.29f, 1.29f);
+    const float x = m(rng), y = m(rng), z = m(rng);
+    ASSERT_EQ(&rp.at(x, y, z), &rp.find(Box{{x, y, z}, {x, y, z}})) << x << " " << y << " " << z;
+  }
+  {
+    Tape wholeTape = Tape::compile(prog);
+    BatchEvaluator we(wholeTape), re(wholeTape);
+    for (int k = 0; k <= 16; ++k) {  // the faces of the 16^3 cells, and the core's
+      const float f = float(-1.3 + 2.6 * k / 16);
+      for (float g : {-0.77f, 0.1f, 0.93f}) {
+        float x = f, y = g, z = f, vw, vr;
+        we.eval(&x, &y, &z, &vw, 1);
+        re.bind(*rp.at(x, y, z).tape);
+        re.eval(&x, &y, &z, &vr, 1);
+        ASSERT_EQ(vr, vw) << "face point " << f << " " << g;
+      }
+    }
+  }
   EXPECT_LT(rp.meanLeafSize(), 0.25 * double(prog.size()));
   IntervalEvaluator full(prog), part(prog);
   Tape fullTape = Tape::compile(prog);

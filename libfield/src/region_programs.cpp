@@ -1,5 +1,8 @@
 #include "field/region_programs.h"
 
+#include <algorithm>
+#include <utility>
+
 namespace field {
 
 RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth,
@@ -9,6 +12,10 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
     const double e = kLoose * (box.hi[a] - box.lo[a]);
     box_.lo[a] = box.lo[a] - e;
     box_.hi[a] = box.hi[a] + e;
+  }
+  for (int a = 0; a < 3; ++a) {  // the root's core, as find() computed it per call
+    rootSize_[a] = (box_.hi[a] - box_.lo[a]) / (1 + 2 * kLoose);
+    rootLo_[a] = box_.lo[a] + kLoose * rootSize_[a];
   }
   nodes_.push_back({std::make_shared<Region>(program), -1});
   IntervalEvaluator ie(program);
@@ -66,6 +73,35 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
     ++leaves_;
   }
   if (leaves_) meanLeafSize_ /= double(leaves_);
+  // at()'s table: the leaf holding each cell of the deepest level's grid over the core.
+  int deepest = 0;
+  {
+    std::vector<std::pair<int32_t, int>> stack{{0, 0}};
+    while (!stack.empty()) {
+      auto [node, l] = stack.back();
+      stack.pop_back();
+      deepest = std::max(deepest, l);
+      if (nodes_[node].firstChild >= 0)
+        for (int i = 0; i < 8; ++i) stack.push_back({nodes_[node].firstChild + i, l + 1});
+    }
+  }
+  if (deepest > 0) {
+    tableLevel_ = deepest;
+    const int n = 1 << deepest;
+    table_.resize(size_t(n) * n * n);
+    for (int ix = 0; ix < n; ++ix)
+      for (int iy = 0; iy < n; ++iy)
+        for (int iz = 0; iz < n; ++iz) {
+          int32_t node = 0;
+          for (int l = 0; nodes_[node].firstChild >= 0; ++l) {
+            const int shift = deepest - 1 - l;
+            const int child = ((ix >> shift) & 1) | (((iy >> shift) & 1) << 1) | (((iz >> shift) & 1) << 2);
+            node = nodes_[node].firstChild + child;
+          }
+          table_[(size_t(ix) * n + iy) * n + iz] = node;
+        }
+    for (int a = 0; a < 3; ++a) cellInv_[a] = double(n) / rootSize_[a];
+  }
 }
 
 // The core of child i of the loose box `b` (its parent's core halved), widened by kLoose
@@ -88,8 +124,8 @@ const RegionPrograms::Region& RegionPrograms::find(const Box& b) const {
   // Down while the box lies inside the loose box of the child holding its centre.
   double lo[3], size[3], mid[3];  // the node's core
   for (int a = 0; a < 3; ++a) {
-    size[a] = (box_.hi[a] - box_.lo[a]) / (1 + 2 * kLoose);
-    lo[a] = box_.lo[a] + kLoose * size[a];
+    size[a] = rootSize_[a];
+    lo[a] = rootLo_[a];
     mid[a] = 0.5 * (b.lo[a] + b.hi[a]);
   }
   int32_t node = 0;
@@ -116,7 +152,16 @@ const RegionPrograms::Region& RegionPrograms::at(float x, float y, float z) cons
   const double p[3] = {x, y, z};
   for (int a = 0; a < 3; ++a)
     if (!(p[a] >= core_.lo[a] && p[a] <= core_.hi[a])) return *nodes_[0].region;
-  return find(Box{{p[0], p[1], p[2]}, {p[0], p[1], p[2]}});
+  if (table_.empty()) return *nodes_[0].region;  // no level below the root
+  // The cell of the deepest level's grid, then its leaf (a point on a cell's face may
+  // land in either neighbour: both regions' programs hold there, in their loose boxes).
+  const int n = 1 << tableLevel_;
+  int c[3];
+  for (int a = 0; a < 3; ++a) {
+    const int i = int((p[a] - rootLo_[a]) * cellInv_[a]);
+    c[a] = i < 0 ? 0 : (i >= n ? n - 1 : i);
+  }
+  return *nodes_[table_[(size_t(c[0]) * n + c[1]) * n + c[2]]].region;
 }
 
 }  // namespace field

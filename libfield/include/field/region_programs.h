@@ -7,7 +7,8 @@
 // constants over a box hold over every box inside it), at the cost of the operations
 // that reach the region only. A sum of compact kernels costs the kernels near the box;
 // a union of objects the objects there. The leaves (and the root) also have their
-// tapes, for batch evaluation of points.
+// tapes, for batch evaluation of points; a point's leaf is looked up in a table over the
+// deepest level's cells, not found by descending.
 //
 // The octree is loose: each node's program holds over its core (its parent's core
 // halved) widened by kLoose of the core on every side, so a small box across a core's
@@ -52,8 +53,8 @@ class RegionPrograms {
   // The region to evaluate inside `b`: the deepest node holding it (the root, with the
   // whole program, when `b` is not inside the octree's box).
   const Region& find(const Box& b) const;
-  // The same for one point: a leaf, or the root for a point outside the box; its tape
-  // is set.
+  // The same for one point: a leaf (the table's), or the root for a point outside the
+  // box; its tape is set.
   const Region& at(float x, float y, float z) const;
 
   const Region& whole() const { return *nodes_[0].region; }
@@ -73,6 +74,13 @@ class RegionPrograms {
   std::vector<Node> nodes_;
   Box core_;  // the box given: the root's core
   Box box_;   // the root's loose box
+  double rootLo_[3] = {0, 0, 0}, rootSize_[3] = {0, 0, 0};  // its core, as find() derives it
+  // at(): the leaf node of each cell of the deepest level's grid (2^tableLevel_ a side)
+  // over the core, so a point costs a lookup, not a descent (find() per point was a
+  // sixth of a direct render of fig1a).
+  std::vector<int32_t> table_;
+  int tableLevel_ = 0;
+  double cellInv_[3] = {0, 0, 0};
   int depth_;
   double meanLeafSize_ = 0;
   size_t leaves_ = 0;
