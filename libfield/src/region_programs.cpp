@@ -85,6 +85,19 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
         for (int i = 0; i < 8; ++i) stack.push_back({nodes_[node].firstChild + i, l + 1});
     }
   }
+  // Per node: its parent, level and cell at that level (find() walks up from a leaf).
+  nodeUp_.assign(nodes_.size(), NodeUp{});
+  for (size_t k = 0; k < nodes_.size(); ++k) {
+    const int32_t first = nodes_[k].firstChild;
+    if (first < 0) continue;
+    for (int i = 0; i < 8; ++i) {
+      NodeUp& u = nodeUp_[size_t(first + i)];
+      const NodeUp& p = nodeUp_[k];
+      u.parent = int32_t(k);
+      u.level = p.level + 1;
+      for (int a = 0; a < 3; ++a) u.cell[a] = 2 * p.cell[a] + ((i >> a) & 1);
+    }
+  }
   if (deepest > 0) {
     tableLevel_ = deepest;
     const int n = 1 << deepest;
@@ -121,29 +134,36 @@ Box RegionPrograms::looseChild(const Box& b, int i) {
 const RegionPrograms::Region& RegionPrograms::find(const Box& b) const {
   for (int a = 0; a < 3; ++a)
     if (!(b.lo[a] >= box_.lo[a] && b.hi[a] <= box_.hi[a])) return *nodes_[0].region;
-  // Down while the box lies inside the loose box of the child holding its centre.
-  double lo[3], size[3], mid[3];  // the node's core
-  for (int a = 0; a < 3; ++a) {
-    size[a] = rootSize_[a];
-    lo[a] = rootLo_[a];
-    mid[a] = 0.5 * (b.lo[a] + b.hi[a]);
-  }
-  int32_t node = 0;
-  while (nodes_[node].firstChild >= 0) {
-    int child = 0;
-    for (int a = 0; a < 3; ++a) {
-      const double half = 0.5 * size[a];
-      if (mid[a] >= lo[a] + half) {
-        child |= 1 << a;
-        lo[a] += half;
-      }
-      size[a] = half;
-      const double m = kLoose * half;
-      if (!(b.lo[a] >= lo[a] - m && b.hi[a] <= lo[a] + half + m)) return *nodes_[node].region;
+  if (table_.empty()) return *nodes_[0].region;
+  // The deepest node holding b lies on the path of the child holding b's centre (loose
+  // boxes nest: one that misses b has no descendant that holds it). So: the leaf of the
+  // centre's cell, then up while its loose box does not hold b.
+  int32_t node = leafOf(0.5 * (b.lo[0] + b.hi[0]), 0.5 * (b.lo[1] + b.hi[1]),
+                        0.5 * (b.lo[2] + b.hi[2]));
+  while (node > 0) {
+    const NodeUp& u = nodeUp_[size_t(node)];
+    bool holds = true;
+    for (int a = 0; a < 3 && holds; ++a) {
+      const double size = rootSize_[a] / double(1 << u.level);
+      const double lo = rootLo_[a] + size * u.cell[a], m = kLoose * size;
+      holds = b.lo[a] >= lo - m && b.hi[a] <= lo + size + m;
     }
-    node = nodes_[node].firstChild + child;
+    if (holds) break;
+    node = u.parent;
   }
-  return *nodes_[node].region;
+  return *nodes_[size_t(node)].region;
+}
+
+int32_t RegionPrograms::leafOf(double x, double y, double z) const {
+  const int n = 1 << tableLevel_;
+  const double p[3] = {x, y, z};
+  int c[3];
+  for (int a = 0; a < 3; ++a) {
+    const double f = (p[a] - rootLo_[a]) * cellInv_[a];
+    const int i = f < 0 ? 0 : int(f);  // (negative: the margin below the core)
+    c[a] = i >= n ? n - 1 : i;
+  }
+  return table_[(size_t(c[0]) * n + c[1]) * n + c[2]];
 }
 
 const RegionPrograms::Region& RegionPrograms::at(float x, float y, float z) const {
@@ -155,13 +175,7 @@ const RegionPrograms::Region& RegionPrograms::at(float x, float y, float z) cons
   if (table_.empty()) return *nodes_[0].region;  // no level below the root
   // The cell of the deepest level's grid, then its leaf (a point on a cell's face may
   // land in either neighbour: both regions' programs hold there, in their loose boxes).
-  const int n = 1 << tableLevel_;
-  int c[3];
-  for (int a = 0; a < 3; ++a) {
-    const int i = int((p[a] - rootLo_[a]) * cellInv_[a]);
-    c[a] = i < 0 ? 0 : (i >= n ? n - 1 : i);
-  }
-  return *nodes_[table_[(size_t(c[0]) * n + c[1]) * n + c[2]]].region;
+  return *nodes_[size_t(leafOf(p[0], p[1], p[2]))].region;
 }
 
 }  // namespace field

@@ -7,8 +7,9 @@
 // constants over a box hold over every box inside it), at the cost of the operations
 // that reach the region only. A sum of compact kernels costs the kernels near the box;
 // a union of objects the objects there. The leaves (and the root) also have their
-// tapes, for batch evaluation of points; a point's leaf is looked up in a table over the
-// deepest level's cells, not found by descending.
+// tapes, for batch evaluation of points. A point's leaf is looked up in a table over the
+// deepest level's cells, and a box's node found from its centre's leaf upwards, not by
+// descending from the root.
 //
 // The octree is loose: each node's program holds over its core (its parent's core
 // halved) widened by kLoose of the core on every side, so a small box across a core's
@@ -81,6 +82,14 @@ class RegionPrograms {
   std::vector<int32_t> table_;
   int tableLevel_ = 0;
   double cellInv_[3] = {0, 0, 0};
+  // find(): from the table's leaf up to the first node whose loose box holds the box.
+  struct NodeUp {
+    int32_t parent = -1;
+    int32_t level = 0;
+    int32_t cell[3] = {0, 0, 0};  // the node's core: cell of the level's 2^level grid
+  };
+  std::vector<NodeUp> nodeUp_;
+  int32_t leafOf(double x, double y, double z) const;  // table_'s node for the point's cell
   int depth_;
   double meanLeafSize_ = 0;
   size_t leaves_ = 0;
