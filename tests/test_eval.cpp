@@ -321,6 +321,57 @@ TEST(Interval, RandomExpressionsEncloseSamples) {
   }
 }
 
+TEST(Interval, TheEvaluatorsInlineOpsAreIntervalOpsBitForBit) {
+  // IntervalEvaluator runs the frequent operations inline (add, sub, mul, square, sqrt,
+  // abs, comparisons, ...); every instruction's enclosure must be intervalOp's exactly,
+  // so renders stay bit-identical. Reference: intervalOp per instruction, with the
+  // evaluator's own rules for min/max/select decisions and NaN bounds.
+  size_t checked = 0;
+  for (uint32_t seed = 0; seed < 200; ++seed) {
+    Dag d;
+    RandomExpr gen(d, seed * 5 + 1);
+    NodeId root = gen.gen(5);
+    Program prog = Program::compile(d, root);
+    IntervalEvaluator ie(prog);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> c(-2, 2), w(0, 1.5);
+    for (int b = 0; b < 8; ++b) {
+      Box box;
+      for (int k = 0; k < 3; ++k) box.lo[k] = c(rng), box.hi[k] = box.lo[k] + (b == 0 ? 0 : w(rng));
+      ie.eval(box);
+      std::vector<Interval> ref(prog.size());
+      for (size_t i = 0; i < prog.size(); ++i) {
+        const Instr& in = prog.instrs()[i];
+        Interval r;
+        switch (in.op) {
+          case Op::X: r = {box.lo[0], box.hi[0]}; break;
+          case Op::Y: r = {box.lo[1], box.hi[1]}; break;
+          case Op::Z: r = {box.lo[2], box.hi[2]}; break;
+          case Op::Const: r = Interval(in.imm); break;
+          case Op::Min: case Op::Max: case Op::Select: case Op::Var: case Op::Sample:
+            r = ie.values()[i];  // decided by the evaluator's own rules: not checked here
+            break;
+          default: {
+            const int k = arity(in.op);
+            const Interval none;
+            r = intervalOp(in.op, k >= 1 ? ref[in.a] : none, k >= 2 ? ref[in.b] : none,
+                           k >= 3 ? ref[in.c] : none, in.imm,
+                           in.op == Op::Isoband ? &prog.levelSets()[in.aux] : nullptr);
+          }
+        }
+        if (std::isnan(r.lo) || std::isnan(r.hi)) r = Interval::everything();
+        ref[i] = r;
+        const Interval got = ie.values()[i];
+        ASSERT_TRUE(std::memcmp(&got, &r, sizeof r) == 0)
+            << "seed " << seed << " box " << b << " instruction " << i << " op " << int(in.op)
+            << ": [" << got.lo << ", " << got.hi << "] against [" << r.lo << ", " << r.hi << "]";
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 10000u);
+}
+
 TEST(Interval, ExactForMonotoneOps) {
   Dag d;
   struct Case { Op op; double lo, hi; };

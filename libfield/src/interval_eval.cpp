@@ -14,6 +14,11 @@ inline Interval mulInterval(const Interval& a, const Interval& b) {
   return {std::min(std::min(p0, p1), std::min(p2, p3)), std::max(std::max(p0, p1), std::max(p2, p3))};
 }
 
+// interval.cpp's boolI: 1 surely true, 0 surely false, else either.
+inline Interval truth(bool surelyTrue, bool surelyFalse) {
+  return surelyTrue ? Interval{1, 1} : surelyFalse ? Interval{0, 0} : Interval{0, 1};
+}
+
 }  // namespace
 
 IntervalEvaluator::IntervalEvaluator(const Program& program)
@@ -44,7 +49,7 @@ Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Int
       case Op::Y: r = y; break;
       case Op::Z: r = z; break;
       case Op::Const: r = Interval(in.imm); break;
-      // The most frequent arithmetic inline (the same formulas as intervalOp's: the
+      // The most frequent operations inline (the same formulas as intervalOp's: the
       // call per instruction was a third of an interval evaluation).
       case Op::Add: {
         const Interval &a = slots_[in.a], &b = slots_[in.b];
@@ -68,6 +73,22 @@ Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Int
         r = {m.lo + c.lo, m.hi + c.hi};
         break;
       }
+      case Op::Sqrt: {
+        const Interval& a = slots_[in.a];
+        r = {a.lo > 0 ? std::sqrt(a.lo) : 0.0, a.hi > 0 ? std::sqrt(a.hi) : 0.0};
+        break;
+      }
+      case Op::Abs: {
+        const Interval& a = slots_[in.a];
+        if (a.lo >= 0) r = a;
+        else if (a.hi <= 0) r = {-a.hi, -a.lo};
+        else r = {0, std::max(-a.lo, a.hi)};
+        break;
+      }
+      case Op::Lt: r = truth(slots_[in.a].hi < slots_[in.b].lo, slots_[in.a].lo >= slots_[in.b].hi); break;
+      case Op::Le: r = truth(slots_[in.a].hi <= slots_[in.b].lo, slots_[in.a].lo > slots_[in.b].hi); break;
+      case Op::Gt: r = truth(slots_[in.a].lo > slots_[in.b].hi, slots_[in.a].hi <= slots_[in.b].lo); break;
+      case Op::Ge: r = truth(slots_[in.a].lo >= slots_[in.b].hi, slots_[in.a].hi < slots_[in.b].lo); break;
       case Op::Square: {
         const Interval& a = slots_[in.a];
         if (a.lo >= 0) r = {a.lo * a.lo, a.hi * a.hi};
