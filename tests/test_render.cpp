@@ -396,7 +396,7 @@ render { sampling_distance = 0.004  bounds = (-1.01, -0.07, -1.01, 1.01, 0.51, 1
   std::printf("light cache vs exact shadows, RMSE: %.4f with the fallback, %.4f without\n",
               withFallback, without);
   EXPECT_LT(withFallback, 0.01);
-  // 0.040 (interval bisection, its pieces shaded at more points where the colour varies),
+  // 0.042 (interval bisection, its pieces shaded at more points where the colour varies),
   // 0.049 (one point per piece), 0.05+ (fixed lattice)
   EXPECT_GT(without, 0.03) << "the case must be one the plain cache gets wrong";
 }

@@ -168,6 +168,7 @@ void Marcher::shade(Context& c, int m, const dvec3& viewDir, int first) const {
         vec3 Ld = L.kind == LightDesc::Kind::Directional ? toLight_[li]
                                                          : glm::normalize(vec3(L.position - p));
         float T = 1.f;
+        if (li < size_t(kLightSlots)) c.lightT[q][li] = -1.f;  // not computed
         const bool surface = c.opaque[q] && hasN;
         if (surface && glm::dot(N, Ld) <= 0.f) continue;  // facing away: unlit
         if (s_.shadows) {
@@ -175,10 +176,13 @@ void Marcher::shade(Context& c, int m, const dvec3& viewDir, int first) const {
           // transmittance there would mix in the dark vertices inside it). Also without
           // a normal: a hard-edged object's opacity (a `cond ? 1 : 0`) has no gradient,
           // and a shadow ray from inside it would find the object itself.
-          T = c.opaque[q] ? shadow(c, p, L, true)
+          const bool given = c.givenLight && li < size_t(kLightSlots) && c.givenLight[li] >= 0.f;
+          T = given ? c.givenLight[li]
+              : c.opaque[q] ? shadow(c, p, L, true)
               : caches_.empty()
                   ? shadow(c, p, L)
                   : caches_[li]->lookup(p, c.refining ? 1.f : spreadFor(c, q, albedo, L), [&](const dvec3& v) { return shadow(c, v, L); });
+          if (li < size_t(kLightSlots)) c.lightT[q][li] = T;
           const float recv = std::min(std::max(c.recv[q], 0.f), 1.f);
           if (recv < 1.f) T = 1.f - recv * (1.f - T);  // receives_shadows
         }

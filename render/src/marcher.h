@@ -27,6 +27,7 @@ namespace detail {
 constexpr int K = 64;  // samples evaluated per batch along a ray
 // Per-sample arrays hold two more: scratch slots at K, K + 1 (shading_refinement.cpp).
 constexpr int KS = K + 2;
+constexpr int kLightSlots = 8;  // lights whose transmittance a sample keeps (Context::lightT)
 constexpr double kShellSkip = 8;  // steps: the longest mirror shell a reflected ray skips
 constexpr int kSurfaceExit = 8;   // steps: the deepest an opaque sample's own surface is left
 constexpr int kSurfaceBisections = 10;  // adaptive: where a shadow ray leaves opaque matter, to step / 1024
@@ -83,6 +84,12 @@ struct Context {
   // inside): lit from where their shadow ray leaves the matter they lie in.
   bool opaque[KS];
   float lum[KS];  // the illumination L at shaded samples (render/npr.h)
+  // Per shaded sample and light (the first kLightSlots): the transmittance it used, -1
+  // where none was computed. With givenLight set, shade() takes those values instead
+  // of computing them (shading_refinement.cpp: the points that halve a piece take the
+  // light of its sample).
+  float lightT[KS][kLightSlots];
+  const float* givenLight = nullptr;
   std::unique_ptr<field::BatchEvaluator> npr[4];  // opacity, red, green, blue
   Counters n;
   // Rendering the extra samples of adaptive anti-aliasing: the light cache interpolates

@@ -8,7 +8,11 @@
 // the pixel, is the estimate; within the budget (half the tolerance), the halves'
 // composite is kept (the better rule), else each half is refined with half the budget,
 // down to the bisection's finest piece. Only the colour changes: the sample's alpha is
-// the opacity test's, so fields that only shade (a bump map) leave the alpha alone.
+// the opacity test's, so fields that only shade (a bump map) leave the alpha alone. The
+// halves of a dvr piece take its sample's light (Context::givenLight): what varies along
+// a piece is refined (albedo, normals, textures), the light is the cache's business
+// (its own light per point cost 2.4x the time on fig1a for 1.3x lower error). npr's
+// halves compute their own light, which its transfer function thresholds.
 #include "marcher.h"
 
 #include <algorithm>
@@ -86,7 +90,9 @@ void Marcher::refineShading(Context& c, FieldSampler& S, const Ray& ray, int q, 
       c.opaque[K + k] = !(alpha[k] < 1.f);
       c.eyeW[K + k] = reach * (k == 0 ? alpha[0] : (1.f - alpha[0]) * alpha[1]);
     }
+    c.givenLight = c.lightT[q];
     shade(c, 2, ray.dir, K);
+    c.givenLight = nullptr;
     for (int k = 0; k < 2; ++k) col[k] = vec3(c.r[K + k], c.g[K + k], c.b[K + k]);
   };
   const dvec3 mid = origin_ + dvec3(c.x[i], c.y[i], c.z[i]);
