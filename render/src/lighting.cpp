@@ -5,6 +5,7 @@
 // ray leaves matter (for refraction).
 #include "marcher.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -162,13 +163,14 @@ void Marcher::shade(Context& c, int m, const dvec3& viewDir, int first) const {
     // cannot change the colour, so no shadow rays (clear glass has thousands of such
     // samples along a ray).
     const bool lit = s_.npr || c.kd[q] != 0.f || c.ks[q] != 0.f;
+    // (no transmittance computed yet for this sample: see Context::lightT)
+    std::fill(c.lightT[q], c.lightT[q] + kLightSlots, -1.f);
     if (lit) {
       for (const LightDesc& L : s_.lights) {
         const size_t li = size_t(&L - s_.lights.data());
         vec3 Ld = L.kind == LightDesc::Kind::Directional ? toLight_[li]
                                                          : glm::normalize(vec3(L.position - p));
         float T = 1.f;
-        if (li < size_t(kLightSlots)) c.lightT[q][li] = -1.f;  // not computed
         const bool surface = c.opaque[q] && hasN;
         if (surface && glm::dot(N, Ld) <= 0.f) continue;  // facing away: unlit
         if (s_.shadows) {
