@@ -7,7 +7,7 @@ namespace field {
 
 RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth,
                                const RegionPrograms* support)
-    : core_(box), depth_(depth < 0 ? 0 : depth) {
+    : core_(box), depth_(std::clamp(depth, 0, kMaxDepth)) {
   for (int a = 0; a < 3; ++a) {  // the root's loose box: `box` is its core
     const double e = kLoose * (box.hi[a] - box.lo[a]);
     box_.lo[a] = box.lo[a] - e;

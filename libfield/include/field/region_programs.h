@@ -46,8 +46,10 @@ class RegionPrograms {
     explicit Region(Program p) : program(std::move(p)) {}
   };
 
-  // The octree over `box` down to `depth` levels (depth 4: 16^3 cells at the bottom);
-  // with `support` (built over the same box and depth), no deeper than it.
+  // The octree over `box` down to `depth` levels (depth 4: 16^3 cells at the bottom; at
+  // most kMaxDepth, whose table of 128^3 cells takes 8 MB); with `support` (built over
+  // the same box and depth), no deeper than it.
+  static constexpr int kMaxDepth = 7;
   RegionPrograms(const Program& program, const Box& box, int depth = 4,
                  const RegionPrograms* support = nullptr);
 
