@@ -117,8 +117,10 @@ TEST(TrialRead, AChildWaitingForItsOwnChildIsNotStuck) {
   };
   fileio::TrialReadOutcome o;
   EXPECT_NO_THROW(o = fileio::trialReadVdbFile(smallFile(), opt));
+  // Taken for stuck, every attempt would be (3, unchecked). Not "none stuck": under the
+  // sanitizers a child is stuck from the fork now and then (AValidFileIsChecked).
   EXPECT_TRUE(o.checked);
-  EXPECT_EQ(o.stuckChildren, 0);
+  EXPECT_LT(o.stuckChildren, 3);
 }
 
 TEST(TrialRead, ASpinningChildIsStoppedByItsCpuLimit) {
