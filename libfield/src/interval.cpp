@@ -15,15 +15,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 Interval mono(double (*f)(double), const Interval& a) { return {f(a.lo), f(a.hi)}; }
 
-Interval mulI(const Interval& a, const Interval& b) {
-  auto m = [](double x, double y) {  // 0 * inf = 0: keep bounds finite-safe
-    if (x == 0 || y == 0) return 0.0;
-    return x * y;
-  };
-  double p[4] = {m(a.lo, b.lo), m(a.lo, b.hi), m(a.hi, b.lo), m(a.hi, b.hi)};
-  return {*std::min_element(p, p + 4), *std::max_element(p, p + 4)};
-}
-
 Interval divI(const Interval& a, const Interval& b) {
   if (b.lo == 0 && b.hi == 0) return {0, 0};  // x / 0 = 0
   if (b.lo > 0 || b.hi < 0) {
@@ -33,19 +24,6 @@ Interval divI(const Interval& a, const Interval& b) {
   // Denominator reaches 0: the quotient is unbounded near it (and 0 at it).
   if (a.lo == 0 && a.hi == 0) return {0, 0};
   return Interval::everything();
-}
-
-Interval squareI(const Interval& a) {
-  if (a.lo >= 0) return {a.lo * a.lo, a.hi * a.hi};
-  if (a.hi <= 0) return {a.hi * a.hi, a.lo * a.lo};
-  double m = std::max(-a.lo, a.hi);
-  return {0, m * m};
-}
-
-Interval absI(const Interval& a) {
-  if (a.lo >= 0) return a;
-  if (a.hi <= 0) return {-a.hi, -a.lo};
-  return {0, std::max(-a.lo, a.hi)};
 }
 
 Interval powiI(const Interval& a, double e) {
@@ -153,12 +131,6 @@ Interval modI(const Interval& a, const Interval& b) {
   if (b.lo > 0) return {0, b.hi};
   if (b.hi < 0) return {b.lo, 0};
   return hull(hull(Interval(b.lo, 0), Interval(0, b.hi)), Interval(0.0));
-}
-
-Interval boolI(bool surelyTrue, bool surelyFalse) {
-  if (surelyTrue) return {1, 1};
-  if (surelyFalse) return {0, 0};
-  return {0, 1};
 }
 
 Interval smoothstepI(const Interval& e0, const Interval& e1, const Interval& v) {

@@ -1,25 +1,8 @@
 #include "field/interval_eval.h"
 
-#include <algorithm>
 #include <cmath>
 
 namespace field {
-
-namespace {
-
-// interval.cpp's mulI: 0 * inf = 0 keeps bounds finite-safe.
-inline Interval mulInterval(const Interval& a, const Interval& b) {
-  auto m = [](double x, double y) { return x == 0 || y == 0 ? 0.0 : x * y; };
-  const double p0 = m(a.lo, b.lo), p1 = m(a.lo, b.hi), p2 = m(a.hi, b.lo), p3 = m(a.hi, b.hi);
-  return {std::min(std::min(p0, p1), std::min(p2, p3)), std::max(std::max(p0, p1), std::max(p2, p3))};
-}
-
-// interval.cpp's boolI: 1 surely true, 0 surely false, else either.
-inline Interval truth(bool surelyTrue, bool surelyFalse) {
-  return surelyTrue ? Interval{1, 1} : surelyFalse ? Interval{0, 0} : Interval{0, 1};
-}
-
-}  // namespace
 
 IntervalEvaluator::IntervalEvaluator(const Program& program)
     : program_(&program), slots_(program.size()), choices_(program.size(), Choice::Both) {}
@@ -49,8 +32,9 @@ Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Int
       case Op::Y: r = y; break;
       case Op::Z: r = z; break;
       case Op::Const: r = Interval(in.imm); break;
-      // The most frequent operations inline (the same formulas as intervalOp's: the
-      // call per instruction was a third of an interval evaluation).
+      // The most frequent operations inline, through interval.h's definitions where they
+      // are not one line (intervalOp's own: the call per instruction through intervalOp
+      // was a third of an interval evaluation).
       case Op::Add: {
         const Interval &a = slots_[in.a], &b = slots_[in.b];
         r = {a.lo + b.lo, a.hi + b.hi};
@@ -66,9 +50,9 @@ Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Int
         r = {-a.hi, -a.lo};
         break;
       }
-      case Op::Mul: r = mulInterval(slots_[in.a], slots_[in.b]); break;
+      case Op::Mul: r = mulI(slots_[in.a], slots_[in.b]); break;
       case Op::MulAdd: {
-        const Interval m = mulInterval(slots_[in.a], slots_[in.b]);
+        const Interval m = mulI(slots_[in.a], slots_[in.b]);
         const Interval& c = slots_[in.c];
         r = {m.lo + c.lo, m.hi + c.hi};
         break;
@@ -78,27 +62,12 @@ Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Int
         r = {a.lo > 0 ? std::sqrt(a.lo) : 0.0, a.hi > 0 ? std::sqrt(a.hi) : 0.0};
         break;
       }
-      case Op::Abs: {
-        const Interval& a = slots_[in.a];
-        if (a.lo >= 0) r = a;
-        else if (a.hi <= 0) r = {-a.hi, -a.lo};
-        else r = {0, std::max(-a.lo, a.hi)};
-        break;
-      }
-      case Op::Lt: r = truth(slots_[in.a].hi < slots_[in.b].lo, slots_[in.a].lo >= slots_[in.b].hi); break;
-      case Op::Le: r = truth(slots_[in.a].hi <= slots_[in.b].lo, slots_[in.a].lo > slots_[in.b].hi); break;
-      case Op::Gt: r = truth(slots_[in.a].lo > slots_[in.b].hi, slots_[in.a].hi <= slots_[in.b].lo); break;
-      case Op::Ge: r = truth(slots_[in.a].lo >= slots_[in.b].hi, slots_[in.a].hi < slots_[in.b].lo); break;
-      case Op::Square: {
-        const Interval& a = slots_[in.a];
-        if (a.lo >= 0) r = {a.lo * a.lo, a.hi * a.hi};
-        else if (a.hi <= 0) r = {a.hi * a.hi, a.lo * a.lo};
-        else {
-          const double m = std::max(-a.lo, a.hi);
-          r = {0, m * m};
-        }
-        break;
-      }
+      case Op::Abs: r = absI(slots_[in.a]); break;
+      case Op::Lt: r = boolI(slots_[in.a].hi < slots_[in.b].lo, slots_[in.a].lo >= slots_[in.b].hi); break;
+      case Op::Le: r = boolI(slots_[in.a].hi <= slots_[in.b].lo, slots_[in.a].lo > slots_[in.b].hi); break;
+      case Op::Gt: r = boolI(slots_[in.a].lo > slots_[in.b].hi, slots_[in.a].hi <= slots_[in.b].lo); break;
+      case Op::Ge: r = boolI(slots_[in.a].lo >= slots_[in.b].hi, slots_[in.a].hi < slots_[in.b].lo); break;
+      case Op::Square: r = squareI(slots_[in.a]); break;
       case Op::Var: r = Interval::everything(); break;
       case Op::Sample:
         r = program_->datasets()[in.aux]->range(slots_[in.a], slots_[in.b], slots_[in.c]);

@@ -5,6 +5,7 @@
 #pragma once
 #include "field/ops.h"
 
+#include <algorithm>
 #include <limits>
 #include <vector>
 
@@ -29,6 +30,30 @@ struct Interval {
 
 inline Interval hull(const Interval& a, const Interval& b) {
   return {a.lo < b.lo ? a.lo : b.lo, a.hi > b.hi ? a.hi : b.hi};
+}
+
+// The operations the interval evaluator also runs inline (interval_eval.cpp): one
+// definition each, so both give the same bits.
+// x * y with 0 * inf = 0 (keeps bounds finite-safe).
+inline Interval mulI(const Interval& a, const Interval& b) {
+  auto m = [](double x, double y) { return x == 0 || y == 0 ? 0.0 : x * y; };
+  const double p0 = m(a.lo, b.lo), p1 = m(a.lo, b.hi), p2 = m(a.hi, b.lo), p3 = m(a.hi, b.hi);
+  return {std::min(std::min(p0, p1), std::min(p2, p3)), std::max(std::max(p0, p1), std::max(p2, p3))};
+}
+inline Interval squareI(const Interval& a) {
+  if (a.lo >= 0) return {a.lo * a.lo, a.hi * a.hi};
+  if (a.hi <= 0) return {a.hi * a.hi, a.lo * a.lo};
+  const double m = std::max(-a.lo, a.hi);
+  return {0, m * m};
+}
+inline Interval absI(const Interval& a) {
+  if (a.lo >= 0) return a;
+  if (a.hi <= 0) return {-a.hi, -a.lo};
+  return {0, std::max(-a.lo, a.hi)};
+}
+// 1 surely true, 0 surely false, else either.
+inline Interval boolI(bool surelyTrue, bool surelyFalse) {
+  return surelyTrue ? Interval{1, 1} : surelyFalse ? Interval{0, 0} : Interval{0, 1};
 }
 
 // Apply one op. `levels` for Isoband, `imm` for PowI (exponent) and Isoband (half-width).
