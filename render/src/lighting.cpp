@@ -84,22 +84,32 @@ float Marcher::shadow(Context& c, const dvec3& p, const LightDesc& L, bool fromS
   return T;
 }
 
+namespace {
+
+// Bisection of the segment between `in` (where inside(tau) holds) and `out` (where it
+// does not), n halvings, one optical depth of S per probe (counted in `probes`); returns
+// the last point found inside. `origin`: the sampler's local frame.
+template <class Inside>
+dvec3 bisectSegment(FieldSampler& S, const dvec3& origin, dvec3 in, dvec3 out, int n,
+                    uint64_t& probes, Inside inside) {
+  for (int k = 0; k < n; ++k) {
+    const dvec3 mid = 0.5 * (in + out);
+    float x = float(mid.x - origin.x), y = float(mid.y - origin.y), z = float(mid.z - origin.z);
+    float tau;
+    S.opticalDepth(&x, &y, &z, &tau, 1);
+    ++probes;
+    (inside(tau) ? in : out) = mid;
+  }
+  return in;
+}
+
+}  // namespace
+
 dvec3 Marcher::boundary(Context& c, FieldSampler& S, dvec3 in, dvec3 out, const dvec3& dir,
                         dvec3& N) const {
-  auto local = [&](const dvec3& q, float* x, float* y, float* z) {
-    *x = float(q.x - origin_.x);
-    *y = float(q.y - origin_.y);
-    *z = float(q.z - origin_.z);
-  };
-  float x, y, z, tau;
-  for (int k = 0; k < 10; ++k) {
-    const dvec3 mid = 0.5 * (in + out);
-    local(mid, &x, &y, &z);
-    S.opticalDepth(&x, &y, &z, &tau, 1);
-    ++c.n.opacity;
-    (alphaOf(tau, ratio_) > 0.f ? in : out) = mid;
-  }
-  local(in, &x, &y, &z);
+  in = bisectSegment(S, origin_, in, out, 10, c.n.opacity,
+                     [&](float tau) { return alphaOf(tau, ratio_) > 0.f; });
+  float x = float(in.x - origin_.x), y = float(in.y - origin_.y), z = float(in.z - origin_.z);
   ShadingBlock blk = c.block();  // (clobbers the batch's first entry: callers are done)
   S.shading(&x, &y, &z, 1, blk);
   ++c.n.shading;
@@ -113,21 +123,11 @@ dvec3 Marcher::boundary(Context& c, FieldSampler& S, dvec3 in, dvec3 out, const 
 }
 
 dvec3 Marcher::surfaceEntry(Context& c, FieldSampler& S, dvec3 before, dvec3 at) const {
-  const double len = glm::length(at - before);
   // to step / 1024, at most 10 halvings (a piece of the bisection: fewer)
   int n = 0;
-  for (double l = len; l > step_ / 1024 && n < 10; l *= 0.5) ++n;
-  float x, y, z, tau;
-  for (int k = 0; k < n; ++k) {
-    const dvec3 mid = 0.5 * (before + at);
-    x = float(mid.x - origin_.x);
-    y = float(mid.y - origin_.y);
-    z = float(mid.z - origin_.z);
-    S.opticalDepth(&x, &y, &z, &tau, 1);
-    ++c.n.opacity;
-    (std::isinf(tau) ? at : before) = mid;
-  }
-  return at;
+  for (double l = glm::length(at - before); l > step_ / 1024 && n < 10; l *= 0.5) ++n;
+  return bisectSegment(S, origin_, at, before, n, c.n.opacity,
+                       [](float tau) { return std::isinf(tau); });
 }
 
 // The largest spread of the 8 cached transmittances around sample q that may be

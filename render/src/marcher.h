@@ -96,13 +96,9 @@ struct Context {
   // everywhere (the pixel's first sample took the exact shadow rays its spread asked for;
   // the extra samples resolve geometry within the pixel and are averaged).
   bool refining = false;
-  ShadingBlock block() {
-    std::fill(recv, recv + KS, 1.f);  // sources without receives_shadows leave it
-    return {r, g, b, ka, kd, ks, shin, gx, gy, gz, refl, refr, ior, recv};
-  }
-  // The block from list position `at` on (shading_refinement.cpp's scratch slots).
-  ShadingBlock block(int at) {
-    std::fill(recv + at, recv + KS, 1.f);
+  // The block from list position `at` on (shading_refinement.cpp's scratch slots: K).
+  ShadingBlock block(int at = 0) {
+    std::fill(recv + at, recv + KS, 1.f);  // sources without receives_shadows leave it
     return {r + at, g + at, b + at, ka + at, kd + at, ks + at, shin + at, gx + at, gy + at,
             gz + at, refl + at, refr + at, ior + at, recv + at};
   }
@@ -174,8 +170,22 @@ class Marcher {
   // What the two points in the scratch slots K, K + 1 give (their positions set): their
   // colours and their alphas for pieces of `ratio` (length / Delta); `reach`: the weight
   // in the pixel of what reaches the piece they halve.
-  using PairShader =
-      std::function<void(Context& c, float ratio, float reach, vec3* col, float* alpha)>;
+  // (A reference to the caller's lambda, not a std::function: no allocation per
+  // sample.)
+  class PairShader {
+   public:
+    template <class F>
+    PairShader(F& f)  // NOLINT: from any callable of that signature, by reference
+        : obj_(&f), call_([](void* o, Context& c, float ratio, float reach, vec3* col,
+                             float* alpha) { (*static_cast<F*>(o))(c, ratio, reach, col, alpha); }) {}
+    void operator()(Context& c, float ratio, float reach, vec3* col, float* alpha) const {
+      call_(obj_, c, ratio, reach, col, alpha);
+    }
+
+   private:
+    void* obj_;
+    void (*call_)(void*, Context&, float, float, vec3*, float*);
+  };
   // The colour of the piece of length `len` centred at `mid` whose one point gave
   // (col, a), refined as refineShading says; `reach`: as above; `pair` evaluates halves.
   vec3 refinedColour(Context& c, const Ray& ray, const dvec3& mid, double len, const vec3& col,
