@@ -1,7 +1,6 @@
 #include "field/region_programs.h"
 
 #include <algorithm>
-#include <utility>
 
 namespace field {
 
@@ -73,21 +72,12 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
     ++leaves_;
   }
   if (leaves_) meanLeafSize_ /= double(leaves_);
-  // at()'s table: the leaf holding each cell of the deepest level's grid over the core.
-  int deepest = 0;
-  {
-    std::vector<std::pair<int32_t, int>> stack{{0, 0}};
-    while (!stack.empty()) {
-      auto [node, l] = stack.back();
-      stack.pop_back();
-      deepest = std::max(deepest, l);
-      if (nodes_[node].firstChild >= 0)
-        for (int i = 0; i < 8; ++i) stack.push_back({nodes_[node].firstChild + i, l + 1});
-    }
-  }
   // Per node: its parent, level and cell at that level (find() walks up from a leaf).
+  // Nodes are stored breadth-first, so a parent comes before its children.
   nodeUp_.assign(nodes_.size(), NodeUp{});
+  int deepest = 0;
   for (size_t k = 0; k < nodes_.size(); ++k) {
+    deepest = std::max(deepest, int(nodeUp_[k].level));
     const int32_t first = nodes_[k].firstChild;
     if (first < 0) continue;
     for (int i = 0; i < 8; ++i) {
@@ -98,6 +88,7 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
       for (int a = 0; a < 3; ++a) u.cell[a] = 2 * p.cell[a] + ((i >> a) & 1);
     }
   }
+  // at()'s table: the leaf holding each cell of the deepest level's grid over the core.
   if (deepest > 0) {
     tableLevel_ = deepest;
     const int n = 1 << deepest;

@@ -14,9 +14,9 @@
 // the child, which then sleeps forever on it using no CPU. Such a child is told apart
 // from a slow or looping one by its CPU time: one asleep without a tick of CPU for
 // `stuckSeconds`, and with no child process of its own to wait for (a sanitizer's
-// report waits for llvm-symbolizer), is stuck, killed and tried again; after `attempts` stuck children the
-// file is read without the trial (as when fork fails), since a stuck child says nothing
-// about the file. The time limit is CPU time (RLIMIT_CPU), so a busy machine does not
+// report waits for llvm-symbolizer), is stuck, killed and tried again; after `attempts`
+// stuck children the file is read without the trial (as when fork fails), since a stuck
+// child says nothing about the file. The time limit is CPU time (RLIMIT_CPU), so a busy machine does not
 // turn a valid file into "took longer"; a wall-clock limit of ten times it stays as a
 // backstop.
 //
