@@ -138,17 +138,25 @@ TEST(Intervals, ColourVaryingAlongAnAcceptedPieceIsRefined) {
   // pieces of the step, one midpoint each. Its colour turns over twice a step along the
   // rays, which one point per piece cannot integrate; the shading's error estimate
   // (shading_refinement.cpp) halves those pieces until the colour is within the budget.
-  // Flat shading (dvr), and an npr block that thresholds the colour (npr's own loop),
-  // each against the fixed lattice at 1/64 of the step.
+  // Flat shading (dvr), an npr block that thresholds the colour (npr's own loop), and
+  // one that thresholds the opacity, each against the fixed lattice at 1/64 of the step.
   const std::string slab = R"(
 object slab { opacity = abs(z) < 0.05 && abs(x) < 0.5 && abs(y) < 0.5 ? 0.3 : 0
   red = 0.5 + 0.5 * sin(600 * z + 6 * x)  green = 0.5 + 0.5 * cos(600 * z - 4 * y)  blue = 0.5 }
 camera { eye = (0.2, 0.1, 2)  look_at = (0, 0, 0)  up = (0, 1, 0)  fov = 25 }
 render { sampling_distance = 0.01  bounds = (-0.6, -0.6, -0.6, 0.6, 0.6, 0.6) }
 )";
-  for (bool npr : {false, true}) {
-    auto sc = testsupport::scene(
-        slab + (npr ? "npr { opacity = O  red = R > 0.5 ? 1 : 0  green = G  blue = B }\n" : ""));
+  // npr 2: npr's opacity thresholds too (opaque where red > 0.8, else 0.1): where the
+  // ray turns opaque inside a piece, its alpha is refined with its colour.
+  for (int npr : {0, 1, 2}) {
+    const char* block[] = {"", "npr { opacity = O  red = R > 0.5 ? 1 : 0  green = G  blue = B }\n",
+                           "npr { opacity = R > 0.8 ? 1 : 0.1  red = R  green = G  blue = B }\n"};
+    std::string sl = slab;
+    if (npr == 2) {  // red turns over once in 4 steps: the opaque stretches are a step long
+      const size_t at = sl.find("600 * z + 6 * x");
+      sl.replace(at, 3, "150");
+    }
+    auto sc = testsupport::scene(sl + block[npr]);
     LiveSource src(sc);
     const int W = 24, H = 24;
     const Camera cam = cameraFromScene(sc, W, H);
@@ -156,7 +164,7 @@ render { sampling_distance = 0.01  bounds = (-0.6, -0.6, -0.6, 0.6, 0.6, 0.6) }
     rs.stepping = Stepping::Fixed;
     IntegratorSettings s = testsupport::flatSettings(W, H, 0);
     if (npr) rs.npr = s.npr = NprProgram::compile(sc, src.origin());
-    ASSERT_EQ(bool(s.npr), npr);
+    ASSERT_EQ(bool(s.npr), npr > 0);
     const fileio::Image ref = renderImage(src, cam, rs), img = renderImage(src, cam, s);
     double sum = 0, worst = 0;
     int n = 0;
@@ -169,16 +177,21 @@ render { sampling_distance = 0.01  bounds = (-0.6, -0.6, -0.6, 0.6, 0.6, 0.6) }
       }
     const double rmse = std::sqrt(sum / n);
     std::printf("colour along accepted pieces%s: RMSE %.5f, max %.5f (E = %.5f)\n",
-                npr ? " (npr)" : "", rmse, worst, 1.0 / 255);
-    if (!npr) {
+                npr == 1 ? " (npr)" : npr == 2 ? " (npr opacity)" : "", rmse, worst, 1.0 / 255);
+    if (npr == 0) {
       EXPECT_LE(rmse, 1.0 / 255);  // 0.1506 with one point per piece
       EXPECT_LE(worst, 4.0 / 255);
-    } else {
+    } else if (npr == 1) {
       // A thresholded colour is a step function along the ray: each of its ~20
       // crossings leaves up to a finest piece's share (step/16) unresolved, and the
       // embedded rule's three points can agree across a crossing by chance. Measured:
       // 0.176 with one point per piece, 0.0098 refined: within 4 E, not E.
       EXPECT_LE(rmse, 4.0 / 255);
+    } else {
+      // Measured: 0.214 with the colour alone refined, 0.029 with the alpha too. Not
+      // within E: the three-point estimate is fooled where the colour, fast along the
+      // ray, happens to agree at the points while the opaque entry lies between them.
+      EXPECT_LE(rmse, 0.06);
     }
   }
 }

@@ -188,8 +188,11 @@ class Marcher {
   };
   // The colour of the piece of length `len` centred at `mid` whose one point gave
   // (col, a), refined as refineShading says; `reach`: as above; `pair` evaluates halves.
+  // With `alphaOut` (npr, whose transfer function makes the opacity), the alpha is
+  // refined too and written there: the estimate is then what the piece gives the pixel,
+  // premultiplied colour and alpha.
   vec3 refinedColour(Context& c, const Ray& ray, const dvec3& mid, double len, const vec3& col,
-                     float a, float reach, const PairShader& pair) const;
+                     float a, float reach, const PairShader& pair, float* alphaOut = nullptr) const;
   // The shading's error along the pieces the opacity test accepted (interval bisection):
   // a listed sample q stands for its piece with one shaded point, its midpoint. Where
   // what it gives the pixel could be off by more than the tolerance (one point against

@@ -73,11 +73,15 @@ void Marcher::dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, floa
       float o = std::min(std::max(res[0][q], 0.f), 1.f);
       float a = o >= 1.f ? 1.f : -std::expm1(std::log1p(-o) * c.rat[c.idx[q]]);
       if (!(a > 0.f)) continue;
-      if (intervals() && a < 1.f && !c.opaque[q]) {
+      // npr's opacity is the transfer function's, not the field's, and it may threshold
+      // or saturate along the piece the opacity test accepted (the skin of fig2d:
+      // min(1, 6 O)): its alpha is refined with the colour, and so is a piece npr made
+      // opaque (its front half may not be).
+      if (intervals() && !c.opaque[q]) {
         const int i = c.idx[q];
         const vec3 col = refinedColour(c, ray, origin_ + dvec3(c.x[i], c.y[i], c.z[i]),
                                        double(c.rat[i]) * delta_,
-                                       vec3(res[1][q], res[2][q], res[3][q]), a, 1.f - A, pair);
+                                       vec3(res[1][q], res[2][q], res[3][q]), a, 1.f - A, pair, &a);
         for (int k = 0; k < 3; ++k) res[1 + k][q] = col[k];
       }
       float w = (1.f - A) * a;
