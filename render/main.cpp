@@ -33,6 +33,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -308,6 +309,12 @@ int main(int argc, char** argv) {
         lastPct = pct;
         int bar = pct / 2;
         std::fprintf(stderr, "\rrender [%-50s] %3d%%", std::string(bar, '#').c_str(), pct);
+      };
+    // Fault injection for tests/cli/mpi.sh: this rank fails in the middle of the render,
+    // while the others deal tiles with it (the MPI_Abort path below).
+    if (const char* f = std::getenv("FIELDVOL_TEST_FAIL_RANK"); dist && f && std::atoi(f) == dist->rank())
+      st.progress = [](double) -> void {
+        throw std::runtime_error("injected failure (FIELDVOL_TEST_FAIL_RANK)");
       };
     const auto tRender = std::chrono::steady_clock::now();
     render::RenderStats stats;

@@ -104,6 +104,9 @@ mpi_error "voxelize, unwritable output" "cannot write '/nonexistent/x.vdb'" /non
 mpi_error "voxelize, rank 1 fails" "rank 1: non-finite values" "$TMP/x.vdb" voxelize "$SRC/tests/data/corner_overflow.cvg" --res 512
 mpi_error "render, bad scene" "bad.cvg:1:22" "$TMP/x.png" render "$TMP/bad.cvg"
 mpi_error "render, unwritable output" "/nonexistent" /nonexistent/x.png render "$SCENES/fig1a.cvg" --res 16x16
+# A rank failing inside the render, while rank 0 deals tiles with it: MPI_Abort ends
+# the job (within the test's time limit: no rank left waiting).
+FIELDVOL_TEST_FAIL_RANK=1 mpi_error "render, rank 1 fails mid-render" "rank 1: injected failure" "$TMP/x.png" render "$SCENES/fig1a.cvg" --res 64x64
 mpi_error "voxelize, --brick under mpirun" "under mpirun each rank is a part" "$TMP/x.vdb" voxelize "$SCENES/fig1a.cvg" --res 32 --brick 0/2
 
 if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
