@@ -209,7 +209,7 @@ AttrResult<TreeT> buildAttribute(const AttrSpec& spec, const MaskTree& mask, con
         float cval = spec.constants[k];
         ProgPtr p = progs[k];
         if (p) {
-          field::IntervalEvaluator ie(p->prog);
+          field::IntervalEvaluator& ie = cache.interval(p->prog);
           field::Interval r = ie.eval(geo.box(item.origin, kLeafDim));
           ++myIntervals;
           if (r.hi - r.lo <= tol) {

@@ -10,6 +10,12 @@
 
 namespace voxel {
 
+// A leaf's own shortened program (its own tape to compile, an evaluator to bind) pays
+// only for short programs; longer ones keep their 16^3 box's. Measured with
+// bench_voxelize, 2 threads, against shortening every leaf: the fog sphere at 512^3
+// 77 -> 65 ms (its program has fewer instructions than this), 64 blobs density only
+// 44 -> 34 ms, fig1a density only 7.0 -> 5.8 ms (longer ones).
+constexpr size_t kLeafShortenMax = 24;
 
 void DensityBuilder::recurse(const Coord& lo, int size, const ProgPtr& prog,
                              DensityCollect& out, bool collectTasks, const PartPlan* halo) {
@@ -32,7 +38,8 @@ void DensityBuilder::recurse(const Coord& lo, int size, const ProgPtr& prog,
       return;
     }
   }
-  ProgPtr next = maybeShorten(ie, prog, size == kLeafDim);
+  const bool leaf = size == kLeafDim;
+  ProgPtr next = leaf && prog->prog.size() > kLeafShortenMax ? prog : maybeShorten(ie, prog, leaf);
   if (size == kLeafDim) {
     out.leaves.push_back({lo, next, r.lo <= 0});
     if (leafCount.fetch_add(1, std::memory_order_relaxed) + 1 > maxLeaves) aborted = true;

@@ -32,7 +32,7 @@ DensityValues fillDensity(DensityCollect& dc, const Geometry& geo, double delta,
       // Sub-boxes of 4^3 voxels where the opacity is provably 0 are not sampled.
       bool sub[8] = {true, true, true, true, true, true, true, true};
       if (dc.leaves[i].mayBeZero) {
-        field::IntervalEvaluator ie(dc.leaves[i].prog->prog);
+        field::IntervalEvaluator& ie = cache.interval(dc.leaves[i].prog->prog);
         for (int q = 0; q < 8; ++q) {
           int a[3], b[3];
           Coord qlo = org.offsetBy((q & 4) ? 4 : 0, (q & 2) ? 4 : 0, (q & 1) ? 4 : 0);
@@ -44,6 +44,9 @@ DensityValues fillDensity(DensityCollect& dc, const Geometry& geo, double delta,
           ++myIntervals;
         }
       }
+      float lc[3][8];  // the voxel centres' local coordinates along each axis
+      for (int d = 0; d < 3; ++d)
+        for (int k = 0; k < 8; ++k) lc[d][k] = float(geo.local(org[d] + k, d));
       for (int x = 0; x < 8; ++x)
         for (int y = 0; y < 8; ++y)
           for (int z = 0; z < 8; ++z) {
@@ -53,8 +56,7 @@ DensityValues fillDensity(DensityCollect& dc, const Geometry& geo, double delta,
                           cy > geo.imax[1] || cz < geo.imin[2] || cz > geo.imax[2]))
               continue;
             idx[n] = uint16_t((x << 6) | (y << 3) | z);
-            xs[n] = float(geo.local(cx, 0)), ys[n] = float(geo.local(cy, 1)),
-            zs[n] = float(geo.local(cz, 2));
+            xs[n] = lc[0][x], ys[n] = lc[1][y], zs[n] = lc[2][z];
             ++n;
           }
       field::BatchEvaluator& be = cache.get(dc.leaves[i].prog);

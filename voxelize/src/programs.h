@@ -1,6 +1,7 @@
 // Programs as the voxeliser's workers use them (private to voxelize/src): a program
 // with its tape compiled lazily once, the shortened program to use inside a box after an
-// interval evaluation, and per-thread batch evaluators for a few tapes at a time.
+// interval evaluation, and per-thread evaluators: batch ones for a few tapes at a time,
+// one interval evaluator.
 #pragma once
 #include "field/batch_eval.h"
 #include "field/interval_eval.h"
@@ -45,15 +46,24 @@ struct EvalCache {
   };
   Slot slots[8];
   unsigned next = 0;
+  // A slot taken over by another program keeps its evaluator, bound to the new tape
+  // (its register file is reused: per-leaf programs change at nearly every leaf).
   field::BatchEvaluator& get(const ProgPtr& p) {
     for (auto& s : slots)
       if (s.prog == p) return *s.be;
     Slot& s = slots[next++ % 8];
-    s.be.reset();
     s.prog = p;
-    s.be = std::make_unique<field::BatchEvaluator>(p->getTape());
+    if (s.be) s.be->bind(p->getTape());
+    else s.be = std::make_unique<field::BatchEvaluator>(p->getTape());
     return *s.be;
   }
+  // One interval evaluator per thread, bound to `p` (no allocation per leaf).
+  field::IntervalEvaluator& interval(const field::Program& p) {
+    if (ie) ie->bind(p);
+    else ie = std::make_unique<field::IntervalEvaluator>(p);
+    return *ie;
+  }
+  std::unique_ptr<field::IntervalEvaluator> ie;
 };
 
 }  // namespace voxel
