@@ -71,6 +71,9 @@ void gather(const openvdb::tree::ValueAccessor<const TreeT>& acc, const Coord& o
         const Coord b = o.offsetBy(8 * bx, 8 * by, 8 * bz);
         const LeafT* leaf = acc.probeConstLeaf(b);
         const V tile = leaf ? openvdb::zeroVal<V>() : acc.getValue(b);
+        // (the buffer's values read directly: LeafNode::getValue checks for delayed
+        // loading at every call, 14% of fig1a's voxelisation)
+        const V* buf = leaf ? leaf->buffer().data() : nullptr;
         // The part of block b inside the padded box, in b's local coordinates.
         const int x0 = bx < 0 ? 7 : 0, x1 = bx > 0 ? 0 : 7, y0 = by < 0 ? 7 : 0,
                   y1 = by > 0 ? 0 : 7, z0 = bz < 0 ? 7 : 0, z1 = bz > 0 ? 0 : 7;
@@ -79,7 +82,7 @@ void gather(const openvdb::tree::ValueAccessor<const TreeT>& acc, const Coord& o
             for (int z = z0; z <= z1; ++z) {
               const int i = padIndex(8 * bx + x, 8 * by + y, 8 * bz + z);
               if (!where || where[i] > 0.f)
-                out[i] = leaf ? leaf->getValue((x << 6) | (y << 3) | z) : tile;
+                out[i] = buf ? buf[(x << 6) | (y << 3) | z] : tile;
             }
       }
 }
