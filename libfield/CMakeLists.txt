@@ -41,6 +41,9 @@ target_include_directories(field PUBLIC include)
 # zlib: gzip-encoded NRRD, compressed MetaImage and VTK volumes.
 find_package(ZLIB REQUIRED)
 target_link_libraries(field PRIVATE ZLIB::ZLIB)
+# TBB: RegionPrograms builds each octree level's programs in parallel.
+find_package(TBB CONFIG REQUIRED)
+target_link_libraries(field PRIVATE TBB::tbb)
 # GDCM (cmake/gdcm.cmake): DICOM, in src/dicom_series.cpp only.
 if(FIELDVOL_HAVE_GDCM)
   set_property(SOURCE src/dicom_series.cpp APPEND PROPERTY COMPILE_DEFINITIONS FIELDVOL_HAVE_GDCM=1)

@@ -11,11 +11,13 @@
 #include "field/tape.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <random>
 
 using namespace field;
@@ -609,6 +611,51 @@ TEST(RegionPrograms, RegionsEncloseLikeTheWholeProgramAtTheCostOfWhatReachesThem
     ASSERT_NEAR(vp, vf, 1e-6f) << "box " << b;
   }
   EXPECT_GT(smaller, 1800u) << "most small boxes should find a shortened program";
+}
+
+TEST(RegionPrograms, TheOctreeIsTheSameForAnyThreadCount) {
+  // A level's nodes are shortened in parallel: one thread and all of them must give the
+  // same nodes and programs (instruction for instruction), so renders do not depend on
+  // the thread count.
+  Dag d;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  NodeId sum = d.constant(0);
+  for (int i = 0; i < 300; ++i) {
+    NodeId r = d.make(Op::Sqrt, d.add(d.add(d.make(Op::Square, d.sub(d.x(), d.constant(u(rng)))),
+                                            d.make(Op::Square, d.sub(d.y(), d.constant(u(rng))))),
+                                      d.make(Op::Square, d.sub(d.z(), d.constant(u(rng))))));
+    sum = d.add(sum, d.make(Op::Wyvill, d.mul(r, d.constant(1 / 0.15))));
+  }
+  Program prog = Program::compile(d, sum);
+  const Box whole{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
+  std::unique_ptr<RegionPrograms> one;
+  {
+    tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
+    one = std::make_unique<RegionPrograms>(prog, whole, 5);
+  }
+  tbb::global_control wide(tbb::global_control::max_allowed_parallelism, 4);
+  RegionPrograms many(prog, whole, 5);
+  ASSERT_EQ(one->nodeCount(), many.nodeCount());
+  EXPECT_EQ(one->meanLeafSize(), many.meanLeafSize());
+  EXPECT_LT(many.meanLeafSize(), 0.1 * double(prog.size()));
+  auto same = [](const Program& a, const Program& b) {
+    if (a.size() != b.size() || a.output() != b.output()) return false;
+    for (size_t i = 0; i < a.size(); ++i) {
+      const Instr &x = a.instrs()[i], &y = b.instrs()[i];
+      if (x.op != y.op || x.a != y.a || x.b != y.b || x.c != y.c || x.aux != y.aux ||
+          std::memcmp(&x.imm, &y.imm, sizeof x.imm) != 0)
+        return false;
+    }
+    return true;
+  };
+  std::uniform_real_distribution<float> m(-1.3f, 1.3f);
+  for (int i = 0; i < 3000; ++i) {
+    const float x = m(rng), y = m(rng), z = m(rng);
+    ASSERT_TRUE(same(one->at(x, y, z).program, many.at(x, y, z).program)) << x << " " << y << " " << z;
+    const Box b{{x, y, z}, {x + 0.05, y + 0.05, z + 0.05}};
+    ASSERT_TRUE(same(one->find(b).program, many.find(b).program)) << "box at " << x << " " << y << " " << z;
+  }
 }
 
 // ---- gradients ----

@@ -1,5 +1,9 @@
 #include "field/region_programs.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 
 namespace field {
@@ -17,7 +21,8 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
     rootLo_[a] = box_.lo[a] + kLoose * rootSize_[a];
   }
   nodes_.push_back({std::make_shared<Region>(program), -1});
-  IntervalEvaluator ie(program);
+  // Per thread: an interval evaluator, bound to each node's parent program in turn.
+  tbb::enumerable_thread_specific<IntervalEvaluator> evaluators(program);
   // Breadth-first, a level at a time, while the programs stored stay in the budget.
   const size_t budget = kBudgetFactor * program.size() + kBudgetExtra;
   size_t stored = program.size();
@@ -26,19 +31,37 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
     Box box;
   };
   std::vector<Item> level{{0, 0, box_}}, next;
+  // A level's evaluations and shortenings, in parallel (they read the parents' programs
+  // only), then, in order, what they decide: the same octree for any thread count.
+  struct Outcome {
+    Interval r;
+    std::shared_ptr<Region> shortened;  // null: the node keeps its parent's program
+  };
+  std::vector<Outcome> outcomes;
   for (int l = 0; !level.empty(); ++l) {
     next.clear();
-    for (const Item& it : level) {
-      Node& n = nodes_[it.node];
-      const Program& parent = n.region->program;
-      ie.bind(parent);
-      const Interval r = ie.eval(it.box);
-      if (ie.decided() > 0) {
-        Program s = ie.shortened();
-        if (s.size() * 10 < parent.size() * 9) {
-          stored += s.size();
-          n.region = std::make_shared<Region>(std::move(s));
+    outcomes.assign(level.size(), Outcome{});
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, level.size(), 16),
+                      [&](const tbb::blocked_range<size_t>& rg) {
+      IntervalEvaluator& ie = evaluators.local();
+      for (size_t k = rg.begin(); k != rg.end(); ++k) {
+        const Program& parent = nodes_[level[k].node].region->program;
+        ie.bind(parent);
+        outcomes[k].r = ie.eval(level[k].box);
+        if (ie.decided() > 0) {
+          Program s = ie.shortened();
+          if (s.size() * 10 < parent.size() * 9)
+            outcomes[k].shortened = std::make_shared<Region>(std::move(s));
         }
+      }
+    });
+    for (size_t k = 0; k < level.size(); ++k) {
+      const Item& it = level[k];
+      Node& n = nodes_[it.node];
+      const Interval r = outcomes[k].r;
+      if (outcomes[k].shortened) {
+        stored += outcomes[k].shortened->program.size();
+        n.region = std::move(outcomes[k].shortened);
       }
       // Without a support the field is an opacity: where it is provably 0 nothing is asked.
       const bool split = support ? support->nodes_[it.supportNode].firstChild >= 0 : r.hi > 0;
@@ -64,13 +87,20 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
   }
   // Tapes for the regions of the leaves and the root (at() reaches a leaf, or the root for
   // a point outside the box).
+  std::vector<Region*> toCompile;  // each region once (nodes share their parent's)
   for (Node& n : nodes_) {
     if ((n.firstChild >= 0 && &n != &nodes_[0]) || n.region->tape) continue;
-    n.region->tape = std::make_unique<Tape>(Tape::compile(n.region->program));
+    n.region->tape = std::make_unique<Tape>();  // (placeholder: compiled below)
+    toCompile.push_back(n.region.get());
     if (n.firstChild >= 0) continue;
     meanLeafSize_ += double(n.region->program.size());
     ++leaves_;
   }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, toCompile.size(), 16),
+                    [&](const tbb::blocked_range<size_t>& rg) {
+    for (size_t k = rg.begin(); k != rg.end(); ++k)
+      *toCompile[k]->tape = Tape::compile(toCompile[k]->program);
+  });
   if (leaves_) meanLeafSize_ /= double(leaves_);
   // Per node: its parent, level and cell at that level (find() walks up from a leaf).
   // Nodes are stored breadth-first, so a parent comes before its children.

@@ -18,7 +18,8 @@
 //
 // Built once, top-down and breadth-first (each node evaluates its parent's shortened
 // program, so a program of millions of instructions is evaluated whole only at the
-// root); read-only afterwards, so any number of threads may share it. A node whose
+// root), a level's nodes and the tapes in parallel (TBB; the same octree for any thread
+// count); read-only afterwards, so any number of threads may share it. A node whose
 // enclosure is provably at most 0 (an opacity: nothing there) is not split (its program
 // is the constant it folds to, or its parent's). Nodes share their parent's program
 // when shortening saves less than a tenth of it. The octree stops a level early when
