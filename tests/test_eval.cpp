@@ -536,19 +536,29 @@ TEST(Interval, ShorteningFoldsSaturatedClampsButNotPointBoxes) {
   EXPECT_EQ(ig.shortened().size(), pg.size());
 }
 
-TEST(RegionPrograms, RegionsEncloseLikeTheWholeProgramAtTheCostOfWhatReachesThem) {
-  // 64 blobs of radius 0.3 at random in [-1, 1]^3, summed.
-  Dag d;
-  std::mt19937 rng(11);
+namespace {
+
+// The sum of n Wyvill blobs of `radius` at random in [-1, 1]^3 (centres drawn from rng).
+NodeId blobSum(Dag& d, int n, double radius, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
   NodeId sum = d.constant(0);
-  for (int i = 0; i < 64; ++i) {
+  for (int i = 0; i < n; ++i) {
     NodeId dx = d.sub(d.x(), d.constant(u(rng))), dy = d.sub(d.y(), d.constant(u(rng))),
            dz = d.sub(d.z(), d.constant(u(rng)));
     NodeId r = d.make(Op::Sqrt, d.add(d.add(d.make(Op::Square, dx), d.make(Op::Square, dy)),
                                       d.make(Op::Square, dz)));
-    sum = d.add(sum, d.make(Op::Wyvill, d.mul(r, d.constant(1 / 0.3))));
+    sum = d.add(sum, d.make(Op::Wyvill, d.mul(r, d.constant(1 / radius))));
   }
+  return sum;
+}
+
+}  // namespace
+
+TEST(RegionPrograms, RegionsEncloseLikeTheWholeProgramAtTheCostOfWhatReachesThem) {
+  // 64 blobs of radius 0.3 at random in [-1, 1]^3, summed.
+  Dag d;
+  std::mt19937 rng(11);
+  const NodeId sum = blobSum(d, 64, 0.3, rng);
   Program prog = Program::compile(d, sum);
   const Box whole{{-1.3, -1.3, -1.3}, {1.3, 1.3, 1.3}};
   RegionPrograms rp(prog, whole, 4);
@@ -619,14 +629,7 @@ TEST(RegionPrograms, TheOctreeIsTheSameForAnyThreadCount) {
   // the thread count.
   Dag d;
   std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1, 1);
-  NodeId sum = d.constant(0);
-  for (int i = 0; i < 300; ++i) {
-    NodeId r = d.make(Op::Sqrt, d.add(d.add(d.make(Op::Square, d.sub(d.x(), d.constant(u(rng)))),
-                                            d.make(Op::Square, d.sub(d.y(), d.constant(u(rng))))),
-                                      d.make(Op::Square, d.sub(d.z(), d.constant(u(rng))))));
-    sum = d.add(sum, d.make(Op::Wyvill, d.mul(r, d.constant(1 / 0.15))));
-  }
+  const NodeId sum = blobSum(d, 300, 0.15, rng);
   Program prog = Program::compile(d, sum);
   const Box whole{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
   std::unique_ptr<RegionPrograms> one;
