@@ -12,9 +12,11 @@ namespace voxel {
 
 // A leaf's own shortened program (its own tape to compile, an evaluator to bind) pays
 // only for short programs; longer ones keep their 16^3 box's. Measured with
-// bench_voxelize, 2 threads, against shortening every leaf: the fog sphere at 512^3
-// 77 -> 65 ms (its program has fewer instructions than this), 64 blobs density only
-// 44 -> 34 ms, fig1a density only 7.0 -> 5.8 ms (longer ones).
+// bench_voxelize, 2 threads, best of 3, against shortening every leaf (together with
+// the evaluators reused per thread, programs.h): the fog sphere at 512^3 78 -> 62 ms
+// (its program has fewer instructions than this), 64 blobs density only 44 -> 34 ms and
+// fig1a density only 7.0 -> 5.7 ms (longer ones; shortening no leaf at all: the fog
+// sphere 87 ms).
 constexpr size_t kLeafShortenMax = 24;
 
 void DensityBuilder::recurse(const Coord& lo, int size, const ProgPtr& prog,

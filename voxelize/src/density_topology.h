@@ -2,9 +2,10 @@
 // octree of index space aligned to the VDB tree, interval-pruned (private to
 // voxelize/src). Boxes where the opacity is provably 0 are dropped, boxes where it is
 // constant within the tolerance become active tiles, and 8^3 boxes become leaf work
-// items carrying the program shortened for them (a short program for the leaf itself, a
-// longer one for its 16^3 box: density_topology.cpp). The boxes of kTaskSize voxels are the
-// parallel tasks; the recursion stops as soon as the leaf count exceeds maxLeaves.
+// items carrying the program shortened for them (a short program for the leaf itself,
+// a longer one for its 16^3 box: density_topology.cpp). The boxes of kTaskSize voxels
+// are the parallel tasks; the recursion stops as soon as the leaf count exceeds
+// maxLeaves.
 // top() is the serial part above the tasks (every part of a voxelisation in parts runs
 // it: part_plan.h), runTasks() the tasks, all of them or a part's: its own bricks whole,
 // its neighbours' only where they meet its bricks grown by one voxel (the density the
