@@ -169,7 +169,8 @@ int main(int argc, char** argv) {
   app.add_option("--shadow-spread", shadowSpread,
                  "Light cache: where the cached transmittances around a sample differ by more "
                  "than this, the sample gets its own shadow ray (default 0.3; 1 for a .vdb "
-                 "input: never)");
+                 "input: no cap). The adaptive default also gives a sample its own ray where "
+                 "interpolating could cost its pixel more than half the tolerance");
   app.add_option("--shadow-step", shadowStep, "Shadow-ray step as a multiple of the step (default 2; 1 for a .vdb input at its default step)");
   app.add_flag("--flat", flat, "No Phong shading: emission-absorption with the albedo");
   app.add_flag("--depth", depth, "Add a depth (Z) channel to EXR output");

@@ -375,10 +375,11 @@ light directional { direction = (-0.6, -1, -0.7) }
 render { sampling_distance = 0.004  bounds = (-1.01, -0.07, -1.01, 1.01, 0.51, 1.01) }
 )");
   LiveSource src(sc);
-  auto shot = [&](bool cache, double spread) {
+  auto shot = [&](bool cache, double spread, Stepping stepping) {
     IntegratorSettings s;
     s.width = s.height = 48;
     s.step = 0.004;
+    s.stepping = stepping;
     s.lights = lightsFromScene(sc);
     s.shadowCache = cache;
     s.shadowCacheSpread = spread;
@@ -391,14 +392,23 @@ render { sampling_distance = 0.004  bounds = (-1.01, -0.07, -1.01, 1.01, 0.51, 1
       if (i % 4 != 3) e += (a.rgba[i] - b.rgba[i]) * double(a.rgba[i] - b.rgba[i]);
     return std::sqrt(e / (a.rgba.size() * 3 / 4));
   };
-  fileio::Image exact = shot(false, 0);
-  double withFallback = rmse(shot(true, 0.3), exact), without = rmse(shot(true, 1.0), exact);
-  std::printf("light cache vs exact shadows, RMSE: %.4f with the fallback, %.4f without\n",
-              withFallback, without);
+  // The fixed lattice: the spread is the only fallback (1: always interpolated).
+  fileio::Image exact = shot(false, 0, Stepping::Fixed);
+  double withFallback = rmse(shot(true, 0.3, Stepping::Fixed), exact),
+         without = rmse(shot(true, 1.0, Stepping::Fixed), exact);
+  std::printf("fixed lattice: light cache vs exact shadows, RMSE: %.4f with the fallback, "
+              "%.4f without\n", withFallback, without);
   EXPECT_LT(withFallback, 0.01);
-  // 0.042 (interval bisection, its pieces shaded at more points where the colour varies),
-  // 0.049 (one point per piece), 0.05+ (fixed lattice)
   EXPECT_GT(without, 0.03) << "the case must be one the plain cache gets wrong";
+  // The adaptive default: the tolerance's budget falls back too, at any spread (a .vdb's
+  // default of 1 included).
+  exact = shot(false, 0, Stepping::Adaptive);
+  const double adaptive03 = rmse(shot(true, 0.3, Stepping::Adaptive), exact),
+               adaptive1 = rmse(shot(true, 1.0, Stepping::Adaptive), exact);
+  std::printf("adaptive: RMSE %.4f at spread 0.3, %.4f at spread 1 (0.042 before the budget "
+              "held at 1)\n", adaptive03, adaptive1);
+  EXPECT_LT(adaptive03, 0.01);
+  EXPECT_LT(adaptive1, 0.01);
 }
 
 // The light cache is shared by the threads, and which sample computes a vertex first

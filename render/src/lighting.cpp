@@ -135,8 +135,10 @@ dvec3 Marcher::surfaceEntry(Context& c, FieldSampler& S, dvec3 before, dvec3 at)
 // pays it times the sample's weight and its colour per unit of light (diffuse albedo
 // plus specular, times the light's colour), which must stay within the cache's budget.
 float Marcher::spreadFor(const Context& c, int q, const vec3& albedo, const LightDesc& L) const {
-  // A spread of 1 or more asks for interpolation everywhere (a .vdb's default).
-  if (!(cacheBudget_ > 0.f) || !(c.eyeW[q] > 0.f) || cacheSpread_ >= 1.f) return cacheSpread_;
+  // The budget holds at any spread (a .vdb's default of 1 caps nothing: the budget alone
+  // decides; a dense fog's transmittance falls by orders of magnitude across one cache
+  // cell, where interpolation was off by up to 0.36 in a pixel, arnoldusd_torus01.vdb).
+  if (!(cacheBudget_ > 0.f) || !(c.eyeW[q] > 0.f)) return cacheSpread_;
   const vec3 lc(L.color);
   const float light = std::max(lc.r, std::max(lc.g, lc.b));
   const float perT = c.eyeW[q] * light *

@@ -1,8 +1,9 @@
 // The cell walk on grids (render/src/sample_schedule.h) against truth: the optical
 // depth of random trilinear grids along random rays against a high-order quadrature of
 // the same sampler (cubic and rotated, non-cubic voxels), a homogeneous block against
-// its closed form, a render that no step parameter changes, and the same image for any
-// thread count with the adaptive anti-aliasing.
+// its closed form, a render that no step parameter changes, the same image for any
+// thread count with the adaptive anti-aliasing, and a dense fog's light within the
+// tolerance at a .vdb's default light cache.
 #include "render/camera.h"
 #include "render/grid_source.h"
 #include "render/integrator.h"
@@ -172,4 +173,32 @@ TEST(CellWalk, SameImageForAnyThreadCountWithAntiAliasing) {
   EXPECT_EQ(one.rgba, two.rgba);
   fileio::Image again = renderFog(*src, 0, Stepping::Adaptive, 2, true);
   EXPECT_EQ(two.rgba, again.rgba);
+}
+
+TEST(CellWalk, ADenseFogsCachedLightStaysWithinTheTolerance) {
+  // Random densities in [0, 40] (tau up to 64 per voxel: a shadow ray's transmittance
+  // falls by orders of magnitude within one cache cell), lit through the light cache as
+  // a .vdb is by default (vertices a voxel apart, no spread cap): the tolerance's budget
+  // must give the samples that need it their own shadow ray. Against exact rays.
+  openvdb::initialize();
+  auto g = randomGrid(16, openvdb::math::Transform::createLinearTransform(0.05), 9);
+  for (auto it = g->beginValueOn(); it; ++it) it.setValue(20.f * *it);
+  auto src = testsupport::gridSourceOf(*g);
+  IntegratorSettings s;
+  s.width = s.height = 40;
+  s.lights.push_back(LightDesc{});
+  const Aabb b = src->bounds();
+  Camera cam(b.center() + dvec3(0.4, 0.7, 2.2), b.center(), {0, 1, 0}, 40, s.width, s.height);
+  s.shadowCache = false;
+  const fileio::Image exact = renderImage(*src, cam, s);
+  s.shadowCache = true;
+  s.shadowCacheSpacing = 0.05;
+  s.shadowCacheSpread = 1.0;
+  const fileio::Image cached = renderImage(*src, cam, s);
+  double sum = 0;
+  for (size_t i = 0; i < exact.rgba.size(); i += 4)
+    for (int k = 0; k < 3; ++k) sum += std::pow(double(cached.rgba[i + k]) - exact.rgba[i + k], 2);
+  const double rmse = std::sqrt(sum / (3.0 * exact.rgba.size() / 4));
+  std::printf("dense fog, cached light against exact rays: RMSE %.5f\n", rmse);
+  EXPECT_LE(rmse, 1.0 / 255);
 }

@@ -64,11 +64,12 @@ struct IntegratorSettings {
   double shadowCacheSpacing = 0;
   // ... except where the 8 cached vertices around a sample differ by more than this
   // transmittance (hard shadow edges, surfaces of opaque objects): there the sample
-  // gets its own shadow ray. 1: always interpolate. Measured against exact shadows at
-  // 192^2 (fig4 / smoke.cvg): RMSE 0.072 / 0.034 at 1, 0.0027 / 0.0008 at 0.3 (+36% /
-  // +13% shadow samples). Adaptive stepping (below 1) also gives a sample its own ray
-  // where the spread times its weight in the pixel and its colour per unit of light
-  // exceeds tolerance / 2, so the cache stays within the tolerance (lighting.cpp).
+  // gets its own shadow ray. 1: no such cap. Measured against exact shadows at 192^2
+  // (fig4 / smoke.cvg, fixed lattice): RMSE 0.072 / 0.034 at 1, 0.0027 / 0.0008 at 0.3
+  // (+36% / +13% shadow samples). Adaptive stepping (any spread) also gives a sample its
+  // own ray where the spread times its weight in the pixel and its colour per unit of
+  // light exceeds tolerance / 2, so the cache stays within the tolerance (lighting.cpp);
+  // the fixed lattice at 1 always interpolates.
   double shadowCacheSpread = 0.3;
   // Rays end once their accumulated opacity reaches this. Negative: the source's (the
   // scene's render-block `termination_opacity`, 0.995 by default).
