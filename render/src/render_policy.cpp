@@ -51,10 +51,11 @@ void applyStepPolicy(InputKind kind, const InputScales& scales, const StepReques
   // spread cap (1); on the adaptive schedules the tolerance's budget still gives the
   // samples whose interpolated light could cost the pixel too much their own shadow ray
   // (lighting.cpp, spreadFor). Against the fixed lattice at 1/8 voxel with exact rays,
-  // 64^2 (bench/tolerance_check.sh): arnoldusd_torus01 RMSE 0.079 -> 0.0021,
-  // arnoldusd_grids 0.020 -> 0.00047, the Blender smoke 0.0066 -> 0.00036; the fog sphere
-  // at 512^2 0.0037 -> 0.0029 for 1.6x the render time (12.1M against 6.1M shadow
-  // samples). The fixed lattice at the default spread always interpolates, as before.
+  // 64^2 (bench/tolerance_check.sh): arnoldusd_torus01 RMSE 0.079 -> 0.0024,
+  // arnoldusd_grids 0.020 -> 0.0005, the Blender smoke 0.0066 -> 0.0004; the fog sphere
+  // at 512^2 0.0037 -> 0.0029 for 1.6x the rendering time (12.1M against 6.1M shadow
+  // samples; 2x at 1920x1080). The fixed lattice at the default spread always
+  // interpolates, as before.
   // The cell walk on a grid file: the light cache one voxel apart (fog sphere, 512^2:
   // RMSE 0.0192 -> 0.0064 against exact shadow rays' 0.0033, for 1.9x the shadow
   // samples; bench/render_vs_vdb_render.sh's reference).
