@@ -183,9 +183,10 @@ render { sampling_distance = 0.01  bounds = (-0.6, -0.6, -0.6, 0.6, 0.6, 0.6) }
       EXPECT_LE(worst, 4.0 / 255);
     } else if (npr == 1) {
       // A thresholded colour is a step function along the ray: each of its ~20
-      // crossings leaves up to a finest piece's share (step/16) unresolved, and the
-      // embedded rule's three points can agree across a crossing by chance. Measured:
-      // 0.176 with one point per piece, 0.0098 refined: within 4 E, not E.
+      // crossings leaves up to a finest piece's share (npr's: step/256) unresolved, and
+      // the embedded rule's three points can agree across a crossing by chance.
+      // Measured: 0.176 with one point per piece, 0.0098 refined to step/16 with halved
+      // budgets, 0.0087 to step/256 with the alpha: within 4 E, not E.
       EXPECT_LE(rmse, 4.0 / 255);
     } else {
       // Measured: 0.214 with the colour alone refined, 0.029 with the alpha too. Not
