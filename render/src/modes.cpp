@@ -76,8 +76,9 @@ void Marcher::dvrNpr(Context& c, const Ray& ray, double tNear, double tFar, floa
       // npr's opacity is the transfer function's, not the field's, and it may threshold
       // or saturate along the piece the opacity test accepted (the skin of fig2d:
       // min(1, 6 O)): its alpha is refined with the colour, and so is a piece npr made
-      // opaque (its front half may not be).
-      if (intervals() && !c.opaque[q]) {
+      // opaque (its front half may not be). On the cell walk too (grids): a sample
+      // stands for its cell piece's half there, refined over the piece centred on it.
+      if (adaptive() && !c.opaque[q]) {
         const int i = c.idx[q];
         const vec3 col = refinedColour(c, ray, origin_ + dvec3(c.x[i], c.y[i], c.z[i]),
                                        double(c.rat[i]) * delta_,

@@ -19,7 +19,9 @@
 // jump: each half keeps the whole budget (halving it, as for smooth colour, halves it
 // as fast as the jump's share of a piece shrinks, so the search never settles), down to
 // step / 256. fig2d against the fixed lattice at step / 64, 64^2: RMSE 0.0036 -> 0.0031,
-// max 0.082 -> 0.034.
+// max 0.082 -> 0.034. npr refines on the cell walk (grids) too, each Gauss point over
+// the piece of its length centred on it (fig2d indirect: 0.0106 -> 0.0041); dvr does
+// not there.
 #include "marcher.h"
 
 #include <algorithm>

@@ -3,10 +3,14 @@
 // the same sampler (cubic and rotated, non-cubic voxels), a homogeneous block against
 // its closed form, a render that no step parameter changes, the same image for any
 // thread count with the adaptive anti-aliasing, and a dense fog's light within the
-// tolerance at a .vdb's default light cache.
+// tolerance at a .vdb's default light cache, and npr's colour refined along cell pieces.
 #include "render/camera.h"
 #include "render/grid_source.h"
 #include "render/integrator.h"
+#include "render/live_source.h"
+#include "render/npr.h"
+#include "render/scene_setup.h"
+#include "support/render_settings.h"
 #include "support/vdb_support.h"
 
 #include <gtest/gtest.h>
@@ -201,4 +205,42 @@ TEST(CellWalk, ADenseFogsCachedLightStaysWithinTheTolerance) {
   const double rmse = std::sqrt(sum / (3.0 * exact.rgba.size() / 4));
   std::printf("dense fog, cached light against exact rays: RMSE %.5f\n", rmse);
   EXPECT_LE(rmse, 1.0 / 255);
+}
+
+TEST(CellWalk, NprColourAlongACellPieceIsRefined) {
+  // A slab of constant opacity whose colour turns over twice a voxel along the rays,
+  // voxelised (the colour grid holds it) and rendered with an npr block that thresholds
+  // the colour: a step function along each cell piece, which npr's refinement resolves
+  // on the cell walk as on the interval bisection. Against the fixed lattice at 1/64 of
+  // the step on the same grids.
+  openvdb::initialize();
+  auto sc = testsupport::scene(R"(
+object slab { opacity = abs(z) < 0.05 && abs(x) < 0.5 && abs(y) < 0.5 ? 0.3 : 0
+  red = 0.5 + 0.5 * sin(150 * z + 6 * x)  green = 0.5  blue = 0.5 }
+npr { opacity = O  red = R > 0.5 ? 1 : 0  green = G  blue = B }
+camera { eye = (0.2, 0.1, 2)  look_at = (0, 0, 0)  up = (0, 1, 0)  fov = 25 }
+render { sampling_distance = 0.01  bounds = (-0.6, -0.6, -0.6, 0.6, 0.6, 0.6) }
+)");
+  LiveSource live(sc);
+  voxel::Options vo;
+  vo.resolution = 96;
+  auto grids = testsupport::voxeliseToGrids(sc, vo, indirectOptions(sc, live));
+  const int W = 24, H = 24;
+  const Camera cam = cameraFromScene(sc, W, H);
+  IntegratorSettings rs = testsupport::flatSettings(W, H, 0.01 / 64);
+  rs.stepping = Stepping::Fixed;
+  IntegratorSettings s = testsupport::flatSettings(W, H, 0.01);
+  rs.npr = s.npr = NprProgram::compile(sc, grids->origin());
+  ASSERT_TRUE(s.npr);
+  const fileio::Image ref = renderImage(*grids, cam, rs), img = renderImage(*grids, cam, s);
+  double sum = 0;
+  for (size_t i = 0; i < img.rgba.size(); i += 4)
+    for (int k = 0; k < 3; ++k) sum += std::pow(double(img.rgba[i + k]) - ref.rgba[i + k], 2);
+  const double rmse = std::sqrt(sum / (3.0 * img.rgba.size() / 4));
+  std::printf("npr on the cell walk against the fixed lattice at step/64: RMSE %.5f\n", rmse);
+  // Measured: 0.053 without the refinement on the cell walk, 0.016 with it. Not within
+  // 4E: a cell's two Gauss points each stand for half of it, but are refined over the
+  // piece centred on them, which is shifted by 0.08 of its length (the schedule does not
+  // tell the sample where its half starts).
+  EXPECT_LE(rmse, 0.03);
 }
