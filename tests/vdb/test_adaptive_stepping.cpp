@@ -2,7 +2,7 @@
 // depth of random trilinear grids along random rays against a high-order quadrature of
 // the same sampler (cubic and rotated, non-cubic voxels), a homogeneous block against
 // its closed form, a render that no step parameter changes, the same image for any
-// thread count with the adaptive anti-aliasing, and a dense fog's light within the
+// thread count with the adaptive anti-aliasing, a dense fog's light within the
 // tolerance at a .vdb's default light cache, and npr's colour refined along cell pieces.
 #include "render/camera.h"
 #include "render/grid_source.h"
