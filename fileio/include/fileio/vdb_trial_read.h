@@ -16,9 +16,9 @@
 // `stuckSeconds`, and with no child process of its own to wait for (a sanitizer's
 // report waits for llvm-symbolizer), is stuck, killed and tried again; after `attempts`
 // stuck children the file is read without the trial (as when fork fails), since a stuck
-// child says nothing about the file. The time limit is CPU time (RLIMIT_CPU), so a busy machine does not
-// turn a valid file into "took longer"; a wall-clock limit of ten times it stays as a
-// backstop.
+// child says nothing about the file. The time limit is CPU time (RLIMIT_CPU), so a busy
+// machine does not turn a valid file into "took longer"; a wall-clock limit of ten times
+// it stays as a backstop.
 //
 // Costs one more read of the file, its leaves read serially in the child: `vdbtools info`
 // on a 300 KB file takes 0.05 s with it as without (not measured on large files).
