@@ -661,6 +661,45 @@ TEST(RegionPrograms, TheOctreeIsTheSameForAnyThreadCount) {
   }
 }
 
+TEST(RegionPrograms, AnOctreeForPointsKeepsTapesOnlyAndSamplesTheSame) {
+  // A colour's octree (Queries::Points) splits like the opacity's and gives every point
+  // the same tape, but releases the programs (find() falls back to the root's).
+  Dag d;
+  std::mt19937 rng(9);
+  const NodeId sum = blobSum(d, 300, 0.15, rng);
+  Program prog = Program::compile(d, sum);
+  const Box whole{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
+  RegionPrograms boxes(prog, whole, 5);
+  RegionPrograms points(prog, whole, 5, nullptr, RegionPrograms::Queries::Points);
+  ASSERT_EQ(points.nodeCount(), boxes.nodeCount());
+  EXPECT_EQ(points.meanLeafSize(), boxes.meanLeafSize());
+  ASSERT_LT(boxes.meanLeafSize(), 0.1 * double(prog.size()));
+  EXPECT_EQ(&points.find(Box{{0, 0, 0}, {0.01, 0.01, 0.01}}), &points.whole());
+  EXPECT_EQ(points.whole().program.size(), prog.size());
+  // One evaluator bound to the whole tape, then to the leaves' (a register file sized for
+  // the longer tape), against one bound to each leaf afresh.
+  Tape wholeTape = Tape::compile(prog);
+  BatchEvaluator shared(wholeTape);
+  std::uniform_real_distribution<float> m(-1.19f, 1.19f);
+  size_t released = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const float x = m(rng), y = m(rng), z = m(rng);
+    const RegionPrograms::Region &rb = boxes.at(x, y, z), &rp = points.at(x, y, z);
+    ASSERT_NE(rp.tape, nullptr);
+    released += &rp != &points.whole() && rp.program.size() == 0;
+    float vw, vb, vp;
+    shared.bind(wholeTape);
+    shared.eval(&x, &y, &z, &vw, 1);
+    BatchEvaluator fresh(*rb.tape);
+    fresh.eval(&x, &y, &z, &vb, 1);
+    shared.bind(*rp.tape);
+    shared.eval(&x, &y, &z, &vp, 1);
+    ASSERT_EQ(vp, vb) << x << " " << y << " " << z;
+    ASSERT_NEAR(vp, vw, 1e-5f) << x << " " << y << " " << z;
+  }
+  EXPECT_GT(released, 1900u) << "the leaves' programs should be released";
+}
+
 // ---- gradients ----
 
 TEST(Gradient, MatchesCentralDifferences) {

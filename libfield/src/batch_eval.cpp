@@ -61,7 +61,9 @@ void BatchEvaluator::bind(const Tape& tape) {
   float* base = storage_.data();
   auto addr = reinterpret_cast<uintptr_t>(base);
   base += ((64 - addr % 64) % 64) / sizeof(float);
-  for (size_t r = 3; r < regs_.size(); ++r) regs_[r] = base + r * kLanes;
+  // (Only this tape's registers: the file may be sized for a far longer tape, a whole
+  // program whose regions are bound one after another.)
+  for (size_t r = 3; r < tape.numRegisters(); ++r) regs_[r] = base + r * kLanes;
 }
 
 size_t BatchEvaluator::eval(const float* x, const float* y, const float* z, float* out,

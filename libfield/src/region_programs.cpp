@@ -9,8 +9,8 @@
 namespace field {
 
 RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth,
-                               const RegionPrograms* support)
-    : core_(box), depth_(std::clamp(depth, 0, kMaxDepth)) {
+                               const RegionPrograms* support, Queries queries)
+    : core_(box), depth_(std::clamp(depth, 0, kMaxDepth)), boxes_(queries == Queries::PointsAndBoxes) {
   for (int a = 0; a < 3; ++a) {  // the root's loose box: `box` is its core
     const double e = kLoose * (box.hi[a] - box.lo[a]);
     box_.lo[a] = box.lo[a] - e;
@@ -25,12 +25,13 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
   tbb::enumerable_thread_specific<IntervalEvaluator> evaluators(program);
   // Breadth-first, a level at a time, while the programs stored stay in the budget.
   const size_t budget = kBudgetFactor * program.size() + kBudgetExtra;
-  size_t stored = program.size();
+  size_t stored = program.size(), levelStored = 0;  // (all levels; this level's)
   struct Item {
     int32_t node, supportNode;
     Box box;
   };
   std::vector<Item> level{{0, 0, box_}}, next;
+  std::vector<int32_t> parents;  // the nodes split into this level (for Queries::Points)
   // A level's evaluations and shortenings, in parallel (they read the parents' programs
   // only), then, in order, what they decide: the same octree for any thread count.
   struct Outcome {
@@ -55,12 +56,20 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
         }
       }
     });
+    // Points only: the programs of the nodes this level came from are no longer needed
+    // (a child that shares its parent's region keeps it alive).
+    if (!boxes_)
+      for (int32_t p : parents)
+        if (p != 0) nodes_[size_t(p)].region.reset();
+    parents.clear();
+    levelStored = 0;
     for (size_t k = 0; k < level.size(); ++k) {
       const Item& it = level[k];
       Node& n = nodes_[it.node];
       const Interval r = outcomes[k].r;
       if (outcomes[k].shortened) {
         stored += outcomes[k].shortened->program.size();
+        levelStored += outcomes[k].shortened->program.size();
         n.region = std::move(outcomes[k].shortened);
       }
       // Without a support the field is an opacity: where it is provably 0 nothing is asked.
@@ -68,6 +77,7 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
       if (l == depth_ || n.region->program.isConstant() || !split) continue;
       const int32_t first = int32_t(nodes_.size());
       nodes_[it.node].firstChild = first;
+      parents.push_back(it.node);
       const std::shared_ptr<Region> shared = nodes_[it.node].region;
       for (int i = 0; i < 8; ++i) {
         nodes_.push_back({shared, -1});
@@ -76,7 +86,8 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
                         looseChild(it.box, i)});
       }
     }
-    if (stored > budget) {  // this level's programs are the last: no deeper level
+    if (stored > budget || stored + kGrowth * levelStored > kBudgetMax) {
+      // this level's programs are the last: no deeper level
       for (Node& n : nodes_)
         if (n.firstChild >= 0 && n.firstChild >= int32_t(nodes_.size()) - int32_t(next.size()))
           n.firstChild = -1;
@@ -89,7 +100,7 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
   // a point outside the box).
   std::vector<Region*> toCompile;  // each region once (nodes share their parent's)
   for (Node& n : nodes_) {
-    if ((n.firstChild >= 0 && &n != &nodes_[0]) || n.region->tape) continue;
+    if ((n.firstChild >= 0 && &n != &nodes_[0]) || !n.region || n.region->tape) continue;
     n.region->tape = std::make_unique<Tape>();  // (placeholder: compiled below)
     toCompile.push_back(n.region.get());
     if (n.firstChild >= 0) continue;
@@ -101,6 +112,10 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
     for (size_t k = rg.begin(); k != rg.end(); ++k)
       *toCompile[k]->tape = Tape::compile(toCompile[k]->program);
   });
+  if (!boxes_) {  // the leaves' programs too (the root's stays: find() gives it)
+    for (Node& n : nodes_)
+      if (n.firstChild < 0 && n.region && n.region != nodes_[0].region) n.region->program = Program();
+  }
   if (leaves_) meanLeafSize_ /= double(leaves_);
   // Per node: its parent, level and cell at that level (find() walks up from a leaf).
   // Nodes are stored breadth-first, so a parent comes before its children.
@@ -153,6 +168,7 @@ Box RegionPrograms::looseChild(const Box& b, int i) {
 }
 
 const RegionPrograms::Region& RegionPrograms::find(const Box& b) const {
+  if (!boxes_) return *nodes_[0].region;
   for (int a = 0; a < 3; ++a)
     if (!(b.lo[a] >= box_.lo[a] && b.hi[a] <= box_.hi[a])) return *nodes_[0].region;
   if (table_.empty()) return *nodes_[0].region;

@@ -244,6 +244,7 @@ Tape Tape::compile(const Program& program) {
   }
   t.numRegs_ = next;
   t.outReg_ = static_cast<uint16_t>(reg[program.output()]);
+  t.instrs_.shrink_to_fit();  // (pushed one by one: up to twice the size; octrees hold many)
   return t;
 }
 

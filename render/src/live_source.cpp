@@ -31,7 +31,8 @@ struct CompiledField {
     return p.size() < 1000 ? 4 : p.size() < 50000 ? 5 : 6;
   }
   // `box`: the bounds in the local frame (null: no regions); `support`: the opacity's
-  // regions, for a field asked for only where there is matter.
+  // regions, for a field asked for only where there is matter, and only at points (its
+  // octree keeps tapes, not programs).
   static CompiledField make(const field::Dag& dag, field::NodeId node, const field::Box* box,
                             const field::RegionPrograms* support) {
     CompiledField f;
@@ -43,8 +44,10 @@ struct CompiledField {
     f.constant = false;
     f.tape = field::Tape::compile(f.program);
     if (box && f.program.size() >= kMinRegionProgram)
-      f.regions = std::make_shared<field::RegionPrograms>(f.program, *box, regionDepth(f.program),
-                                                          support);
+      f.regions = std::make_shared<field::RegionPrograms>(
+          f.program, *box, regionDepth(f.program), support,
+          support ? field::RegionPrograms::Queries::Points   // shading: sampled, not bounded
+                  : field::RegionPrograms::Queries::PointsAndBoxes);
     return f;
   }
   static CompiledField fixed(double v) {
@@ -99,8 +102,12 @@ class LiveSampler : public FieldSampler {
       gradient_ = std::make_unique<field::GradientEvaluator>(c_->geometry.tape);
       geometryValue_ = std::make_unique<field::BatchEvaluator>(c_->geometry.tape);
     }
-    interval_ = std::make_unique<field::IntervalEvaluator>(c_->anyOpacity);
-    if (!op_.constant) ownInterval_ = std::make_unique<field::IntervalEvaluator>(op_.program);
+    // (Bound per box to a region's program where there are regions: sized for those.)
+    interval_ = c_->anyRegions ? std::make_unique<field::IntervalEvaluator>()
+                               : std::make_unique<field::IntervalEvaluator>(c_->anyOpacity);
+    if (!op_.constant)
+      ownInterval_ = op_.regions ? std::make_unique<field::IntervalEvaluator>()
+                                 : std::make_unique<field::IntervalEvaluator>(op_.program);
     scratch_.resize(field::BatchEvaluator::kLanes);
   }
 

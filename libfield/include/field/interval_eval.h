@@ -18,6 +18,10 @@ struct Box {
 class IntervalEvaluator {
  public:
   explicit IntervalEvaluator(const Program& program);
+  // Unbound, with no scratch yet: bind() before eval(). (For callers that evaluate
+  // region programs only: sizing the scratch for a whole program of a million
+  // instructions costs megabytes per evaluator.)
+  IntervalEvaluator() = default;
   // Evaluate another program from now on (reusing the scratch space).
   void bind(const Program& program);
 
@@ -35,7 +39,7 @@ class IntervalEvaluator {
   Program shortened() const { return program_->shorten(choices_, &slots_); }
 
  private:
-  const Program* program_;
+  const Program* program_ = nullptr;
   std::vector<Interval> slots_;
   std::vector<Choice> choices_;
   size_t decided_ = 0;

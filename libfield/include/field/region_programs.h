@@ -23,11 +23,17 @@
 // enclosure is provably at most 0 (an opacity: nothing there) is not split (its program
 // is the constant it folds to, or its parent's). Nodes share their parent's program
 // when shortening saves less than a tenth of it. The octree stops a level early when
-// the programs stored would pass kBudgetFactor times the whole program's size (plus
-// kBudgetExtra instructions), so a program of millions of instructions cannot take
-// gigabytes. A field that is only asked for where another is not zero (an object's
+// the programs stored pass kBudgetFactor times the whole program's size (plus
+// kBudgetExtra instructions), or when the next level, estimated at kGrowth times this
+// level's programs, would take the total past kBudgetMax instructions (2 GiB) whatever
+// the program's size. (A sum of 100 000 small blobs, 725 000 instructions, reaches
+// depth 6 in 58 M instructions: bench/blobs_scene.py. The estimate is not a bound: a
+// level can grow up to 8 times where each child drops just a tenth of its parent.) A field that is only asked for where another is not zero (an object's
 // colour, where its opacity is) takes that field's octree as its `support`: it splits
-// exactly the nodes the support split.
+// exactly the nodes the support split. An octree asked for points only (Queries::Points:
+// a colour's) keeps the tapes of its leaves and root and releases every other program as
+// soon as its children are built, so it costs its tapes (a third of the programs' bytes
+// on a sum of blobs), not its programs; find() then gives the root.
 #pragma once
 #include "field/interval_eval.h"
 #include "field/program.h"
@@ -42,7 +48,7 @@ namespace field {
 class RegionPrograms {
  public:
   struct Region {
-    Program program;
+    Program program;             // (empty in a leaf of an octree for points)
     std::unique_ptr<Tape> tape;  // for the regions at() returns: leaves and the root
     explicit Region(Program p) : program(std::move(p)) {}
   };
@@ -51,11 +57,13 @@ class RegionPrograms {
   // most kMaxDepth, whose table of 128^3 cells takes 8 MB); with `support` (built over
   // the same box and depth), no deeper than it.
   static constexpr int kMaxDepth = 7;
+  enum class Queries { PointsAndBoxes, Points };
   RegionPrograms(const Program& program, const Box& box, int depth = 4,
-                 const RegionPrograms* support = nullptr);
+                 const RegionPrograms* support = nullptr,
+                 Queries queries = Queries::PointsAndBoxes);
 
   // The region to evaluate inside `b`: the deepest node holding it (the root, with the
-  // whole program, when `b` is not inside the octree's box).
+  // whole program, when `b` is not inside the octree's box or the octree is for points).
   const Region& find(const Box& b) const;
   // The same for one point: a leaf (the table's), or the root for a point outside the
   // box; its tape is set.
@@ -72,7 +80,8 @@ class RegionPrograms {
     int32_t firstChild = -1;  // 8 children from here, or -1
   };
   static constexpr double kLoose = 0.125;
-  static constexpr size_t kBudgetFactor = 16, kBudgetExtra = size_t(1) << 20;
+  static constexpr size_t kBudgetFactor = 64, kBudgetExtra = size_t(1) << 20;
+  static constexpr size_t kBudgetMax = size_t(1) << 26, kGrowth = 3;
   static Box looseChild(const Box& parentLoose, int i);
 
   std::vector<Node> nodes_;
@@ -94,6 +103,7 @@ class RegionPrograms {
   std::vector<NodeUp> nodeUp_;
   int32_t leafOf(double x, double y, double z) const;  // table_'s node for the point's cell
   int depth_;
+  bool boxes_ = true;  // find() is asked: every node keeps its program
   double meanLeafSize_ = 0;
   size_t leaves_ = 0;
 };
