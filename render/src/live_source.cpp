@@ -95,12 +95,19 @@ class LiveSampler : public FieldSampler {
  public:
   LiveSampler(std::shared_ptr<const LiveSource::Compiled> c, RayClass cls)
       : c_(std::move(c)), op_(c_->opacity[int(cls)]) {
-    if (!op_.constant) opacity_.emplace_back(op_.tape);
+    // Evaluators of a field with regions are bound per run of points to the regions'
+    // tapes: unbound until then (the whole tape's register file can take megabytes).
+    auto batch = [](const CompiledField& f) {
+      return f.regions ? std::make_unique<field::BatchEvaluator>()
+                       : std::make_unique<field::BatchEvaluator>(f.tape);
+    };
+    if (!op_.constant) opacity_ = batch(op_);
     for (int i = 0; i < kNumShading; ++i)
-      if (!c_->shading[i].constant) shadingEval_[i] = std::make_unique<field::BatchEvaluator>(c_->shading[i].tape);
+      if (!c_->shading[i].constant) shadingEval_[i] = batch(c_->shading[i]);
     if (!c_->geometry.constant) {
-      gradient_ = std::make_unique<field::GradientEvaluator>(c_->geometry.tape);
-      geometryValue_ = std::make_unique<field::BatchEvaluator>(c_->geometry.tape);
+      gradient_ = c_->geometry.regions ? std::make_unique<field::GradientEvaluator>()
+                                       : std::make_unique<field::GradientEvaluator>(c_->geometry.tape);
+      geometryValue_ = batch(c_->geometry);
     }
     // (Bound per box to a region's program where there are regions: sized for those.)
     interval_ = c_->anyRegions ? std::make_unique<field::IntervalEvaluator>()
@@ -116,7 +123,7 @@ class LiveSampler : public FieldSampler {
       std::fill(out, out + n, std::clamp(op_.value, 0.f, 1.f));
       return;
     }
-    eval(op_, opacity_[0], x, y, z, out, n);
+    eval(op_, *opacity_, x, y, z, out, n);
     for (size_t i = 0; i < n; ++i) out[i] = std::clamp(out[i], 0.f, 1.f);
   }
 
@@ -193,7 +200,7 @@ class LiveSampler : public FieldSampler {
 
   std::shared_ptr<const LiveSource::Compiled> c_;
   const CompiledField& op_;  // this sampler's class of rays
-  std::vector<field::BatchEvaluator> opacity_;
+  std::unique_ptr<field::BatchEvaluator> opacity_;
   std::unique_ptr<field::BatchEvaluator> shadingEval_[kNumShading];
   std::unique_ptr<field::GradientEvaluator> gradient_;
   std::unique_ptr<field::BatchEvaluator> geometryValue_;

@@ -15,6 +15,9 @@ class BatchEvaluator {
   static constexpr size_t kPad = 16;  // the widest vector (AVX-512: 16 floats)
 
   explicit BatchEvaluator(const Tape& tape);
+  // Unbound, with no register file yet: bind() before eval() (for callers that bind
+  // region tapes only: a whole program's file can take megabytes).
+  BatchEvaluator() = default;
   // Evaluate another tape from now on (the register file grows when it needs more).
   void bind(const Tape& tape);
 
@@ -35,7 +38,7 @@ class BatchEvaluator {
  private:
   size_t evalBlock(const float* x, const float* y, const float* z, const float* const* vars,
                    size_t offset, float* out, size_t n);
-  const Tape* tape_;
+  const Tape* tape_ = nullptr;
   std::vector<float> storage_;
   std::vector<float*> regs_;
   std::vector<float> padded_;  // a short block's inputs, padded (3 + vars) x kLanes

@@ -15,6 +15,7 @@ class GradientEvaluator {
   static constexpr size_t kLanes = 64;
 
   explicit GradientEvaluator(const Tape& tape);
+  GradientEvaluator() = default;  // unbound: bind() before eval()
   // Evaluate another tape from now on (the scratch grows when it needs more).
   void bind(const Tape& tape);
 
@@ -26,7 +27,7 @@ class GradientEvaluator {
  private:
   size_t evalBlock(const float* x, const float* y, const float* z, float* value, float* dx,
                    float* dy, float* dz, size_t n);
-  const Tape* tape_;
+  const Tape* tape_ = nullptr;
   std::vector<float> storage_;  // per register: v, dx, dy, dz blocks of kLanes
 };
 
