@@ -151,6 +151,38 @@ TEST(Tape, RegistersAreReused) {
   EXPECT_GT(prog.size(), 100u);
 }
 
+TEST(Tape, SharedInputTermsFarApartAreComputedAgainNotHeld) {
+  // 3000 blobs whose centres' coordinates come from 400 values a side (a particle export
+  // at few decimals): CSE shares each x - c and its square between blobs all over the
+  // balanced sum. Held in registers, every one would live from its first use to its last.
+  Dag d;
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> q(0, 399);
+  auto coord = [&] { return d.constant(-1 + 2 * (q(rng) + 0.5) / 400); };
+  std::vector<NodeId> terms;
+  for (int i = 0; i < 3000; ++i) {
+    NodeId dx = d.sub(d.x(), coord()), dy = d.sub(d.y(), coord()), dz = d.sub(d.z(), coord());
+    NodeId r = d.make(Op::Sqrt, d.add(d.add(d.make(Op::Square, dx), d.make(Op::Square, dy)),
+                                      d.make(Op::Square, dz)));
+    terms.push_back(d.make(Op::Wyvill, d.mul(r, d.constant(1 / 0.3))));
+  }
+  const NodeId one = terms[0];
+  while (terms.size() > 1) {
+    std::vector<NodeId> next;
+    for (size_t i = 0; i + 1 < terms.size(); i += 2) next.push_back(d.add(terms[i], terms[i + 1]));
+    if (terms.size() % 2) next.push_back(terms.back());
+    terms.swap(next);
+  }
+  Program prog = Program::compile(d, terms[0]);
+  ASSERT_TRUE(prog.recomputeDistantInputTerms(Tape::kRecomputeWindow).has_value());
+  Tape tape = Tape::compile(prog);
+  EXPECT_LT(tape.numRegisters(), 64);
+  EXPECT_LT(tape.instrs().size(), prog.size() * 11 / 10) << "recomputing should cost little";
+  expectBatchMatchesReference(d, terms[0], Points(200, 4, -1.2, 1.2), 1e-4);
+  // A program shorter than the window, or without such values, is left as it is.
+  EXPECT_FALSE(Program::compile(d, one).recomputeDistantInputTerms(Tape::kRecomputeWindow));
+}
+
 TEST(Batch, SphereMatchesReference) {
   Dag d;
   NodeId f = sphereField(d, 0.25, -0.1, 0.3, 0.5);

@@ -43,6 +43,69 @@ Program Program::compile(const Dag& dag, NodeId root) {
   return p;
 }
 
+std::optional<Program> Program::recomputeDistantInputTerms(size_t window) const {
+  const size_t n = instrs_.size();
+  // cost[i]: operations computing i from x, y, z and constants (0 for those and for
+  // extra inputs); kNo: i depends on something else (a dataset, a level set, ...).
+  constexpr uint8_t kNo = 255;
+  std::vector<uint8_t> cost(n, kNo);
+  bool any = false;
+  for (size_t i = 0; i < n; ++i) {
+    const Instr& in = instrs_[i];
+    if (in.op == Op::X || in.op == Op::Y || in.op == Op::Z || in.op == Op::Const ||
+        in.op == Op::Var) {
+      cost[i] = 0;
+      continue;
+    }
+    if (in.op == Op::Sample || in.op == Op::Isoband) continue;
+    const int k = arity(in.op);
+    int c = 1;
+    const uint32_t ops[3] = {in.a, in.b, in.c};
+    for (int q = 0; q < k && c <= kRecomputeCost; ++q)
+      c = cost[ops[q]] == kNo ? kRecomputeCost + 1 : c + cost[ops[q]];
+    if (c <= kRecomputeCost) {
+      cost[i] = uint8_t(c);
+      any = true;
+    }
+  }
+  if (!any || n <= window) return std::nullopt;
+  Program p;
+  size_t copies = 0;
+  p.levelSets_ = levelSets_;
+  p.datasets_ = datasets_;
+  p.instrs_.reserve(n + n / 8);
+  std::vector<uint32_t> where(n, 0);  // i's latest computation in p
+  // The index in p of value j for a use at p's end: j's latest computation, or a fresh
+  // one when that lies more than `window` back (x, y, z and extra inputs live in fixed
+  // registers: never computed again).
+  auto use = [&](uint32_t j, auto&& self) -> uint32_t {
+    const Op op = instrs_[j].op;
+    const bool fixed = op == Op::X || op == Op::Y || op == Op::Z || op == Op::Var;
+    if (fixed || cost[j] == kNo || p.instrs_.size() - where[j] <= window) return where[j];
+    Instr c = instrs_[j];
+    const int k = arity(c.op);
+    if (k >= 1) c.a = self(c.a, self);
+    if (k >= 2) c.b = self(c.b, self);
+    if (k >= 3) c.c = self(c.c, self);
+    where[j] = uint32_t(p.instrs_.size());
+    p.instrs_.push_back(c);
+    ++copies;
+    return where[j];
+  };
+  for (size_t i = 0; i < n; ++i) {
+    Instr in = instrs_[i];
+    const int k = arity(in.op);
+    if (k >= 1) in.a = use(in.a, use);
+    if (k >= 2) in.b = use(in.b, use);
+    if (k >= 3) in.c = use(in.c, use);
+    where[i] = uint32_t(p.instrs_.size());
+    p.instrs_.push_back(in);
+  }
+  p.output_ = where[output_];
+  if (copies == 0) return std::nullopt;
+  return p;
+}
+
 namespace {
 
 bool finitePoint(const Interval& v) { return v.lo == v.hi && std::isfinite(v.lo); }

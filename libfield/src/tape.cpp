@@ -30,7 +30,11 @@ const char* topName(TOp op) {
   return kExtraNames[v - static_cast<uint8_t>(Op::Count)];
 }
 
-Tape Tape::compile(const Program& program) {
+Tape Tape::compile(const Program& whole) {
+  // Values of x, y, z and constants alone used far apart are computed again rather than
+  // held in registers (Program::recomputeDistantInputTerms).
+  const std::optional<Program> recomputed = whole.recomputeDistantInputTerms(kRecomputeWindow);
+  const Program& program = recomputed ? *recomputed : whole;
   Tape t;
   for (const auto& ls : program.levelSets())
     t.levelSets_.emplace_back(ls.begin(), ls.end());

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace field {
@@ -45,6 +46,15 @@ class Program {
   // op saturates there (some operand is not one value: the exact function is v at every
   // point of the box) or when all its operands are constants after folding; then
   // x + 0, 0 + x, x - 0, x * 1, 1 * x and x / 1 become x.
+  // The same function with the values computed from x, y, z and constants alone, in at
+  // most kRecomputeCost operations, computed again where they are used more than
+  // `window` instructions after their last computation, instead of being kept for the
+  // later use: CSE shares such a value between terms far apart (100 000 blobs at 4 or 5
+  // decimals share `x - c` between blobs across the whole sum), and a tape would keep
+  // every one in a register (47 585 registers, or more than a tape has). Tape::compile
+  // applies it. Nothing (no value) when no value is used that far from where it is.
+  static constexpr int kRecomputeCost = 3;
+  std::optional<Program> recomputeDistantInputTerms(size_t window) const;
   Program shorten(const std::vector<Choice>& choices,
                   const std::vector<Interval>* values = nullptr) const;
 
