@@ -30,11 +30,21 @@ const char* topName(TOp op) {
   return kExtraNames[v - static_cast<uint8_t>(Op::Count)];
 }
 
-Tape Tape::compile(const Program& whole) {
-  // Values of x, y, z and constants alone used far apart are computed again rather than
-  // held in registers (Program::recomputeDistantInputTerms).
-  const std::optional<Program> recomputed = whole.recomputeDistantInputTerms(kRecomputeWindow);
-  const Program& program = recomputed ? *recomputed : whole;
+Tape Tape::compile(const Program& program) {
+  // A tape that would hold more than kMaxHeldRegisters (or more than a tape has) is
+  // compiled again from the program with its distant shared values of x, y, z and
+  // constants recomputed (Program::recomputeDistantInputTerms): the usual tape is left
+  // as it was, instruction for instruction.
+  try {
+    Tape t = compileAsIs(program);
+    if (t.numRegisters() <= kMaxHeldRegisters) return t;
+  } catch (const TooManyRegisters&) {
+  }
+  const std::optional<Program> recomputed = program.recomputeDistantInputTerms(kRecomputeWindow);
+  return compileAsIs(recomputed ? *recomputed : program);
+}
+
+Tape Tape::compileAsIs(const Program& program) {
   Tape t;
   for (const auto& ls : program.levelSets())
     t.levelSets_.emplace_back(ls.begin(), ls.end());
@@ -229,7 +239,7 @@ Tape Tape::compile(const Program& whole) {
       out = freeRegs.back();
       freeRegs.pop_back();
     } else {
-      if (next == 0xffff) throw std::length_error("tape needs too many registers");
+      if (next == 0xffff) throw TooManyRegisters("tape needs too many registers");
       out = next++;
     }
     // Operands whose last use is here are freed after the output is chosen, so an

@@ -23,7 +23,7 @@ struct CompiledField {
   bool constant = true;
   float value = 0.f;
   field::Program program;
-  field::Tape tape;
+  field::Tape tape;  // (compiled where there are no regions)
   std::shared_ptr<const field::RegionPrograms> regions;
   static constexpr size_t kMinRegionProgram = 16;  // instructions
   // Deeper octrees for longer programs (many small objects): 16, 32, 64 cells a side.
@@ -42,12 +42,13 @@ struct CompiledField {
       return f;
     }
     f.constant = false;
-    f.tape = field::Tape::compile(f.program);
     if (box && f.program.size() >= kMinRegionProgram)
       f.regions = std::make_shared<field::RegionPrograms>(
           f.program, *box, regionDepth(f.program), support,
           support ? field::RegionPrograms::Queries::Points   // shading: sampled, not bounded
                   : field::RegionPrograms::Queries::PointsAndBoxes);
+    else  // (with regions every point is evaluated by a region's tape: the root's outside)
+      f.tape = field::Tape::compile(f.program);
     return f;
   }
   static CompiledField fixed(double v) {

@@ -52,7 +52,8 @@ class Program {
   // later use: CSE shares such a value between terms far apart (100 000 blobs at 4 or 5
   // decimals share `x - c` between blobs across the whole sum), and a tape would keep
   // every one in a register (47 585 registers, or more than a tape has). Tape::compile
-  // applies it. Nothing (no value) when no value is used that far from where it is.
+  // applies it where a tape would hold too many. Nothing (no value) when no value is
+  // used that far from where it is.
   static constexpr int kRecomputeCost = 3;
   std::optional<Program> recomputeDistantInputTerms(size_t window) const;
   Program shorten(const std::vector<Choice>& choices,

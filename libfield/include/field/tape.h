@@ -2,14 +2,15 @@
 // gradient evaluators. Registers 0, 1, 2 are the inputs x, y, z; others are reused as
 // soon as their value is dead. Binary ops with a constant operand become immediate
 // variants, and a few common patterns are fused (k1*a + k2, k - k1*a, (a + k)^2,
-// a^2 + b, (a + k)^2 + b, |a + k|) when the inner value has no other use. A value of
-// x, y, z and constants alone that the program shares between uses far apart is
-// computed again near each (Program::recomputeDistantInputTerms), so sharing cannot
-// make a tape hold thousands of registers.
+// a^2 + b, (a + k)^2 + b, |a + k|) when the inner value has no other use. Where a
+// tape would hold hundreds of registers, a value of x, y, z and constants alone that
+// the program shares between uses far apart is computed again near each
+// (Program::recomputeDistantInputTerms), so sharing cannot make a tape hold thousands.
 #pragma once
 #include "field/program.h"
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -50,9 +51,13 @@ class Tape {
   static constexpr uint16_t kRegX = 0, kRegY = 1, kRegZ = 2;
 
   static Tape compile(const Program& program);
-  // A value of x, y, z and constants alone used more than this many instructions after
-  // its last computation is computed again (Program::recomputeDistantInputTerms).
-  static constexpr size_t kRecomputeWindow = 64;
+  // Where a tape would hold more than kMaxHeldRegisters, a value of x, y, z and
+  // constants alone used more than kRecomputeWindow instructions after its last
+  // computation is computed again (Program::recomputeDistantInputTerms).
+  static constexpr size_t kMaxHeldRegisters = 256, kRecomputeWindow = 64;
+  struct TooManyRegisters : std::length_error {
+    using std::length_error::length_error;
+  };
 
   const std::vector<TapeInstr>& instrs() const { return instrs_; }
   uint16_t numRegisters() const { return numRegs_; }
@@ -66,6 +71,7 @@ class Tape {
   std::string dump() const;
 
  private:
+  static Tape compileAsIs(const Program& program);
   std::vector<TapeInstr> instrs_;
   uint16_t numRegs_ = 3;
   uint16_t numVars_ = 0;
