@@ -27,8 +27,12 @@ struct CompiledField {
   std::shared_ptr<const field::RegionPrograms> regions;
   static constexpr size_t kMinRegionProgram = 16;  // instructions
   // Deeper octrees for longer programs (many small objects): 16, 32, 64 cells a side.
-  static int regionDepth(const field::Program& p) {
-    return p.size() < 1000 ? 4 : p.size() < 50000 ? 5 : 6;
+  // A shading field's (`pointsOnly`) stops at 32: it is sampled at shaded samples only,
+  // the opacity at every sample of every shadow ray too (100 000 blobs at 256^2: depth 5
+  // instead of 6 cut the set-up 13.3 -> 10.7 s and the peak 4.2 -> 3.4 GB, the rendering
+  // 16.2 -> 16.0 s; depth 4: set-up 8.6 s, rendering 17.1 s).
+  static int regionDepth(const field::Program& p, bool pointsOnly = false) {
+    return p.size() < 1000 ? 4 : p.size() < 50000 || pointsOnly ? 5 : 6;
   }
   // `box`: the bounds in the local frame (null: no regions); `support`: the opacity's
   // regions, for a field asked for only where there is matter, and only at points (its
@@ -44,7 +48,7 @@ struct CompiledField {
     f.constant = false;
     if (box && f.program.size() >= kMinRegionProgram)
       f.regions = std::make_shared<field::RegionPrograms>(
-          f.program, *box, regionDepth(f.program), support,
+          f.program, *box, regionDepth(f.program, support != nullptr), support,
           support ? field::RegionPrograms::Queries::Points   // shading: sampled, not bounded
                   : field::RegionPrograms::Queries::PointsAndBoxes);
     else  // (with regions every point is evaluated by a region's tape: the root's outside)
