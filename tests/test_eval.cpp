@@ -693,6 +693,36 @@ TEST(RegionPrograms, TheOctreeIsTheSameForAnyThreadCount) {
   }
 }
 
+TEST(RegionPrograms, ACapOnTheInstructionsStoredStopsTheOctreeEarly) {
+  // A caller's share of a budget (the renderer's, shared by a scene's octrees) stops the
+  // octree a level early; a share of nothing leaves the root alone. The regions still
+  // compute the whole field.
+  Dag d;
+  std::mt19937 rng(21);
+  const NodeId sum = blobSum(d, 300, 0.15, rng);
+  Program prog = Program::compile(d, sum);
+  const Box whole{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
+  const auto boxes = RegionPrograms::Queries::PointsAndBoxes;
+  RegionPrograms full(prog, whole, 5);
+  RegionPrograms capped(prog, whole, 5, nullptr, boxes, full.instructionsStored() / 4);
+  RegionPrograms none(prog, whole, 5, nullptr, boxes, 0);
+  EXPECT_GT(full.instructionsStored(), 8 * prog.size());
+  EXPECT_LT(capped.nodeCount(), full.nodeCount());
+  EXPECT_LT(capped.instructionsStored(), full.instructionsStored() / 2);
+  EXPECT_EQ(none.nodeCount(), 1u);
+  Tape wholeTape = Tape::compile(prog);
+  BatchEvaluator we(wholeTape), re;
+  std::uniform_real_distribution<float> m(-1.19f, 1.19f);
+  for (int i = 0; i < 500; ++i) {
+    const float x = m(rng), y = m(rng), z = m(rng);
+    float vw, vr;
+    we.eval(&x, &y, &z, &vw, 1);
+    re.bind(*capped.at(x, y, z).tape);
+    re.eval(&x, &y, &z, &vr, 1);
+    ASSERT_NEAR(vr, vw, 1e-5f) << x << " " << y << " " << z;
+  }
+}
+
 TEST(RegionPrograms, AnOctreeForPointsKeepsTapesOnlyAndSamplesTheSame) {
   // A colour's octree (Queries::Points) splits like the opacity's and gives every point
   // the same tape, but releases the programs (find() falls back to the root's).

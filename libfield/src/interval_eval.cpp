@@ -20,9 +20,18 @@ Interval IntervalEvaluator::eval(const Box& box) {
 }
 
 Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Interval& z) {
+  return run<true>(x, y, z);
+}
+
+Interval IntervalEvaluator::enclose(const Box& box) {
+  return run<false>({box.lo[0], box.hi[0]}, {box.lo[1], box.hi[1]}, {box.lo[2], box.hi[2]});
+}
+
+template <bool kDecide>
+Interval IntervalEvaluator::run(const Interval& x, const Interval& y, const Interval& z) {
   const auto& ins = program_->instrs();
   const auto& levels = program_->levelSets();
-  decided_ = 0;
+  if constexpr (kDecide) decided_ = 0;
   for (size_t i = 0; i < ins.size(); ++i) {
     const Instr& in = ins[i];
     Choice ch = Choice::Both;
@@ -103,8 +112,12 @@ Interval IntervalEvaluator::eval(const Interval& x, const Interval& y, const Int
     }
     if (std::isnan(r.lo) || std::isnan(r.hi)) r = Interval::everything();
     slots_[i] = r;
-    choices_[i] = ch;
-    decided_ += ch != Choice::Both || (r.lo == r.hi && program_->saturates(i, slots_));
+    if constexpr (kDecide) {
+      choices_[i] = ch;
+      decided_ += ch != Choice::Both || (r.lo == r.hi && program_->saturates(i, slots_));
+    } else {
+      (void)ch;
+    }
   }
   return slots_[program_->output()];
 }

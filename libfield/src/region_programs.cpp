@@ -9,7 +9,8 @@
 namespace field {
 
 RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth,
-                               const RegionPrograms* support, Queries queries)
+                               const RegionPrograms* support, Queries queries,
+                               size_t maxInstructions)
     : core_(box), depth_(std::clamp(depth, 0, kMaxDepth)), boxes_(queries == Queries::PointsAndBoxes) {
   for (int a = 0; a < 3; ++a) {  // the root's loose box: `box` is its core
     const double e = kLoose * (box.hi[a] - box.lo[a]);
@@ -25,6 +26,7 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
   tbb::enumerable_thread_specific<IntervalEvaluator> evaluators(program);
   // Breadth-first, a level at a time, while the programs stored stay in the budget.
   const size_t budget = kBudgetFactor * program.size() + kBudgetExtra;
+  const size_t cap = std::min(maxInstructions, kBudgetMax);
   size_t stored = program.size(), levelStored = 0;  // (all levels; this level's)
   struct Item {
     int32_t node, supportNode;
@@ -86,7 +88,7 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
                         looseChild(it.box, i)});
       }
     }
-    if (stored > budget || stored + kGrowth * levelStored > kBudgetMax) {
+    if (stored > budget || stored + kGrowth * levelStored > cap) {
       // this level's programs are the last: no deeper level
       for (Node& n : nodes_)
         if (n.firstChild >= 0 && n.firstChild >= int32_t(nodes_.size()) - int32_t(next.size()))
@@ -96,6 +98,7 @@ RegionPrograms::RegionPrograms(const Program& program, const Box& box, int depth
     }
     level.swap(next);
   }
+  stored_ = stored;
   // Tapes for the regions of the leaves and the root (at() reaches a leaf, or the root for
   // a point outside the box).
   std::vector<Region*> toCompile;  // each region once (nodes share their parent's)

@@ -37,8 +37,9 @@ struct CompiledField {
   // `box`: the bounds in the local frame (null: no regions); `support`: the opacity's
   // regions, for a field asked for only where there is matter, and only at points (its
   // octree keeps tapes, not programs).
+  // `budget`: instructions the scene's octrees may still store (this one's are taken).
   static CompiledField make(const field::Dag& dag, field::NodeId node, const field::Box* box,
-                            const field::RegionPrograms* support) {
+                            const field::RegionPrograms* support, size_t& budget) {
     CompiledField f;
     f.program = field::Program::compile(dag, node);
     if (f.program.isConstant()) {
@@ -50,9 +51,10 @@ struct CompiledField {
       f.regions = std::make_shared<field::RegionPrograms>(
           f.program, *box, regionDepth(f.program, support != nullptr), support,
           support ? field::RegionPrograms::Queries::Points   // shading: sampled, not bounded
-                  : field::RegionPrograms::Queries::PointsAndBoxes);
+                  : field::RegionPrograms::Queries::PointsAndBoxes, budget);
     else  // (with regions every point is evaluated by a region's tape: the root's outside)
       f.tape = field::Tape::compile(f.program);
+    if (f.regions) budget -= std::min(budget, f.regions->instructionsStored());
     return f;
   }
   static CompiledField fixed(double v) {
@@ -76,6 +78,9 @@ void forEachRun(const field::RegionPrograms& rp, const float* x, const float* y,
 }
 
 constexpr int kNumShading = 11;
+// The instructions a scene's region octrees may store together (4 GiB of programs):
+// twice one octree's own cap, which 100 000 blobs' opacity takes 58 M of.
+constexpr size_t kOctreeBudget = 2 * field::RegionPrograms::kBudgetMax;
 const char* kShadingNames[kNumShading] = {"red",      "green",     "blue",       "ambient",
                                           "diffuse",  "specular",  "shininess",  "reflection",
                                           "refraction", "ior",     "receives_shadows"};
@@ -169,7 +174,7 @@ class LiveSampler : public FieldSampler {
     if (!op_.constant) {
       const field::Box box{{b.lo.x, b.lo.y, b.lo.z}, {b.hi.x, b.hi.y, b.hi.z}};
       if (op_.regions) ownInterval_->bind(op_.regions->find(box).program);
-      r = ownInterval_->eval(box);
+      r = ownInterval_->enclose(box);
     }
     const double olo = std::clamp(r.lo, 0.0, 1.0), ohi = std::clamp(r.hi, 0.0, 1.0);
     if (!(olo <= ohi)) return false;  // (NaN bounds: unknown)
@@ -185,7 +190,7 @@ class LiveSampler : public FieldSampler {
     const field::Box box{{b.lo.x - o.x, b.lo.y - o.y, b.lo.z - o.z},
                          {b.hi.x - o.x, b.hi.y - o.y, b.hi.z - o.z}};
     if (c_->anyRegions) interval_->bind(c_->anyRegions->find(box).program);
-    field::Interval r = interval_->eval(box);
+    field::Interval r = interval_->enclose(box);
     return std::clamp(r.hi, 0.0, 1.0);
   }
 
@@ -259,10 +264,14 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
       {bounds_.hi.x - origin_.x, bounds_.hi.y - origin_.y, bounds_.hi.z - origin_.z}};
   const field::Box* box = bounds_.empty() ? nullptr : &localBounds;
   const field::SpatialObject& o = scene.root;
+  // One budget for every octree of the scene (each also capped alone): a scene whose
+  // classes of rays see different opacities, each of millions of instructions, cannot
+  // take gigabytes per class.
+  size_t budget = kOctreeBudget;
   for (int k = 0; k < field::kNumRayClasses; ++k) {
     const field::NodeId v = o.view(RayClass(k));
     const field::NodeId first = o.view(RayClass::Primary);
-    c->opacity[k] = k > 0 && v == first ? c->opacity[0] : CompiledField::make(dag, local(v), box, nullptr);
+    c->opacity[k] = k > 0 && v == first ? c->opacity[0] : CompiledField::make(dag, local(v), box, nullptr, budget);
   }
   c->hasViews = o.hasViews();
   const field::NodeId any = o.anyView(dag);
@@ -271,21 +280,24 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
     c->anyRegions = c->opacity[0].regions;
   } else {
     c->anyOpacity = field::Program::compile(dag, local(any));
-    if (box)
+    if (box) {
       c->anyRegions = std::make_shared<field::RegionPrograms>(
-          c->anyOpacity, *box, CompiledField::regionDepth(c->anyOpacity));
+          c->anyOpacity, *box, CompiledField::regionDepth(c->anyOpacity), nullptr,
+          field::RegionPrograms::Queries::PointsAndBoxes, budget);
+      budget -= std::min(budget, c->anyRegions->instructionsStored());
+    }
   }
   // Shading is asked for only where some class sees matter.
   const field::RegionPrograms* support = c->anyRegions.get();
   for (int i = 0; i < kNumShading; ++i) {
     auto n = o.get(kShadingNames[i]);
-    c->shading[i] = n ? CompiledField::make(dag, local(*n), box, support)
+    c->shading[i] = n ? CompiledField::make(dag, local(*n), box, support, budget)
                       : CompiledField::fixed(field::attributeDefault(kShadingNames[i]));
   }
   auto g = o.get("geometry");
   const field::NodeId geo = g ? *g : o.opacity;
   c->geometry = CompiledField::make(dag, local(geo), geo == o.view(RayClass::Primary) ? nullptr : box,
-                                    support);
+                                    support, budget);
   if (geo == o.view(RayClass::Primary)) c->geometry.regions = c->opacity[0].regions;
   c->origin = origin_;
   compiled_ = c;

@@ -27,6 +27,10 @@ class IntervalEvaluator {
 
   Interval eval(const Box& box);
   Interval eval(const Interval& x, const Interval& y, const Interval& z);
+  // The enclosure alone, for callers that only bound (the renderer's interval bisection
+  // and empty-space grid): the same result as eval(), but choices() and decided() are
+  // not brought up to date.
+  Interval enclose(const Box& box);
 
   // After eval(): the branch decisions, one per instruction of the program.
   const std::vector<Choice>& choices() const { return choices_; }
@@ -39,6 +43,8 @@ class IntervalEvaluator {
   Program shortened() const { return program_->shorten(choices_, &slots_); }
 
  private:
+  template <bool kDecide>
+  Interval run(const Interval& x, const Interval& y, const Interval& z);
   const Program* program_ = nullptr;
   std::vector<Interval> slots_;
   std::vector<Choice> choices_;

@@ -22,16 +22,21 @@
 // count); read-only afterwards, so any number of threads may share it. A node whose
 // enclosure is provably at most 0 (an opacity: nothing there) is not split (its program
 // is the constant it folds to, or its parent's). Nodes share their parent's program
-// when shortening saves less than a tenth of it. The octree stops a level early when
-// the programs stored pass kBudgetFactor times the whole program's size (plus
-// kBudgetExtra instructions), or when the next level, estimated at kGrowth times this
-// level's programs, would take the total past kBudgetMax instructions (2 GiB) whatever
-// the program's size. (A sum of 100 000 small blobs, 725 000 instructions, reaches
-// depth 6 in 58 M instructions: bench/blobs_scene.py. The estimate is not a bound: a
-// level can grow up to 8 times where each child drops just a tenth of its parent.) A field that is only asked for where another is not zero (an object's
-// colour, where its opacity is) takes that field's octree as its `support`: it splits
-// exactly the nodes the support split. An octree asked for points only (Queries::Points:
-// a colour's) keeps the tapes of its leaves and root and releases every other program as
+// when shortening saves less than a tenth of it.
+//
+// The octree stops a level early when the programs stored pass kBudgetFactor times the
+// whole program's size (plus kBudgetExtra instructions), or when the next level,
+// estimated at kGrowth times this level's programs, would take the total past
+// kBudgetMax instructions (2 GiB), or past the caller's smaller share of a budget,
+// whatever the program's size. (A sum of 100 000 small blobs, 725 000 instructions,
+// reaches depth 6 in 58 M instructions: bench/blobs_scene.py. The estimate is not a
+// bound: a level can grow up to 8 times where each child drops just a tenth of its
+// parent.)
+//
+// A field that is only asked for where another is not zero (an object's colour, where
+// its opacity is) takes that field's octree as its `support`: it splits exactly the
+// nodes the support split. An octree asked for points only (Queries::Points: a
+// colour's) keeps the tapes of its leaves and root and releases every other program as
 // soon as its children are built, so it costs its tapes (a third of the programs' bytes
 // on a sum of blobs), not its programs; find() then gives the root.
 #pragma once
@@ -58,9 +63,11 @@ class RegionPrograms {
   // the same box and depth), no deeper than it.
   static constexpr int kMaxDepth = 7;
   enum class Queries { PointsAndBoxes, Points };
+  // `maxInstructions`: the cap on the programs stored (kBudgetMax at most; a caller
+  // building several octrees shares one budget between them: instructionsStored()).
   RegionPrograms(const Program& program, const Box& box, int depth = 4,
                  const RegionPrograms* support = nullptr,
-                 Queries queries = Queries::PointsAndBoxes);
+                 Queries queries = Queries::PointsAndBoxes, size_t maxInstructions = kBudgetMax);
 
   // The region to evaluate inside `b`: the deepest node holding it (the root, with the
   // whole program, when `b` is not inside the octree's box or the octree is for points).
@@ -72,16 +79,18 @@ class RegionPrograms {
   const Region& whole() const { return *nodes_[0].region; }
   // Statistics: nodes built, and the mean size of the bottom level's programs.
   size_t nodeCount() const { return nodes_.size(); }
+  size_t instructionsStored() const { return stored_; }  // every node's program, built
   double meanLeafSize() const { return meanLeafSize_; }
+
+  static constexpr double kLoose = 0.125;
+  static constexpr size_t kBudgetFactor = 64, kBudgetExtra = size_t(1) << 20;
+  static constexpr size_t kBudgetMax = size_t(1) << 26, kGrowth = 3;
 
  private:
   struct Node {
     std::shared_ptr<Region> region;
     int32_t firstChild = -1;  // 8 children from here, or -1
   };
-  static constexpr double kLoose = 0.125;
-  static constexpr size_t kBudgetFactor = 64, kBudgetExtra = size_t(1) << 20;
-  static constexpr size_t kBudgetMax = size_t(1) << 26, kGrowth = 3;
   static Box looseChild(const Box& parentLoose, int i);
 
   std::vector<Node> nodes_;
@@ -105,6 +114,7 @@ class RegionPrograms {
   int depth_;
   bool boxes_ = true;  // find() is asked: every node keeps its program
   double meanLeafSize_ = 0;
+  size_t stored_ = 0;
   size_t leaves_ = 0;
 };
 
