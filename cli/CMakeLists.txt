@@ -1,9 +1,12 @@
 # cliutil: the command-line helpers every tool shares (option values, error output,
-# frame sequences and their runner, whether mpirun started the process).
+# frame sequences and their runner, whether mpirun started the process, the line for a
+# slow step).
 find_package(TBB REQUIRED)
-add_library(cliutil STATIC src/cli_args.cpp src/frames.cpp src/frame_runner.cpp src/mpi_launch.cpp)
+find_package(Threads REQUIRED)
+add_library(cliutil STATIC src/cli_args.cpp src/frames.cpp src/frame_runner.cpp src/mpi_launch.cpp
+            src/slow_step_notice.cpp)
 target_include_directories(cliutil PUBLIC include)
-target_link_libraries(cliutil PUBLIC field PRIVATE TBB::tbb)
+target_link_libraries(cliutil PUBLIC field Threads::Threads PRIVATE TBB::tbb)
 
 # cli_mpi: the MPI job of `mpirun voxelize|render` (cli/mpi_session.h) and how a tool
 # starts under mpirun (cli/mpi_start.h) and runs a sequence's frames on the ranks

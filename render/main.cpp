@@ -17,6 +17,7 @@
 #include "cli/mpi_frames.h"
 #include "cli/mpi_launch.h"
 #include "cli/mpi_start.h"
+#include "cli/slow_step_notice.h"
 #include "field/file_formats.h"
 #include "field/scene.h"
 #include "fileio/nanovdb_write.h"
@@ -234,8 +235,13 @@ int main(int argc, char** argv) {
         throw std::runtime_error("'" + (volume.empty() ? input : volume) +
                                  "': render reads OpenVDB (.vdb) files, not NanoVDB (.nvdb)");
       vdbInput = render::inputKind(input, volume) == render::InputKind::GridFile;
+      // (A line for a step that takes seconds: the progress bar starts after both.)
+      const bool tell = !app.count("--frames") && !quiet && speaks;  // (frames would interleave)
       if (!vdbInput) {
-        scene = field::loadScene(input, ov);
+        {
+          cli::SlowStepNotice slow("render: parsing " + input, tell);
+          scene = field::loadScene(input, ov);
+        }
         if (speaks)
           for (const std::string& w : scene.warnings) notice("render: warning: " + w + "\n", volume);
         // Nor an included file or a data file the scene read (image("photo.png")).
@@ -291,6 +297,9 @@ int main(int argc, char** argv) {
         if (speaks) notice("render: warning: " + w + "\n", volume);
       };
       tLoad = std::chrono::steady_clock::now();
+      cli::SlowStepNotice slow(vdbInput ? "render: reading " + input
+                                        : "render: compiling the scene's fields (region programs)",
+                               tell);
       preparedBox.emplace(render::prepareRender(vdbInput ? nullptr : &scene, rq));
     };
     if (dist) dist->step(setup);

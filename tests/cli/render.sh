@@ -207,5 +207,18 @@ if (ulimit -f 100; "$BIN" "$TMP/speck.cvg" -o "$TMP/sig/big.exr" --res 2000x2000
 grep -q "cannot write '.*big.exr'.*File too large" "$TMP/stderr" || { fail "ulimit -f: message"; cat "$TMP/stderr"; }
 if ls -a "$TMP/sig" | grep -q '\.tmp'; then fail "ulimit -f: the temporary image was left"; fi
 
+# A slow step says what it is doing (cli/slow_step_notice.h): a scene of 100 000 blobs
+# spends seconds parsing and compiling before the progress bar. The delay set to 0 makes
+# every step slow; at the default (1 s) fig1a's steps are quick and print nothing; -q
+# silences them.
+FIELDVOL_SLOW_STEP_AFTER=0 "$BIN" "$SCENE" -o "$TMP/slow.png" --res 16x16 2>"$TMP/stderr" || fail "slow-step notice: render failed"
+grep -qE "^render: parsing .*fig1a.cvg \.\.\. [0-9]+\.[0-9] s$" "$TMP/stderr" || { fail "slow-step notice: no parsing line"; cat "$TMP/stderr"; }
+grep -qE "^render: compiling the scene's fields \(region programs\) \.\.\. [0-9]+\.[0-9] s$" "$TMP/stderr" ||
+  { fail "slow-step notice: no compiling line"; cat "$TMP/stderr"; }
+"$BIN" "$SCENE" -o "$TMP/slow.png" --res 16x16 2>"$TMP/stderr" || fail "quick steps: render failed"
+grep -q "parsing\|compiling the scene" "$TMP/stderr" && fail "quick steps printed a slow-step line"
+FIELDVOL_SLOW_STEP_AFTER=0 "$BIN" "$SCENE" -o "$TMP/slow.png" --res 16x16 -q 2>"$TMP/stderr" || fail "slow-step -q: render failed"
+[ -s "$TMP/stderr" ] && { fail "slow-step notice printed under -q"; cat "$TMP/stderr"; }
+
 if [ $fails -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
 echo "all render CLI checks passed"
