@@ -584,6 +584,14 @@ NodeId blobSum(Dag& d, int n, double radius, std::mt19937& rng) {
   return sum;
 }
 
+// 300 blobs of radius 0.15 (blobSum), their program, and the box an octree covers.
+struct Blobs300 {
+  Dag d;
+  Program prog;
+  Box whole{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
+  explicit Blobs300(std::mt19937& rng) : prog(Program::compile(d, blobSum(d, 300, 0.15, rng))) {}
+};
+
 }  // namespace
 
 TEST(RegionPrograms, RegionsEncloseLikeTheWholeProgramAtTheCostOfWhatReachesThem) {
@@ -659,11 +667,10 @@ TEST(RegionPrograms, TheOctreeIsTheSameForAnyThreadCount) {
   // A level's nodes are shortened in parallel: one thread and all of them must give the
   // same nodes and programs (instruction for instruction), so renders do not depend on
   // the thread count.
-  Dag d;
   std::mt19937 rng(5);
-  const NodeId sum = blobSum(d, 300, 0.15, rng);
-  Program prog = Program::compile(d, sum);
-  const Box whole{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
+  const Blobs300 blobs(rng);
+  const Program& prog = blobs.prog;
+  const Box& whole = blobs.whole;
   std::unique_ptr<RegionPrograms> one;
   {
     tbb::global_control serial(tbb::global_control::max_allowed_parallelism, 1);
@@ -697,11 +704,10 @@ TEST(RegionPrograms, ACapOnTheInstructionsStoredStopsTheOctreeEarly) {
   // A caller's share of a budget (the renderer's, shared by a scene's octrees) stops the
   // octree a level early; a share of nothing leaves the root alone. The regions still
   // compute the whole field.
-  Dag d;
   std::mt19937 rng(21);
-  const NodeId sum = blobSum(d, 300, 0.15, rng);
-  Program prog = Program::compile(d, sum);
-  const Box whole{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
+  const Blobs300 blobs(rng);
+  const Program& prog = blobs.prog;
+  const Box& whole = blobs.whole;
   const auto boxes = RegionPrograms::Queries::PointsAndBoxes;
   RegionPrograms full(prog, whole, 5);
   RegionPrograms capped(prog, whole, 5, nullptr, boxes, full.instructionsStored() / 4);
@@ -726,11 +732,10 @@ TEST(RegionPrograms, ACapOnTheInstructionsStoredStopsTheOctreeEarly) {
 TEST(RegionPrograms, AnOctreeForPointsKeepsTapesOnlyAndSamplesTheSame) {
   // A colour's octree (Queries::Points) splits like the opacity's and gives every point
   // the same tape, but releases the programs (find() falls back to the root's).
-  Dag d;
   std::mt19937 rng(9);
-  const NodeId sum = blobSum(d, 300, 0.15, rng);
-  Program prog = Program::compile(d, sum);
-  const Box whole{{-1.2, -1.2, -1.2}, {1.2, 1.2, 1.2}};
+  const Blobs300 blobs(rng);
+  const Program& prog = blobs.prog;
+  const Box& whole = blobs.whole;
   RegionPrograms boxes(prog, whole, 5);
   RegionPrograms points(prog, whole, 5, nullptr, RegionPrograms::Queries::Points);
   ASSERT_EQ(points.nodeCount(), boxes.nodeCount());

@@ -75,32 +75,28 @@ std::optional<Program> Program::recomputeDistantInputTerms(size_t window) const 
   p.datasets_ = datasets_;
   p.instrs_.reserve(n + n / 8);
   std::vector<uint32_t> where(n, 0);  // i's latest computation in p
-  // The index in p of value j for a use at p's end: j's latest computation, or a fresh
-  // one when that lies more than `window` back (x, y, z and extra inputs live in fixed
-  // registers: never computed again).
-  auto use = [&](uint32_t j, auto&& self) -> uint32_t {
-    const Op op = instrs_[j].op;
-    const bool fixed = op == Op::X || op == Op::Y || op == Op::Z || op == Op::Var;
-    if (fixed || cost[j] == kNo || p.instrs_.size() - where[j] <= window) return where[j];
-    Instr c = instrs_[j];
-    const int k = arity(c.op);
-    if (k >= 1) c.a = self(c.a, self);
-    if (k >= 2) c.b = self(c.b, self);
-    if (k >= 3) c.c = self(c.c, self);
+  // Append value j with each operand taken from its latest computation, or computed
+  // again first where that lies more than `window` back (x, y, z and extra inputs live in
+  // fixed registers: never computed again); j's index in p.
+  auto emit = [&](uint32_t j, auto&& self) -> uint32_t {
+    Instr in = instrs_[j];
+    uint32_t* const operands[3] = {&in.a, &in.b, &in.c};
+    for (int q = 0, k = arity(in.op); q < k; ++q) {
+      const uint32_t o = *operands[q];
+      const Op op = instrs_[o].op;
+      const bool fixed = op == Op::X || op == Op::Y || op == Op::Z || op == Op::Var;
+      if (fixed || cost[o] == kNo || p.instrs_.size() - where[o] <= window) {
+        *operands[q] = where[o];
+      } else {
+        ++copies;
+        *operands[q] = self(o, self);
+      }
+    }
     where[j] = uint32_t(p.instrs_.size());
-    p.instrs_.push_back(c);
-    ++copies;
+    p.instrs_.push_back(in);
     return where[j];
   };
-  for (size_t i = 0; i < n; ++i) {
-    Instr in = instrs_[i];
-    const int k = arity(in.op);
-    if (k >= 1) in.a = use(in.a, use);
-    if (k >= 2) in.b = use(in.b, use);
-    if (k >= 3) in.c = use(in.c, use);
-    where[i] = uint32_t(p.instrs_.size());
-    p.instrs_.push_back(in);
-  }
+  for (size_t i = 0; i < n; ++i) emit(uint32_t(i), emit);
   p.output_ = where[output_];
   if (copies == 0) return std::nullopt;
   return p;
