@@ -20,24 +20,33 @@ double delaySeconds() {
 SlowStepNotice::SlowStepNotice(std::string text, bool enabled)
     : text_(std::move(text)), start_(std::chrono::steady_clock::now()) {
   if (!enabled) return;
-  const auto delay = std::chrono::duration<double>(delaySeconds());
+  const double after = delaySeconds();
+  if (after <= 0) {  // printed here, not by the watcher: a quick step must not race it
+    print();
+    return;
+  }
+  const auto delay = std::chrono::duration<double>(after);
   watcher_ = std::thread([this, delay] {
     std::unique_lock<std::mutex> lock(mu_);
-    if (cv_.wait_for(lock, delay, [this] { return done_; })) return;
-    std::fprintf(stderr, "%s ...", text_.c_str());
-    std::fflush(stderr);
-    printed_ = true;
+    if (!cv_.wait_for(lock, delay, [this] { return done_; })) print();
   });
 }
 
+void SlowStepNotice::print() {
+  std::fprintf(stderr, "%s ...", text_.c_str());
+  std::fflush(stderr);
+  printed_ = true;
+}
+
 SlowStepNotice::~SlowStepNotice() {
-  if (!watcher_.joinable()) return;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    done_ = true;
+  if (watcher_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      done_ = true;
+    }
+    cv_.notify_all();
+    watcher_.join();
   }
-  cv_.notify_all();
-  watcher_.join();
   if (printed_) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     std::fprintf(stderr, " %.1f s\n", s);

@@ -3,7 +3,8 @@
 // after a second, and then, when it ends, the time it took on the same line; a quick
 // step prints nothing. (A scene of 100 000 blobs spends 4 s parsing and 10 s building
 // its region programs before the progress bar starts: 14 s of silence otherwise.)
-// FIELDVOL_SLOW_STEP_AFTER=SECONDS sets the delay (0: always print; for the tests).
+// FIELDVOL_SLOW_STEP_AFTER=SECONDS sets the delay (0: always print, at once;
+// for the tests).
 #pragma once
 #include <chrono>
 #include <condition_variable>
@@ -22,6 +23,7 @@ class SlowStepNotice {
   SlowStepNotice& operator=(const SlowStepNotice&) = delete;
 
  private:
+  void print();
   std::string text_;
   std::chrono::steady_clock::time_point start_;
   std::mutex mu_;
