@@ -15,6 +15,7 @@
 #include "cli/mpi_frames.h"
 #include "cli/mpi_launch.h"
 #include "cli/mpi_start.h"
+#include "cli/slow_step_notice.h"
 #include "field/file_formats.h"
 #include "voxel/voxelize_distributed.h"
 #include "voxel/voxelize_parts.h"
@@ -214,7 +215,10 @@ int main(int argc, char** argv) {
             field::ParamOverrides overrides;
             for (auto& s : sets) field::parseOverride(s, overrides);
             fileio::checkInputFile(scenePath);
-            field::Scene scene = field::loadScene(scenePath, overrides);
+            field::Scene scene = [&] {
+              cli::SlowStepNotice slow("voxelize: parsing " + scenePath, mpi->root() && !quiet);
+              return field::loadScene(scenePath, overrides);
+            }();
             if (mpi->root())
               for (const std::string& w : scene.warnings)
                 std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
@@ -272,7 +276,10 @@ int main(int argc, char** argv) {
     field::ParamOverrides overrides;
     for (auto& s : sets) field::parseOverride(s, overrides);
     fileio::checkInputFile(scenePath);  // a FIFO or a device would block or never end
-    field::Scene scene = field::loadScene(scenePath, overrides);
+    field::Scene scene = [&] {
+      cli::SlowStepNotice slow("voxelize: parsing " + scenePath, !quiet && !sequence);
+      return field::loadScene(scenePath, overrides);
+    }();
     if (!sequence) {
       for (const std::string& w : scene.warnings) std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
       std::cerr << voxelizeOne(scene, settings, outPath, nullptr);

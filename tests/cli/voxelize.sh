@@ -286,5 +286,15 @@ for sig in INT TERM HUP QUIT; do
   rm -f "$TMP/sig/"* "$TMP/sig/".*.tmp* 2>/dev/null
 done
 
+# A slow parse is named before the progress bar (100 000 blobs: 4 s of silence otherwise).
+# The delay set to 0 makes every step slow; at the default (1 s) fig1a's parse prints
+# nothing; -q silences it.
+FIELDVOL_SLOW_STEP_AFTER=0 "$BIN" "$SCENE" -o "$TMP/slow.vdb" --res 16 2>"$TMP/stderr" || fail "slow-step notice: voxelize failed"
+grep -qE "^voxelize: parsing .*fig1a.cvg \.\.\. [0-9]+\.[0-9] s$" "$TMP/stderr" || { fail "slow-step notice: no parsing line"; cat "$TMP/stderr"; }
+"$BIN" "$SCENE" -o "$TMP/slow.vdb" --res 16 2>"$TMP/stderr" || fail "quick parse: voxelize failed"
+grep -q "parsing" "$TMP/stderr" && fail "a quick parse printed a slow-step line"
+FIELDVOL_SLOW_STEP_AFTER=0 "$BIN" "$SCENE" -o "$TMP/slow.vdb" --res 16 -q 2>"$TMP/stderr" || fail "slow-step -q: voxelize failed"
+[ -s "$TMP/stderr" ] && { fail "slow-step notice printed under -q"; cat "$TMP/stderr"; }
+
 if [ "$fails" -ne 0 ]; then echo "$fails failure(s)"; exit 1; fi
 echo "all voxelize CLI checks passed"
