@@ -1,6 +1,7 @@
 // OpenVDB grids as datasets (field_vdb): values against OpenVDB's own samplers in world
 // space (non-cubic voxels included), interval bounds from the tree's min/max tables
-// (enclosing, and exactly the background in empty space), vec3 grids as three
+// (enclosing, and exactly the background in empty space) and, for boxes of a few voxels,
+// the trilinear interpolant's exact range, vec3 grids as three
 // components, and the errors for missing grids, points grids and unsupported types.
 #include "field/scene.h"
 #include "field/vdb_dataset.h"
@@ -112,6 +113,61 @@ TEST(VdbDataset, IntervalsEncloseAndEmptySpaceIsExactlyBackground) {
     EXPECT_GE(huge.hi, centre.hi);
   }
   std::remove(path.c_str());
+}
+
+// Boxes of a few voxels (a ray segment's bisection) get the trilinear interpolant's own
+// range (its values at the corners of the box's part in each cell), not the voxels':
+// enclosing in any transform, and exact inside one cell.
+TEST(VdbDataset, SmallBoxesGetTheInterpolantsExactRange) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(-2, 2), w(0.0005, 0.12), t(0, 1);
+  for (const openvdb::Vec3d voxel : {openvdb::Vec3d(0.05, 0.04, 0.07), openvdb::Vec3d(0.05, 0.05, 0.05)}) {
+    std::string path = writeSphereFile("c", voxel);
+    DatasetOptions o;
+    o.interp = Interpolation::Trilinear;
+    auto ds = loadVdbDataset(path, o)[0];
+    int varying = 0;
+    for (int n = 0; n < 3000; ++n) {
+      double a[3], b[3];
+      for (int k = 0; k < 3; ++k) {
+        a[k] = pos(rng);
+        b[k] = a[k] + w(rng);
+      }
+      Interval r = ds->range({a[0], b[0]}, {a[1], b[1]}, {a[2], b[2]});
+      for (int s = 0; s < 40; ++s) {
+        const double q = ds->sample(a[0] + (b[0] - a[0]) * t(rng), a[1] + (b[1] - a[1]) * t(rng),
+                                    a[2] + (b[2] - a[2]) * t(rng));
+        ASSERT_GE(q, r.lo) << "box " << n;
+        ASSERT_LE(q, r.hi) << "box " << n;
+      }
+    }
+    // Inside one cell (cubic voxels, no rotation: the world box is the index box) the
+    // range is that of the box's 8 corners.
+    if (voxel[0] == voxel[1] && voxel[1] == voxel[2]) {
+      const double h = voxel[0], off[3] = {0.1, -0.2, 0.3};  // writeSphereFile's transform
+      for (int n = 0; n < 3000; ++n) {
+        double a[3], b[3];
+        for (int k = 0; k < 3; ++k) {
+          const double cell = std::floor((pos(rng) - off[k]) / h);
+          const double u0 = t(rng), u1 = t(rng);
+          a[k] = off[k] + (cell + std::min(u0, u1)) * h;
+          b[k] = off[k] + (cell + std::max(u0, u1)) * h;
+        }
+        Interval r = ds->range({a[0], b[0]}, {a[1], b[1]}, {a[2], b[2]});
+        double mn = INFINITY, mx = -INFINITY;
+        for (int c = 0; c < 8; ++c) {
+          const double q = ds->sample(c & 4 ? b[0] : a[0], c & 2 ? b[1] : a[1], c & 1 ? b[2] : a[2]);
+          mn = std::min(mn, q);
+          mx = std::max(mx, q);
+        }
+        EXPECT_NEAR(r.lo, mn, 1e-5) << "box " << n;
+        EXPECT_NEAR(r.hi, mx, 1e-5) << "box " << n;
+        varying += mx - mn > 1e-3;
+      }
+      EXPECT_GT(varying, 50);  // the boxes met the field where it varies
+    }
+    std::remove(path.c_str());
+  }
 }
 
 TEST(VdbDataset, Vec3GridsAreThreeComponentsAndErrorsNameTheGrids) {

@@ -39,6 +39,10 @@ struct MinMax {
   }
 };
 
+// Boxes whose stencil holds at most this many voxels (6^3) get their range from the
+// voxels themselves (trilinear: from the interpolant's values at the box's corners).
+constexpr int kExactRangeVoxels = 216;
+
 // Per-leaf and per-128^3-block min/max of one scalar channel of a tree, plus the tiles
 // whose value differs from the background.
 struct RangeTable {
@@ -179,7 +183,7 @@ class VdbDataset final : public Dataset {
   }
 
   void sample(const float* x, const float* y, const float* z, float* out, size_t n) const override {
-    auto acc = grid_->getConstAccessor();
+    auto acc = grid_->getConstUnsafeAccessor();  // unregistered: no lock per call
     auto fetch = [&](long i, long j, long k) {
       return double(channel<GridT>(acc.getValue(Coord(int(i), int(j), int(k))), c_));
     };
@@ -197,7 +201,7 @@ class VdbDataset final : public Dataset {
     if (grad) grad[0] = grad[1] = grad[2] = 0;
     double idx[3];
     if (!toIndex(x, y, z, idx)) return table_.background;
-    auto acc = grid_->getConstAccessor();
+    auto acc = grid_->getConstUnsafeAccessor();  // unregistered: no lock per call
     auto fetch = [&](long i, long j, long k) {
       return double(channel<GridT>(acc.getValue(Coord(int(i), int(j), int(k))), c_));
     };
@@ -229,13 +233,101 @@ class VdbDataset final : public Dataset {
         a[k] = int(il);
         b[k] = int(ih);
       }
-      // Entirely outside the data's bounding box (active voxels, leaves and tiles)?
-      table_.query(a, b, mn, mx);
+      // A box of a few voxels (what a ray segment's bisection asks for) gets the exact
+      // range of the voxels its stencil reads; a larger one the per-leaf and per-block
+      // tables (over a leaf or more, a smooth field's range is wide: fig1a's F over one
+      // 8^3 leaf spans several isobands, so the renderer could prove nothing there).
+      const double n = double(b[0] - a[0] + 1) * double(b[1] - a[1] + 1) * double(b[2] - a[2] + 1);
+      if (n <= kExactRangeVoxels && interp_ == Interpolation::Trilinear) {
+        return trilinearRange(a, b, lo, hi);
+      } else if (n <= kExactRangeVoxels) {
+        exactRange(a, b, mn, mx);
+      } else {
+        table_.query(a, b, mn, mx);
+      }
     } else {
       mn = std::min(table_.all.mn, table_.background);
       mx = std::max(table_.all.mx, table_.background);
     }
     return reconstructionRange(interp_, mn, mx);
+  }
+
+  // The range of the voxels in the inclusive index box (at most kExactRangeVoxels).
+  void exactRange(const Coord& a, const Coord& b, float& mn, float& mx) const {
+    float v[kExactRangeVoxels];
+    fetchBlock(a, b, v);
+    const int n = (b[0] - a[0] + 1) * (b[1] - a[1] + 1) * (b[2] - a[2] + 1);
+    MinMax r;
+    for (int q = 0; q < n; ++q) r.add(v[q]);
+    mn = r.mn;
+    mx = r.mx;
+  }
+
+  // The exact range of the trilinear interpolant over the continuous index box [lo, hi]
+  // (its stencil, the voxels a..b, at most kExactRangeVoxels): in each cell the
+  // interpolant is multilinear, so over the part of the box inside the cell its extremes
+  // are at that part's 8 corners. A bisected ray segment then sees the range of the
+  // field along it, not of every voxel beside it. fig1a at 256^2 with its F stored at
+  // 128^3 (render --field): 1.85 M opacity and 12.6 M shadow samples, 4.9 s, with the
+  // voxels' range; 0.50 M and 2.25 M, 2.0 s, with this (the live F: 0.50 M and 2.35 M).
+  Interval trilinearRange(const Coord& a, const Coord& b, const double lo[3], const double hi[3]) const {
+    float v[kExactRangeVoxels];
+    const int nx = b[0] - a[0] + 1, ny = b[1] - a[1] + 1, nz = b[2] - a[2] + 1;
+    fetchBlock(a, b, v);
+    auto at = [&](int i, int j, int k) { return double(v[(i * ny + j) * nz + k]); };
+    double mn = INFINITY, mx = -INFINITY;
+    for (int ci = 0; ci + 1 < nx || (nx == 1 && ci == 0); ++ci)
+      for (int cj = 0; cj + 1 < ny || (ny == 1 && cj == 0); ++cj)
+        for (int ck = 0; ck + 1 < nz || (nz == 1 && ck == 0); ++ck) {
+          // the box's part in cell (a + c): fractions f0..f1 along each axis
+          const int c[3] = {ci, cj, ck};
+          double f0[3], f1[3];
+          bool empty = false;
+          for (int d = 0; d < 3; ++d) {
+            const double base = double(a[d] + c[d]);
+            f0[d] = std::clamp(lo[d] - base, 0.0, 1.0);
+            f1[d] = std::clamp(hi[d] - base, 0.0, 1.0);
+            if (f0[d] > f1[d]) empty = true;
+          }
+          if (empty) continue;
+          const int i1 = std::min(ci + 1, nx - 1), j1 = std::min(cj + 1, ny - 1), k1 = std::min(ck + 1, nz - 1);
+          const double c000 = at(ci, cj, ck), c001 = at(ci, cj, k1), c010 = at(ci, j1, ck),
+                       c011 = at(ci, j1, k1), c100 = at(i1, cj, ck), c101 = at(i1, cj, k1),
+                       c110 = at(i1, j1, ck), c111 = at(i1, j1, k1);
+          for (int q = 0; q < 8; ++q) {
+            const double fx = q & 4 ? f1[0] : f0[0], fy = q & 2 ? f1[1] : f0[1], fz = q & 1 ? f1[2] : f0[2];
+            const double x00 = c000 + fx * (c100 - c000), x01 = c001 + fx * (c101 - c001),
+                         x10 = c010 + fx * (c110 - c010), x11 = c011 + fx * (c111 - c011);
+            const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+            const double r = y0 + fz * (y1 - y0);
+            mn = std::min(mn, r);
+            mx = std::max(mx, r);
+          }
+        }
+    return reconstructionRange(interp_, mn, mx);
+  }
+
+  // The voxels of the inclusive index box a..b (at most kExactRangeVoxels) into v,
+  // x-major, leaf by leaf.
+  void fetchBlock(const Coord& a, const Coord& b, float* v) const {
+    using LeafT = typename GridT::TreeType::LeafNodeType;
+    auto acc = grid_->getConstUnsafeAccessor();  // unregistered: no lock per call
+    const int ny = b[1] - a[1] + 1, nz = b[2] - a[2] + 1;
+    constexpr int D = int(LeafT::DIM);
+    auto leafLo = [](int x) { return x & ~(D - 1); };
+    for (int li = leafLo(a[0]); li <= b[0]; li += D)
+      for (int lj = leafLo(a[1]); lj <= b[1]; lj += D)
+        for (int lk = leafLo(a[2]); lk <= b[2]; lk += D) {
+          const Coord lo(std::max(li, a[0]), std::max(lj, a[1]), std::max(lk, a[2]));
+          const Coord hi(std::min(li + D - 1, b[0]), std::min(lj + D - 1, b[1]), std::min(lk + D - 1, b[2]));
+          const LeafT* leaf = acc.probeConstLeaf(lo);
+          const float none = leaf ? 0.f : channel<GridT>(acc.getValue(lo), c_);
+          for (int i = lo[0]; i <= hi[0]; ++i)
+            for (int j = lo[1]; j <= hi[1]; ++j)
+              for (int k = lo[2]; k <= hi[2]; ++k)
+                v[((i - a[0]) * ny + (j - a[1])) * nz + (k - a[2])] =
+                    leaf ? channel<GridT>(leaf->getValue(LeafT::coordToOffset(Coord(i, j, k))), c_) : none;
+        }
   }
 
   void bounds(double lo[3], double hi[3]) const override {

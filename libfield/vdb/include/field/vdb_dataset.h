@@ -3,7 +3,9 @@
 // own transform (non-cubic voxels included) with nearest, trilinear or tricubic
 // reconstruction; the interval rule takes the value range of a region from per-leaf and
 // per-block min/max tables over the tree, so empty space in a grid is skipped like
-// empty space in an expression. The grid's background is the value outside. A file
+// empty space in an expression, and that of a box of a few voxels from the voxels (for
+// trilinear: the interpolant's exact range), so a ray segment's bisection sees the field
+// along it. The grid's background is the value outside. A file
 // voxelize wrote is sampled in the axes of the scene it came from (the rotation onto
 // Blender's Z-up, fileio/scene_axes.h, undone).
 //
