@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   std::string framesStr;
   int jobs = 0;
   double stepVoxels = 0, absorb = 0.1, scatter = 1.5;
-  std::vector<std::string> sets, lightSpecs;
+  std::vector<std::string> sets, fieldSets, lightSpecs;
   int spp = 0, threads = 0;
   double maxSamples = 1e11;
   double step = 0, fov = 0;
@@ -181,6 +181,12 @@ int main(int argc, char** argv) {
                  "steps across the bounds) exceed this; a day's work at the default")
       ->capture_default_str();
   app.add_option("--set", sets, "Override a scene param: name=value (repeatable)");
+  app.add_option("--field", fieldSets,
+                 "Use a stored grid for a field of the scene: NAME=FILE.vdb reads the float "
+                 "grid NAME of FILE (written by voxelize --store-fields NAME) in place of "
+                 "`field NAME`'s definition, reconstructed trilinearly; every expression that "
+                 "uses NAME (transfer functions, isobands) stays live: post-classification "
+                 "(repeatable)");
   app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
   app.add_option("--frames", framesStr,
                  "A sequence: A-B, A-B:STEP or N; each frame rendered with the scene's param "
@@ -383,6 +389,7 @@ int main(int argc, char** argv) {
   try {
     field::ParamOverrides ov;
     for (const auto& s : sets) field::parseOverride(s, ov);
+    for (const auto& s : fieldSets) field::parseFieldOverride(s, ov);
     if (!app.count("--frames")) {
       if (app.count("--jobs")) throw std::runtime_error("--jobs needs --frames");
       std::fputs(renderOne(ov, outputArg, volumeArg, !quiet && ::isatty(2)).c_str(), stderr);

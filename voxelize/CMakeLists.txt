@@ -9,6 +9,7 @@ add_library(voxel STATIC
   src/bounds.cpp
   src/density_topology.cpp
   src/density_values.cpp
+  src/stored_field.cpp
   src/attributes.cpp
   src/attribute_apron.cpp
   src/grid_assembly.cpp

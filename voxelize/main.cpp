@@ -53,11 +53,11 @@ int main(int argc, char** argv) {
   field::registerFileFormats();  // volume("x.vdb"), image("x.png") in scenes
   CLI::App app{"voxelize: sample a CVG scene onto sparse OpenVDB grids (density, color, "
                "attributes), ready for Blender and vdb_render"};
-  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr, framesStr, brickStr, brickPlan;
+  std::string scenePath, outPath, boundsStr, fieldsStr, maxMem, toleranceStr, framesStr, brickStr, brickPlan, storeFieldsStr;
   int res = 128, threads = 0, maxRes = 2048, jobs = 0;
   double voxelSize = 0;
   bool half = false, quiet = false, allowNan = false, sceneAxes = false;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, fieldSets;
   app.add_option("scene", scenePath, "scene file (.cvg)")->required();
   app.add_option("-o,--output", outPath,
                  "output .vdb file (written atomically); a name ending in .nvdb writes NanoVDB: "
@@ -92,6 +92,14 @@ int main(int argc, char** argv) {
   app.add_option("--fields", fieldsStr,
                  "comma-separated grids to write (default: density, color and every other "
                  "attribute the scene sets)");
+  app.add_option("--store-fields", storeFieldsStr,
+                 "comma-separated scene fields (`field NAME = ...`) to write too, each as a "
+                 "float grid NAME of the field's own values (before any transfer function), "
+                 "active wherever it is not 0. `render SCENE --field "
+                 "NAME=OUT.vdb` then classifies after reconstruction: a transfer function "
+                 "of F (isobands, lut) sees a smooth F, not an interpolated step. With "
+                 "--tolerance, only the stored fields are measured (in their own units). Not "
+                 "with --brick or under mpirun");
   app.add_flag("--half", half, "store float grids as half floats");
   app.add_flag("--scene-axes", sceneAxes,
                "keep the scene's own axes in the file. By default the scene's up axis (its "
@@ -101,6 +109,9 @@ int main(int argc, char** argv) {
                "metadata (fieldvol_axes), and render, volume(\"x.vdb\") and vdbtools diff undo "
                "it");
   app.add_option("--set", sets, "override a scene parameter: name=value (repeatable)");
+  app.add_option("--field", fieldSets,
+                 "use a stored grid for a field: NAME=FILE.vdb reads the float grid NAME of "
+                 "FILE in place of `field NAME`'s definition (repeatable; as render --field)");
   app.add_option("--threads", threads, "worker threads (default: all cores)");
   app.add_option("--max-memory", maxMem, "memory limit, e.g. 4G or 512M (default: half the RAM)");
   app.add_flag("--allow-nonfinite", allowNan,
@@ -177,6 +188,7 @@ int main(int argc, char** argv) {
       rq.bounds = b;
     }
     if (!fieldsStr.empty()) rq.fields = cli::splitList(fieldsStr);
+    if (!storeFieldsStr.empty()) rq.storedFields = cli::splitList(storeFieldsStr);
     if (!maxMem.empty()) rq.maxMemoryBytes = cli::parseBytes("--max-memory", maxMem);
     if (app.count("--brick")) {
       const voxel::PartSpec part = voxel::parsePartSpec(brickStr, "--brick");
@@ -195,6 +207,8 @@ int main(int argc, char** argv) {
   const bool sequence = app.count("--frames") > 0;
   if (!sequence && app.count("--jobs")) return fail("--jobs needs --frames");
   if (sequence && app.count("--brick")) return fail("--brick cannot be combined with --frames");
+  if (mpi && !opt.storedFields.empty())
+    return fail("--store-fields is not supported under mpirun yet (run it in one process)");
   if (jobs < 0 || jobs > cli::kMaxJobs)
     return fail("--jobs must be 0 (auto) to " + std::to_string(cli::kMaxJobs));
   if (half && fileio::isNanoVdbPath(outPath))
@@ -214,6 +228,7 @@ int main(int argc, char** argv) {
           [&] {
             field::ParamOverrides overrides;
             for (auto& s : sets) field::parseOverride(s, overrides);
+            for (auto& s : fieldSets) field::parseFieldOverride(s, overrides);
             fileio::checkInputFile(scenePath);
             field::Scene scene = [&] {
               cli::SlowStepNotice slow("voxelize: parsing " + scenePath, mpi->root() && !quiet);
@@ -275,6 +290,7 @@ int main(int argc, char** argv) {
   try {
     field::ParamOverrides overrides;
     for (auto& s : sets) field::parseOverride(s, overrides);
+    for (auto& s : fieldSets) field::parseFieldOverride(s, overrides);
     fileio::checkInputFile(scenePath);  // a FIFO or a device would block or never end
     field::Scene scene = [&] {
       cli::SlowStepNotice slow("voxelize: parsing " + scenePath, !quiet && !sequence);

@@ -220,5 +220,22 @@ grep -q "parsing\|compiling the scene" "$TMP/stderr" && fail "quick steps printe
 FIELDVOL_SLOW_STEP_AFTER=0 "$BIN" "$SCENE" -o "$TMP/slow.png" --res 16x16 -q 2>"$TMP/stderr" || fail "slow-step -q: render failed"
 [ -s "$TMP/stderr" ] && { fail "slow-step notice printed under -q"; cat "$TMP/stderr"; }
 
+# --field: fig1a's F from a grid voxelize stored (post-classification) renders close to
+# the live image; a field the scene does not declare, a grid the file does not hold and a
+# missing file are errors naming the option, with no image.
+"$VOX" "$SCENE" -o "$TMP/F.vdb" --res 64 --store-fields F -q || fail "voxelize --store-fields failed"
+"$BIN" "$SCENE" -o "$TMP/live.png" --res 32x32 -q || fail "--field: live render failed"
+"$BIN" "$SCENE" --field F="$TMP/F.vdb" -o "$TMP/post.png" --res 32x32 -q || fail "--field render failed"
+"$1/vdbtools" compare "$TMP/live.png" "$TMP/post.png" --tolerance 0.02 >/dev/null ||
+  fail "--field: the image with F from its grid is not close to the live one"
+cmp -s "$TMP/live.png" "$TMP/post.png" && fail "--field: the image did not change (was the grid read?)"
+expect_error "--field no such field" "--field a=.*the scene has no field 'a' \(fields: F1, F2, F," "$TMP/nf.png" \
+  "$SCENE" --field a="$TMP/F.vdb" -o "$TMP/nf.png"
+expect_error "--field no such grid" "--field O=.*no grid 'O' \(grids: 'F' \(float\)" "$TMP/ng.png" \
+  "$SCENE" --field O="$TMP/F.vdb" -o "$TMP/ng.png"
+expect_error "--field no file" "--field F=.*cannot read" "$TMP/nofile.png" \
+  "$SCENE" --field F="$TMP/none.vdb" -o "$TMP/nofile.png"
+expect_error "--field syntax" "--field expects NAME=FILE.vdb" "$TMP/syn.png" "$SCENE" --field F -o "$TMP/syn.png"
+
 if [ $fails -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
 echo "all render CLI checks passed"

@@ -32,10 +32,11 @@ void DensityBuilder::recurse(const Coord& lo, int size, const ProgPtr& prog,
   field::IntervalEvaluator ie(prog->prog);
   field::Interval r = ie.eval(geo.box(a, b));
   ++out.intervals;
-  if (r.hi <= 0) return;  // provably transparent
+  if (raw ? r.lo >= 0 && r.hi <= 0 : r.hi <= 0) return;  // provably transparent (raw: 0)
   if (r.hi - r.lo <= tol && geo.inside(lo, size)) {
-    float v = float(fileio::opacityToDensity(0.5 * (r.lo + r.hi), delta));
-    if (v > 0) {
+    const double mid = 0.5 * (r.lo + r.hi);
+    float v = float(raw ? mid : fileio::opacityToDensity(mid, delta));
+    if (raw ? v != 0 : v > 0) {
       forEachTile(lo, size, [&](const TileItem& t) { out.tiles.push_back({t, v}); });
       return;
     }
@@ -43,7 +44,7 @@ void DensityBuilder::recurse(const Coord& lo, int size, const ProgPtr& prog,
   const bool leaf = size == kLeafDim;
   ProgPtr next = leaf && prog->prog.size() > kLeafShortenMax ? prog : maybeShorten(ie, prog, leaf);
   if (size == kLeafDim) {
-    out.leaves.push_back({lo, next, r.lo <= 0});
+    out.leaves.push_back({lo, next, raw ? r.lo <= 0 && r.hi >= 0 : r.lo <= 0});
     if (leafCount.fetch_add(1, std::memory_order_relaxed) + 1 > maxLeaves) aborted = true;
     return;
   }

@@ -43,6 +43,10 @@ struct DensityBuilder {
   double delta;
   double tol;
   uint64_t maxLeaves;
+  // A stored field's topology (stored_field.h) instead of the density's: the program
+  // is the field itself, of either sign; boxes where it is provably exactly 0 are
+  // dropped, tiles hold its value unmapped.
+  bool raw = false;
   std::atomic<uint64_t> leafCount{0};
   std::atomic<bool> aborted{false};
 

@@ -7,18 +7,22 @@
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cfloat>
+#include <cmath>
 
 namespace voxel {
 
 DensityValues fillDensity(DensityCollect& dc, const Geometry& geo, double delta,
-                          NanTracker& nans, const Options& opt) {
+                          NanTracker& nans, const Options& opt, const char* rawField) {
+  const bool raw = rawField != nullptr;
   DensityValues out;
   out.tree = std::make_shared<FloatTree>(0.f);
   std::vector<FloatLeaf*> leaves(dc.leaves.size(), nullptr);
   tbb::enumerable_thread_specific<EvalCache> caches;
   std::atomic<uint64_t> evals{0}, leafIntervals{0};
-  Progress progress(opt, fileio::kDensityGrid, dc.leaves.size());
+  Progress progress(opt, raw ? rawField : fileio::kDensityGrid, dc.leaves.size());
   tbb::parallel_for(tbb::blocked_range<size_t>(0, dc.leaves.size(), 8),
                     [&](const tbb::blocked_range<size_t>& rg) {
     EvalCache& cache = caches.local();
@@ -40,7 +44,8 @@ DensityValues fillDensity(DensityCollect& dc, const Geometry& geo, double delta,
             sub[q] = false;
             continue;
           }
-          sub[q] = ie.eval(geo.box(a, b)).hi > 0;
+          const field::Interval r = ie.eval(geo.box(a, b));
+          sub[q] = raw ? !(r.lo >= 0 && r.hi <= 0) : r.hi > 0;
           ++myIntervals;
         }
       }
@@ -62,12 +67,19 @@ DensityValues fillDensity(DensityCollect& dc, const Geometry& geo, double delta,
       field::BatchEvaluator& be = cache.get(dc.leaves[i].prog);
       size_t bad = be.eval(xs, ys, zs, o, n);
       myEvals += n;
-      if (bad) nans.record("opacity", bad, be, xs, ys, zs, n);
+      if (bad) nans.record(raw ? rawField : "opacity", bad, be, xs, ys, zs, n);
       FloatLeaf* leaf = nullptr;
       for (size_t j = 0; j < n; ++j) {
-        if (!(o[j] > 0)) continue;
+        float v;
+        if (raw) {
+          if (o[j] == 0 || std::isnan(o[j])) continue;  // NaN: reported, written as 0
+          v = std::clamp(o[j], -FLT_MAX, FLT_MAX);
+        } else {
+          if (!(o[j] > 0)) continue;
+          v = float(fileio::opacityToDensity(o[j], delta));
+        }
         if (!leaf) leaf = new FloatLeaf(org, 0.f, false);
-        leaf->setValueOn(idx[j], float(fileio::opacityToDensity(o[j], delta)));
+        leaf->setValueOn(idx[j], v);
       }
       leaves[i] = leaf;
       if ((i & 63) == 0) progress.add(64);

@@ -2,7 +2,8 @@
 // voxelize/src). The topology's leaves are filled in parallel with the batch evaluator
 // (one per thread and tape), 512 points per call, after the 4^3 sub-boxes where the
 // opacity is provably 0 are dropped; a voxel is active where O > 0 and holds
-// sigma = opacityToDensity(O, Delta) (fileio/grid_contract.h). The tiles go in as
+// sigma = opacityToDensity(O, Delta) (fileio/grid_contract.h), or, for a stored field,
+// active where F != 0 and holds F. The tiles go in as
 // they are.
 #pragma once
 #include "density_topology.h"
@@ -19,8 +20,10 @@ struct DensityValues {
   uint64_t intervals = 0;    // sub-box interval evaluations
 };
 
-// Consumes dc.leaves (cleared on return).
+// Consumes dc.leaves (cleared on return). With `rawField` (a DensityBuilder::raw
+// topology: stored_field.h) the values are the field's own, a voxel active where it
+// is not 0, and the progress stage and NaN reports are named for it.
 DensityValues fillDensity(DensityCollect& dc, const Geometry& geo, double delta,
-                          NanTracker& nans, const Options& opt);
+                          NanTracker& nans, const Options& opt, const char* rawField = nullptr);
 
 }  // namespace voxel

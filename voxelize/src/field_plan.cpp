@@ -89,6 +89,29 @@ std::vector<Plan> planFields(const field::Scene& scene, const Options& opt) {
     p.spec.name = f;
     plans.push_back(std::move(p));
   }
+  for (const std::string& f : opt.storedFields) {
+    auto it = scene.fields.find(f);
+    if (it == scene.fields.end()) {
+      std::string list;
+      for (auto& kv : scene.fields) list += (list.empty() ? "" : ", ") + kv.first;
+      throw VoxelizeError("unknown field '" + f + "' in --store-fields (the scene declares no `field " +
+                          f + "`); its fields: " + (list.empty() ? std::string("none") : list));
+    }
+    if (!seen.insert(f).second ||
+        std::find(avail.begin(), avail.end(), f) != avail.end() || fileio::viewGridIndex(f) >= 0 ||
+        f == fileio::kPartDensityGrid)
+      throw VoxelizeError("--store-fields " + f + ": a grid of that name is written already "
+                          "(a field stored under the name of another grid cannot be told apart)");
+    Plan p;
+    p.name = f;
+    p.kind = Plan::Float;
+    p.stored = true;
+    p.spec.name = f;
+    p.spec.fields.push_back(f);
+    p.spec.nodes.push_back(it->second);
+    p.spec.constants.push_back(0.f);
+    plans.push_back(std::move(p));
+  }
   return plans;
 }
 

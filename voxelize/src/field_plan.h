@@ -26,12 +26,16 @@ struct Plan {
   std::string name;
   enum Kind { Density, Float, Color } kind;
   AttrSpec spec;
+  // A stored scene field (Options::storedFields): a Float grid of the field's own values
+  // where it is not 0 (stored_field.h), not on the density's support.
+  bool stored = false;
 };
 
 // The plans for `opt.fields` (every field the scene sets when empty; "opacity" is the
-// density), duplicates dropped, in order. The programs are left to the caller (they
+// density), duplicates dropped, in order, then those of `opt.storedFields`. The programs are left to the caller (they
 // are compiled in the lattice's local frame). Throws VoxelizeError for a field the scene
-// does not set, listing those it does.
+// does not set, listing those it does, and for a stored field the scene does not
+// declare or whose name is taken by another grid.
 std::vector<Plan> planFields(const field::Scene& scene, const Options& opt);
 
 }  // namespace voxel

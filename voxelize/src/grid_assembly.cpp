@@ -4,6 +4,7 @@
 #include "attribute_apron.h"
 #include "attributes.h"
 #include "brick_copy.h"
+#include "stored_field.h"
 
 #include "fileio/grid_contract.h"
 
@@ -25,7 +26,7 @@ void countGrid(const openvdb::GridBase& grid, GridStats& gs) {
 
 AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Ptr& density,
                              uint64_t densityEvals, const Geometry& geo, NanTracker& nans,
-                             const Options& opt, const PartPlan& part) {
+                             const Options& opt, const PartPlan& part, uint64_t maxLeaves) {
   AssembledGrids out;
   auto xform = openvdb::math::Transform::createLinearTransform(geo.h);
   MaskTree::Ptr support;
@@ -49,6 +50,14 @@ AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Pt
       g->setGridClass(openvdb::GRID_FOG_VOLUME);
       gs.type = "float";
       gs.evaluations = densityEvals;
+      grid = g;
+    } else if (p.stored) {
+      StoredFieldGrid r = buildStoredField(p.name, p.spec.progs[0], geo, maxLeaves, nans, opt);
+      auto g = openvdb::FloatGrid::create(r.tree);
+      gs.type = "float";
+      gs.evaluations = r.evaluations;
+      out.intervals += r.intervals;
+      g->insertMeta(fileio::kMetaStoredField, openvdb::StringMetadata(p.name));
       grid = g;
     } else {
       if (!support) {

@@ -4,7 +4,8 @@
 // topology (tiles included) dilated by one voxel (26-neighbourhood, tiles preserved),
 // so trilinear interpolation never reads an unsampled voxel; their apron extrapolated
 // from matter (attribute_apron.h) except for the geometry and the view grids, each
-// grid's choice in its metadata (fileio/grid_contract.h, kMetaAttributeApron).
+// grid's choice in its metadata (fileio/grid_contract.h, kMetaAttributeApron). A stored
+// scene field where it is not 0 instead (stored_field.h).
 // A part (part_plan.h) keeps its bricks' nodes only (brick_copy.h): the density it was
 // given reaches one leaf beyond them, so its bricks' share of the dilated support is the
 // whole run's; the apron is left to the merge (voxel/voxelize_parts.h), and a density
@@ -26,7 +27,7 @@ namespace voxel {
 struct AssembledGrids {
   openvdb::GridPtrVec grids;     // named, with the transform and half storage set
   std::vector<GridStats> stats;  // in the same order
-  uint64_t intervals = 0;        // interval evaluations of the attributes
+  uint64_t intervals = 0;        // interval evaluations of the attributes (stored fields' too)
   FloatTree::Ptr density;        // a part's density (its bricks); null without parts
 };
 
@@ -35,6 +36,7 @@ void countGrid(const openvdb::GridBase& grid, GridStats& gs);
 
 AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Ptr& density,
                              uint64_t densityEvals, const Geometry& geo, NanTracker& nans,
-                             const Options& opt, const PartPlan& part = PartPlan());
+                             const Options& opt, const PartPlan& part = PartPlan(),
+                             uint64_t maxLeaves = UINT64_MAX);
 
 }  // namespace voxel

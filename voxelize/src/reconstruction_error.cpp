@@ -97,7 +97,9 @@ MeasureTarget measureTargetOf(const BuiltGrids& b, const Options& opt) {
   t.opacity = b.opacity;
   t.half = opt.half;
   t.measureOpacity = false;
+  const bool storedOnly = !opt.storedFields.empty();
   for (size_t i = 0; i < b.plans.size(); ++i) {
+    if (storedOnly && !b.plans[i].stored) continue;
     if (b.plans[i].kind == Plan::Density) t.measureOpacity = true;
     else t.attrs.push_back({&b.plans[i], b.grids[i]});
   }
@@ -257,6 +259,16 @@ std::vector<ErrorStats> measureReconstructionError(const MeasureTarget& t, uint6
               for (int k = 0; k < 3; ++k) e = std::max(e, std::fabs(c[k] - comp[k][j]));
               out[j] = float(e);
             }
+          } else if (Q.attr->plan->stored) {
+            // A stored field: plain trilinear (render --field), at every sample, in
+            // matter or between its shells.
+            auto g = openvdb::gridConstPtrCast<openvdb::FloatGrid>(Q.attr->grid);
+            openvdb::tree::ValueAccessor<const FloatTree> acc(g->tree());
+            for (size_t j = 0; j < n; ++j) {
+              double c = 0;
+              for (int q = 0; q < 8; ++q) c += st[j].tri[q] * stored(acc.getValue(st[j].at(q)), half);
+              out[j] = float(std::fabs(c - comp[0][j]));
+            }
           } else {
             auto g = openvdb::gridConstPtrCast<openvdb::FloatGrid>(Q.attr->grid);
             openvdb::tree::ValueAccessor<const FloatTree> acc(g->tree());
@@ -332,8 +344,10 @@ std::vector<ErrorStats> measureFileError(const field::Scene& scene, const Option
     bool ok = g && (p.kind == Plan::Color ? g->isType<openvdb::Vec3SGrid>() : g->isType<openvdb::FloatGrid>());
     if (!ok) throw VoxelizeError(vdbPath + " has no grid '" + p.name + "' of the expected type");
   }
+  const bool storedOnly = !opt.storedFields.empty();
+  if (storedOnly) t.measureOpacity = false;
   for (auto& p : plans)
-    if (p.kind != Plan::Density) t.attrs.push_back({&p, find(p.name)});
+    if (p.kind != Plan::Density && (!storedOnly || p.stored)) t.attrs.push_back({&p, find(p.name)});
   return measureReconstructionError(t, samples, seed);
 }
 

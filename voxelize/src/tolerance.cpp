@@ -231,7 +231,7 @@ ToleranceStats voxelizeToTolerance(const field::Scene& scene, const Options& opt
 std::string formatToleranceSummary(const ToleranceStats& ts) {
   std::ostringstream s;
   const ToleranceLevel* last = ts.levels.empty() ? nullptr : &ts.levels.back();
-  s << "tolerance: " << fmtDouble(ts.tolerance) << " (RMS reconstruction error of every quantity, in matter) "
+  s << "tolerance: " << fmtDouble(ts.tolerance) << " (RMS reconstruction error of every quantity below) "
     << (ts.met ? "met" : "NOT met") << " at resolution " << ts.stats.resolution << " (voxel size "
     << fmtDouble(ts.stats.voxelSize) << "), " << ts.levels.size() << " level(s) in "
     << fmtFixed(ts.seconds) << " s";

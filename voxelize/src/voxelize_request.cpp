@@ -44,6 +44,9 @@ VoxelizeSettings settingsFor(const VoxelizeRequest& r) {
     if (s.byTolerance)
       throw VoxelizeError(opt("brick") + " cannot be combined with " + opt("tolerance") +
                           " (the search for the voxel size needs the whole; give --res)");
+    if (!r.storedFields.empty())
+      throw VoxelizeError(opt("brick") + " cannot be combined with " + opt("store-fields") +
+                          " (not supported in parts yet)");
     o.partIndex = r.partIndex;
     o.partCount = r.partCount;
     o.partPlanPath = r.partPlanPath;
@@ -62,6 +65,8 @@ VoxelizeSettings settingsFor(const VoxelizeRequest& r) {
       if (!f.empty()) o.fields.push_back(f);
     if (o.fields.empty()) throw VoxelizeError(opt("fields") + " is empty");
   }
+  for (const std::string& f : r.storedFields)
+    if (!f.empty()) o.storedFields.push_back(f);
   return s;
 }
 

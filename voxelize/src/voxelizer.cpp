@@ -350,7 +350,8 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
     out.part.count = opt.partCount;
   }
   AssembledGrids assembled =
-      assembleGrids(plans, density, densityEvals, geo, nans, opt, out.part);
+      assembleGrids(plans, density, densityEvals, geo, nans, opt, out.part,
+                    uint64_t(double(limit) / perLeaf));
   openvdb::GridPtrVec& grids = assembled.grids;
   const std::vector<GridStats>& gstats = assembled.stats;
   st.intervalEvaluations += assembled.intervals;

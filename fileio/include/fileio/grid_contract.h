@@ -23,6 +23,10 @@
 //    object's colour. `geometry` (whose gradient gives the normals) and the view grids
 //    (densities) keep their fields there. Each such grid says which under
 //    kMetaAttributeApron.
+//  - A stored scene field (voxelize --store-fields NAME): a float grid NAME holding the
+//    field's own values, active wherever it is not 0 (background 0: its value
+//    elsewhere), marked kMetaStoredField; render --field NAME=FILE reads it in place of
+//    the field.
 //  - Third-party files are read by the same names where they match (a fog `density`).
 //
 // The density mapping. A scene's opacity O is defined for the global sampling distance
@@ -101,6 +105,8 @@ inline constexpr const char* kMetaView = "fieldvol_view";                       
 inline constexpr const char* kMetaAttributeApron = "fieldvol_attribute_apron";  // string
 inline constexpr const char* kApronExtrapolated = "extrapolated from matter";
 inline constexpr const char* kApronField = "field";
+// On a stored scene field's grid: the field's name (a string; the grid is named for it).
+inline constexpr const char* kMetaStoredField = "fieldvol_stored_field";       // string
 // A part of a voxelisation in parts (voxelize --brick i/N; voxel/voxelize_parts.h),
 // removed by the merge: which voxelisation (a hash of the scene's text, params and
 // options), part i of N, the voxelisation's bricks and the part's, and --half (parts

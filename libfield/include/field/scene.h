@@ -77,8 +77,14 @@ struct Scene {
 };
 
 // name=value overrides from the command line (--set). An override naming no `param`
-// of the scene is an error.
+// of the scene is an error. A key kFieldOverridePrefix + NAME (--field NAME=FILE.vdb,
+// parseFieldOverride) replaces the definition of `field NAME` with the float grid NAME
+// of the file, reconstructed trilinearly where the field was defined (objects'
+// transforms apply to it as to the expression): post-classification, a field stored by
+// `voxelize --store-fields NAME` with the transfer functions that use it still live.
+// One naming no `field` of the scene is an error too.
 using ParamOverrides = std::map<std::string, std::string>;
+inline constexpr const char* kFieldOverridePrefix = "field:";
 
 // Parse, resolve and elaborate a scene file. Throws SceneError (with file:line:column
 // and a caret) on every lexical, syntax, name, arity, cycle and type error.
@@ -89,5 +95,8 @@ Scene parseScene(const std::string& path, const std::string& text,
 
 // Parse "name=value" (as given to --set) into `out`; throws SceneError on bad syntax.
 void parseOverride(const std::string& arg, ParamOverrides& out);
+// Parse "NAME=FILE" (as given to --field) into `out` (the file made absolute, so it is
+// read from where the command runs); throws SceneError on bad syntax.
+void parseFieldOverride(const std::string& arg, ParamOverrides& out);
 
 }  // namespace field

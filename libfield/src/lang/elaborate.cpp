@@ -274,7 +274,26 @@ void Elaborator::checkOverrides() {
   std::vector<std::string> params;
   for (const Decl& d : decls_)
     if (d.kind == Decl::Kind::Param) params.push_back(d.stmt->name);
+  std::vector<std::string> fields;
+  for (const Decl& d : decls_)
+    if (d.kind == Decl::Kind::Field) fields.push_back(d.stmt->name);
+  const std::string prefix = kFieldOverridePrefix;
   for (const auto& kv : overrides_) {
+    if (kv.first.compare(0, prefix.size(), prefix) == 0) {
+      const std::string name = kv.first.substr(prefix.size());
+      auto it = declIndex_.find(name);
+      if (it == declIndex_.end() || decls_[it->second].kind != Decl::Kind::Field) {
+        std::string list;
+        for (const std::string& f : fields) list += (list.empty() ? "" : ", ") + f;
+        throw SceneError("--field " + name + "=" + kv.second + ": the scene has no field '" +
+                         name + "' (" +
+                         (fields.empty() ? std::string("it declares no fields")
+                                         : "fields: " + list) +
+                         ")");
+      }
+      fieldOverrides_[name] = kv.second;
+      continue;
+    }
     auto it = declIndex_.find(kv.first);
     if (it == declIndex_.end() || decls_[it->second].kind != Decl::Kind::Param) {
       std::string list;
@@ -350,6 +369,32 @@ const Value& Elaborator::force(size_t idx, const SourceLoc& refLoc) {
       break;
     }
     case Decl::Kind::Field: {
+      auto ov = fieldOverrides_.find(st.name);
+      if (ov != fieldOverrides_.end()) {
+        // --field NAME=FILE: volume("FILE", grid = "NAME") in place of the definition.
+        auto str = [&](const std::string& text) {
+          auto e = std::make_shared<Expr>();
+          e->kind = Expr::Kind::String;
+          e->loc = st.expr->loc;
+          e->name = text;
+          return ExprPtr(e);
+        };
+        auto callExpr = std::make_shared<Expr>();
+        callExpr->kind = Expr::Kind::Call;
+        callExpr->loc = st.expr->loc;
+        callExpr->name = "volume";
+        callExpr->args = {str(ov->second), str(st.name)};
+        callExpr->argNames = {"", "grid"};
+        try {
+          v = eval(*callExpr, nullptr);
+        } catch (const SceneError& e) {
+          throw SceneError("--field " + st.name + "=" + ov->second + ": " + e.message());
+        }
+        if (v.type != Type::Scalar)
+          throw SceneError("--field " + st.name + "=" + ov->second + ": grid '" + st.name +
+                           "' is not a float grid");
+        break;
+      }
       v = eval(*st.expr, nullptr);
       if (v.type != Type::Scalar)
         throw SceneError(st.expr->loc, "field '" + st.name + "' must be a scalar expression, found " +
@@ -462,15 +507,33 @@ Scene loadScene(const std::string& path, const ParamOverrides& overrides) {
   return parseScene(path, lang::readSceneFile(path, nullptr, "scene file"), overrides);
 }
 
-void parseOverride(const std::string& arg, ParamOverrides& out) {
+namespace {
+
+// "NAME=REST" of a command-line option (`option`, `what` the name is) split and checked:
+// NAME an identifier, REST trimmed.
+std::pair<std::string, std::string> splitNamed(const std::string& arg, const char* option,
+                                               const char* form, const char* what) {
   size_t eq = arg.find('=');
   if (eq == std::string::npos)
-    throw SceneError("--set expects name=value, got '" + arg + "'");
+    throw SceneError(std::string(option) + " expects " + form + ", got '" + arg + "'");
   std::string name = lang::trim(arg.substr(0, eq));
-  std::string value = lang::trim(arg.substr(eq + 1));
   bool ident = !name.empty() && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_');
   for (char c : name) ident = ident && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
-  if (!ident) throw SceneError("--set " + arg + ": '" + name + "' is not a param name");
+  if (!ident)
+    throw SceneError(std::string(option) + " " + arg + ": '" + name + "' is not a " + what + " name");
+  return {name, lang::trim(arg.substr(eq + 1))};
+}
+
+}  // namespace
+
+void parseFieldOverride(const std::string& arg, ParamOverrides& out) {
+  auto [name, file] = splitNamed(arg, "--field", "NAME=FILE.vdb", "field");
+  if (file.empty()) throw SceneError("--field " + arg + ": no file after '='");
+  out[kFieldOverridePrefix + name] = std::filesystem::absolute(file).lexically_normal().string();
+}
+
+void parseOverride(const std::string& arg, ParamOverrides& out) {
+  auto [name, value] = splitNamed(arg, "--set", "name=value", "param");
   double v;
   if (!lang::parseNumber(value, v))
     throw SceneError("--set " + arg + ": '" + value + "' is not a number");

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <utility>
 #include <functional>
 #include <limits>
 #include <map>
@@ -274,6 +275,7 @@ class Elaborator {
 
   const ParamOverrides& overrides_;
   std::map<std::string, double> overrideValues_;
+  std::map<std::string, std::string> fieldOverrides_;  // --field NAME=FILE: name -> file
   Scene scene_;
   Dag* dag_ = nullptr;
   std::vector<std::unique_ptr<SourceUnit>> programs_;

@@ -24,6 +24,7 @@ struct VoxelizeRequest {
   std::optional<int> maxResolution;     // --max-res (default 2048; needs --tolerance)
   std::optional<std::array<double, 6>> bounds;  // --bounds x0,y0,z0,x1,y1,z1
   std::optional<std::vector<std::string>> fields;  // --fields (given: not empty)
+  std::vector<std::string> storedFields;  // --store-fields
   bool half = false;                    // --half
   int threads = 0;                      // --threads (0: all cores)
   uint64_t maxMemoryBytes = 0;          // --max-memory (0: half the RAM)

@@ -48,6 +48,11 @@ struct Options {
   bool hasBounds = false;        // explicit bounds (else: scene's, else interval analysis)
   double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};
   std::vector<std::string> fields;  // empty: exactly the fields the scene sets
+  // Scene `field`s written too, each as a float grid of its name holding the field's own
+  // values (not a transfer function's output) wherever it is not 0; the background, 0,
+  // is its value elsewhere, so a trilinear reconstruction is the field's across the edge
+  // of its support: render --field NAME=FILE classifies after reconstruction.
+  std::vector<std::string> storedFields;
   bool half = false;             // store float grids as half in the file
   int threads = 0;               // 0: all cores
   uint64_t maxMemoryBytes = 0;   // 0: half of the physical RAM
@@ -149,6 +154,9 @@ std::string formatSummary(const Stats& stats);
 //    grid: |A_live - A_grid| with A_grid the density-weighted trilinear interpolation the
 //    renderer uses (plain trilinear where the 8 voxels hold no density), over the samples
 //    where O_live > 0, in the attribute's own units.
+//  - with stored fields (Options::storedFields) only they are measured (what render
+//    --field reads; the other grids come with the chosen voxel size): |F_live - F_grid|,
+//    plain trilinear, over every sample, in the field's own units.
 // With --half the voxel values are rounded to half first, as the file stores them.
 struct ErrorStats {
   std::string quantity;    // "opacity", "color", or the attribute grid's name

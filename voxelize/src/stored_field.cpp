@@ -1,0 +1,31 @@
+// A stored scene field's grid (stored_field.h): step 4 of the voxeliser for
+// --store-fields.
+#include "stored_field.h"
+
+#include "build.h"
+#include "density_topology.h"
+#include "density_values.h"
+
+namespace voxel {
+
+StoredFieldGrid buildStoredField(const std::string& name, const ProgPtr& field,
+                                 const Geometry& geo, uint64_t maxLeaves, NanTracker& nans,
+                                 const Options& opt) {
+  StoredFieldGrid out;
+  // Tiles where the field is constant within the tile tolerance (in its own units);
+  // delta is unused by the raw values.
+  DensityBuilder db{geo, 1.0, opt.tileTolerance, maxLeaves};
+  db.raw = true;
+  DensityCollect dc = db.run(field);
+  if (db.aborted.load())
+    throw MemoryLimitError("--store-fields " + name + ": the field needs more than " +
+                           std::to_string(maxLeaves) + " leaves, over the memory limit "
+                           "(--max-memory); give a smaller --res");
+  DensityValues v = fillDensity(dc, geo, 1.0, nans, opt, name.c_str());
+  out.tree = v.tree;
+  out.evaluations = v.evaluations;
+  out.intervals = dc.intervals + v.intervals;
+  return out;
+}
+
+}  // namespace voxel
