@@ -56,6 +56,20 @@ field::ParamOverrides overridesFrom(const py::object& params) {
   return ov;
 }
 
+// fields={"F": "F.vdb"} as the CLI's --field F=F.vdb overrides, added to `ov`.
+void addFieldOverrides(const py::object& fields, field::ParamOverrides& ov) {
+  if (fields.is_none()) return;
+  if (!py::isinstance<py::dict>(fields))
+    throw py::type_error("fields must be a dict of field name: .vdb path");
+  for (auto item : py::reinterpret_borrow<py::dict>(fields)) {
+    if (!py::isinstance<py::str>(item.first)) throw py::type_error("fields: names must be strings");
+    const std::string name = item.first.cast<std::string>();
+    const std::string what = "fields['" + name + "']";
+    const std::string file = pathArg(item.second, what.c_str());
+    field::parseFieldOverride(name + "=" + file, ov);
+  }
+}
+
 PyScene makeScene(field::Scene&& scene, bool overridesGiven) {
   auto h = std::make_shared<SceneHandle>();
   h->scene = std::move(scene);
@@ -63,9 +77,10 @@ PyScene makeScene(field::Scene&& scene, bool overridesGiven) {
   return PyScene{h};
 }
 
-PyScene load(const py::object& pathObj, const py::object& params) {
+PyScene load(const py::object& pathObj, const py::object& params, const py::object& fields) {
   const std::string path = pathArg(pathObj, "path");
   field::ParamOverrides ov = overridesFrom(params);
+  addFieldOverrides(fields, ov);
   field::Scene s;
   {
     py::gil_scoped_release nogil;
@@ -75,8 +90,10 @@ PyScene load(const py::object& pathObj, const py::object& params) {
   return makeScene(std::move(s), !ov.empty());
 }
 
-PyScene parse(const std::string& text, const py::object& params, const std::string& path) {
+PyScene parse(const std::string& text, const py::object& params, const std::string& path,
+              const py::object& fields) {
   field::ParamOverrides ov = overridesFrom(params);
+  addFieldOverrides(fields, ov);
   field::Scene s;
   {
     py::gil_scoped_release nogil;
@@ -101,12 +118,16 @@ void bindScene(py::module_& m) {
                       "A parsed and elaborated .cvg scene (Scene.load, Scene.parse): its "
                       "objects and named fields, params, camera and render settings.")
       .def_static("load", &load, py::arg("path"), py::arg("params") = py::none(),
+                  py::arg("fields") = py::none(),
                   "Load a .cvg file. params: {name: value} overrides of the scene's "
-                  "`param`s (the CLI's --set). Raises SceneError (file, line, column).")
+                  "`param`s (the CLI's --set); fields: {name: 'F.vdb'}, each `field name` "
+                  "read from the float grid `name` of the file (the CLI's --field; "
+                  "voxelize(..., store_fields=[name]) writes it). Raises SceneError (file, "
+                  "line, column).")
       .def_static("parse", &parse, py::arg("text"), py::arg("params") = py::none(),
-                  py::arg("path") = "<string>",
+                  py::arg("path") = "<string>", py::arg("fields") = py::none(),
                   "Parse scene text; `path` names it in errors and is where relative "
-                  "includes and data files are looked for.")
+                  "includes and data files are looked for; params and fields as for load.")
       .def_property_readonly("path", [](const PyScene& s) { return s.ref->scene.path; })
       .def_property_readonly("files", [](const PyScene& s) { return s.ref->scene.files; })
       .def_property_readonly("warnings", [](const PyScene& s) { return s.ref->scene.warnings; })

@@ -44,6 +44,7 @@ struct Keywords {
   py::object bounds, fields, maxMemory;
   bool half = false, allowNonFinite = false, sceneAxes = false;
   int threads = 0;
+  py::object storeFields = py::none();
 };
 
 voxel::VoxelizeSettings settingsFrom(const Keywords& k, std::vector<std::string>& warnings) {
@@ -79,6 +80,16 @@ voxel::VoxelizeSettings settingsFrom(const Keywords& k, std::vector<std::string>
         rq.fields = k.fields.cast<std::vector<std::string>>();
       } catch (const py::cast_error&) {
         throw py::type_error("fields= must be a list of grid names (or 'a,b,c')");
+      }
+  }
+  if (!k.storeFields.is_none()) {
+    if (py::isinstance<py::str>(k.storeFields))
+      rq.storedFields = cli::splitList(k.storeFields.cast<std::string>());
+    else
+      try {
+        rq.storedFields = k.storeFields.cast<std::vector<std::string>>();
+      } catch (const py::cast_error&) {
+        throw py::type_error("store_fields= must be a list of field names (or 'a,b,c')");
       }
   }
   if (!k.maxMemory.is_none()) {
@@ -139,12 +150,13 @@ void bindVoxelize(py::module_& m) {
       [](const PyScene& s, const py::object& pathObj, std::optional<int> res,
          std::optional<double> voxelSize, std::optional<double> tolerance,
          std::optional<int> maxRes, py::object bounds, py::object fields, bool half,
-         int threads, py::object maxMemory, bool allowNonFinite, bool sceneAxes) {
+         int threads, py::object maxMemory, bool allowNonFinite, bool sceneAxes,
+         py::object storeFields) {
         const std::string path = pathArg(pathObj, "path");
         std::vector<std::string> warnings;
         voxel::VoxelizeSettings settings =
             settingsFrom({res, voxelSize, tolerance, maxRes, bounds, fields, maxMemory, half,
-                          allowNonFinite, sceneAxes, threads},
+                          allowNonFinite, sceneAxes, threads, storeFields},
                          warnings);
         const voxel::ToleranceStats ts = runLocked(s, settings, [&] {
           return voxel::runVoxelize(s.ref->scene, settings, path);
@@ -171,12 +183,13 @@ void bindVoxelize(py::module_& m) {
       py::arg("max_res") = py::none(), py::arg("bounds") = py::none(),
       py::arg("fields") = py::none(), py::arg("half") = false, py::arg("threads") = 0,
       py::arg("max_memory") = py::none(), py::arg("allow_nonfinite") = false,
-      py::arg("scene_axes") = false,
+      py::arg("scene_axes") = false, py::arg("store_fields") = py::none(),
       "Voxelise the scene to the .vdb file `path` as `voxelize SCENE -o PATH` does (the "
       "same file; written atomically), with the CLI's options as keywords: res, "
       "voxel_size, tolerance (with max_res), bounds (x0, y0, z0, x1, y1, z1), fields "
       "(grid names), half, threads, max_memory (bytes or '4G'), allow_nonfinite, "
-      "scene_axes. "
+      "scene_axes, store_fields (scene fields written as grids of their own values, for "
+      "Scene.load(..., fields={name: path})). "
       "Returns the statistics as a dict; warnings go to Python's warnings.");
 
   m.def(

@@ -1,5 +1,6 @@
-"""voxelize(): the CLI's file, bit for bit; voxelize_grids(): the same grids in memory
-as pyopenvdb grids; option errors."""
+"""voxelize(): the CLI's file, bit for bit (store_fields= too, and Scene.load(fields=)
+renders as render --field); voxelize_grids(): the same grids in memory as pyopenvdb
+grids; option errors."""
 import subprocess
 
 import numpy as np
@@ -29,6 +30,28 @@ def test_tolerance_params_and_axes(sphere_file, tmp_path):
                               scene_axes=True)
     assert stats["tolerance_met"]
     assert same_vdb_bytes(tmp_path / "cli.vdb", tmp_path / "py.vdb")
+
+
+def test_stored_fields_as_the_cli(sphere_file, tmp_path):
+    run_cli("voxelize", "-q", sphere_file, "-o", tmp_path / "cli.vdb", "--res", "24",
+            "--store-fields", "D")
+    scene = fieldvol.Scene.load(sphere_file)
+    stats = fieldvol.voxelize(scene, tmp_path / "py.vdb", res=24, store_fields=["D"])
+    assert [g["name"] for g in stats["grids"]] == ["density", "color", "heat", "D"]
+    assert same_vdb_bytes(tmp_path / "cli.vdb", tmp_path / "py.vdb")
+    # The field read back from its grid: the image render --field gives, and not the live one.
+    run_cli("render", "-q", sphere_file, "--field", f"D={tmp_path / 'py.vdb'}",
+            "-o", tmp_path / "cli.png")
+    post = fieldvol.Scene.load(sphere_file, fields={"D": tmp_path / "py.vdb"})
+    rgba = fieldvol.render(post, output=tmp_path / "py.png")
+    live = fieldvol.render(scene)
+    assert (tmp_path / "py.png").read_bytes() == (tmp_path / "cli.png").read_bytes()
+    assert np.abs(rgba - live).max() > 0  # D came from the grid
+    assert np.abs(rgba - live).mean() < 0.01
+    with pytest.raises(fieldvol.SceneError, match="no field 'E'"):
+        fieldvol.Scene.load(sphere_file, fields={"E": tmp_path / "py.vdb"})
+    with pytest.raises(TypeError, match="store_fields="):
+        fieldvol.voxelize(scene, tmp_path / "x.vdb", store_fields=3)
 
 
 def test_grids_in_memory_are_the_files_grids(sphere_file, tmp_path):
