@@ -47,6 +47,16 @@ struct Keywords {
   py::object storeFields = py::none();
 };
 
+// A list of names, or one string of comma-separated names ('a,b,c').
+std::vector<std::string> nameList(const py::object& v, const std::string& what) {
+  if (py::isinstance<py::str>(v)) return cli::splitList(v.cast<std::string>());
+  try {
+    return v.cast<std::vector<std::string>>();
+  } catch (const py::cast_error&) {
+    throw py::type_error(what + " (or 'a,b,c')");
+  }
+}
+
 voxel::VoxelizeSettings settingsFrom(const Keywords& k, std::vector<std::string>& warnings) {
   voxel::VoxelizeRequest rq;
   rq.resolution = k.res;
@@ -72,26 +82,9 @@ voxel::VoxelizeSettings settingsFrom(const Keywords& k, std::vector<std::string>
     std::copy(b.begin(), b.end(), a.begin());
     rq.bounds = a;
   }
-  if (!k.fields.is_none()) {
-    if (py::isinstance<py::str>(k.fields))
-      rq.fields = cli::splitList(k.fields.cast<std::string>());
-    else
-      try {
-        rq.fields = k.fields.cast<std::vector<std::string>>();
-      } catch (const py::cast_error&) {
-        throw py::type_error("fields= must be a list of grid names (or 'a,b,c')");
-      }
-  }
-  if (!k.storeFields.is_none()) {
-    if (py::isinstance<py::str>(k.storeFields))
-      rq.storedFields = cli::splitList(k.storeFields.cast<std::string>());
-    else
-      try {
-        rq.storedFields = k.storeFields.cast<std::vector<std::string>>();
-      } catch (const py::cast_error&) {
-        throw py::type_error("store_fields= must be a list of field names (or 'a,b,c')");
-      }
-  }
+  if (!k.fields.is_none()) rq.fields = nameList(k.fields, "fields= must be a list of grid names");
+  if (!k.storeFields.is_none())
+    rq.storedFields = nameList(k.storeFields, "store_fields= must be a list of field names");
   if (!k.maxMemory.is_none()) {
     if (py::isinstance<py::str>(k.maxMemory)) {
       rq.maxMemoryBytes = cli::parseBytes("max_memory=", k.maxMemory.cast<std::string>());
