@@ -283,6 +283,7 @@ int main(int argc, char** argv) {
       for (auto& r : st.nonFinite)
         report << "voxelize: warning: field '" << r.field << "' produced " << r.count
                << " non-finite values; " << r.replacement << "\n";
+      for (auto& w : st.warnings) report << "voxelize: warning: " << w << "\n";
     }
     return report.str();
   };

@@ -161,6 +161,7 @@ void bindVoxelize(py::module_& m) {
         for (const voxel::NonFiniteReport& r : ts.stats.nonFinite)
           warnings.push_back("field '" + r.field + "' produced " + std::to_string(r.count) +
                              " non-finite values; " + r.replacement);
+        warnings.insert(warnings.end(), ts.stats.warnings.begin(), ts.stats.warnings.end());
         warnAll(warnings);
         py::dict d = statsDict(ts.stats);
         if (settings.byTolerance) {

@@ -46,7 +46,7 @@ openvdb::FloatGrid::Ptr readGrid(const std::string& path, const std::string& nam
 }
 
 std::string storeFields(const field::Scene& sc, int res, const std::string& tag,
-                        std::vector<std::string> fields = {"F"}) {
+                        std::vector<std::string> fields = {"F"}, voxel::Stats* stats = nullptr) {
   openvdb::initialize();
   field::registerVdbDatasetLoader();  // volume("x.vdb"), as the tools do at start-up
   voxel::Options o;
@@ -55,7 +55,8 @@ std::string storeFields(const field::Scene& sc, int res, const std::string& tag,
   o.sceneAxes = true;  // index (i, j, k) at scene (i, j, k) h
   o.storedFields = std::move(fields);
   const std::string path = testsupport::tempPath("stored_" + tag + ".vdb");
-  voxel::voxelizeScene(sc, o, path);
+  voxel::Stats st = voxel::voxelizeScene(sc, o, path);
+  if (stats) *stats = st;
   return path;
 }
 
@@ -72,7 +73,8 @@ std::string errorOf(const std::function<void()>& f) {
 
 TEST(StoredFields, TheGridHoldsTheFieldWhereItIsNotZero) {
   field::Scene sc = field::parseScene("blob.cvg", kBlob);
-  const std::string path = storeFields(sc, 40, "support", {"F", "G"});
+  voxel::Stats st;
+  const std::string path = storeFields(sc, 40, "support", {"F", "G"}, &st);
   auto grid = readGrid(path, "F");
   ASSERT_TRUE(grid);
   EXPECT_EQ(grid->metaValue<std::string>(fileio::kMetaStoredField), "F");
@@ -98,6 +100,12 @@ TEST(StoredFields, TheGridHoldsTheFieldWhereItIsNotZero) {
         active += acc.isValueOn(c);
       }
   EXPECT_GT(active, 6000);  // 4/3 pi 0.6^3 / h^3 = 7238
+  // G = x goes on beyond the bounds, where its grid reads 0: a warning; F is 0 there.
+  ASSERT_EQ(st.warnings.size(), 1u);
+  EXPECT_NE(st.warnings[0].find("stored field 'G' is not 0 on the bounds' faces (low x, high x, "
+                                "low y, high y, low z, high z)"),
+            std::string::npos)
+      << st.warnings[0];
   // A field of either sign (G = x) is stored where it is negative too.
   auto g = readGrid(path, "G");
   ASSERT_TRUE(g);

@@ -57,6 +57,7 @@ AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Pt
       gs.type = "float";
       gs.evaluations = r.evaluations;
       out.intervals += r.intervals;
+      if (!r.edgeWarning.empty()) out.warnings.push_back(r.edgeWarning);
       g->insertMeta(fileio::kMetaStoredField, openvdb::StringMetadata(p.name));
       grid = g;
     } else {

@@ -20,6 +20,7 @@
 #include <openvdb/openvdb.h>
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace voxel {
@@ -29,6 +30,7 @@ struct AssembledGrids {
   std::vector<GridStats> stats;  // in the same order
   uint64_t intervals = 0;        // interval evaluations of the attributes (stored fields' too)
   FloatTree::Ptr density;        // a part's density (its bricks); null without parts
+  std::vector<std::string> warnings;  // a stored field not 0 on the bounds' faces
 };
 
 // The counts and memory of `grid` (a float or vec3s grid) into gs.

@@ -61,6 +61,7 @@ std::string formatSummary(const Stats& st) {
     s << "warning: field '" << r.field << "' produced " << r.count
       << " non-finite values, e.g. at (" << r.x << ", " << r.y << ", " << r.z << "); "
       << r.replacement << "\n";
+  for (auto& w : st.warnings) s << "warning: " << w << "\n";
   return s.str();
 }
 

@@ -25,6 +25,19 @@ StoredFieldGrid buildStoredField(const std::string& name, const ProgPtr& field,
   out.tree = v.tree;
   out.evaluations = v.evaluations;
   out.intervals = dc.intervals + v.intervals;
+  openvdb::CoordBBox bb;
+  if (out.tree->evalActiveVoxelBoundingBox(bb)) {
+    static const char* kAxis[3] = {"x", "y", "z"};
+    std::string faces;
+    for (int d = 0; d < 3; ++d) {
+      if (bb.min()[d] <= geo.imin[d]) faces += std::string(faces.empty() ? "" : ", ") + "low " + kAxis[d];
+      if (bb.max()[d] >= geo.imax[d]) faces += std::string(faces.empty() ? "" : ", ") + "high " + kAxis[d];
+    }
+    if (!faces.empty())
+      out.edgeWarning = "stored field '" + name + "' is not 0 on the bounds' faces (" + faces +
+                        "): beyond them its grid reads 0, a step where the field goes on; "
+                        "give larger --bounds";
+  }
   return out;
 }
 

@@ -19,6 +19,9 @@ namespace voxel {
 struct StoredFieldGrid {
   FloatTree::Ptr tree;
   uint64_t evaluations = 0, intervals = 0;
+  // Set when the field is not 0 on the index box's faces: outside the bounds the grid
+  // reads 0 where the field does not (a step that render --field would see).
+  std::string edgeWarning;
 };
 
 // `field` is the field compiled in the lattice's frame. Throws MemoryLimitError naming

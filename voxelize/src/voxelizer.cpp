@@ -355,6 +355,7 @@ BuiltGrids buildGrids(const field::Scene& scene, const Options& opt, const std::
   openvdb::GridPtrVec& grids = assembled.grids;
   const std::vector<GridStats>& gstats = assembled.stats;
   st.intervalEvaluations += assembled.intervals;
+  st.warnings = assembled.warnings;
 
   // Non-finite values.
   st.nonFinite = nans.reports();

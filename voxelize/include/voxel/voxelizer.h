@@ -117,6 +117,8 @@ struct Stats {
   // the bounds lie far from the world origin (voxelizer.cpp, step 1).
   double localOrigin[3] = {0, 0, 0};
   std::vector<NonFiniteReport> nonFinite;
+  // Other warnings, a line each (a stored field not 0 at the edge of the bounds).
+  std::vector<std::string> warnings;
   // The file's axes against the scene's ("file +x = scene +x, file +y = scene -z, ...").
   std::string axes;
 };
