@@ -7,9 +7,12 @@
 # against the same brute force on the same grids. With ../shared/data/vdb present (or
 # VDBS="a.vdb ..."), the third-party .vdb files as well: the defaults (the cell walk)
 # against the fixed lattice at 1/8 voxel with exact shadow rays at the same step.
+# With POST="fig1a:F ..." (scene:field pairs), the post-classified path too: the field
+# stored by voxelize --store-fields at voxelize's default, rendered with --field at the
+# defaults against the same brute force with the same grid.
 # Prints RMSE and p99 (the 99th percentile of a pixel's largest premultiplied RGBA
 # error; vdbtools compare) against the tolerance E: the goal is RMSE <= E and p99 <= 4 E.
-#   [RES=64x64] [SCENES="fig1a fig1b ..."] [INDIRECT=1] [VDBS=...] bench/tolerance_check.sh BUILD_BIN_DIR [OUT_DIR]
+#   [RES=64x64] [SCENES="fig1a fig1b ..."] [INDIRECT=1] [POST="fig1a:F"] [VDBS=...] bench/tolerance_check.sh BUILD_BIN_DIR [OUT_DIR]
 set -euo pipefail
 BIN=${1:-build/bin}
 OUT=${2:-$(mktemp -d)}
@@ -56,6 +59,17 @@ for s in $SCENES; do
     t2=$(date +%s.%N)
     row "$s (indirect)" "$(echo "$t1 - $t0" | bc)" "$(echo "$t2 - $t1" | bc)" "$OUT/$s.indirect.exr" "$OUT/$s.indirect-reference.exr"
   fi
+  for pair in ${POST:-}; do
+    [ "${pair%%:*}" = "$s" ] || continue
+    F=${pair#*:}
+    "$BIN/voxelize" "$f" -q --store-fields "$F" -o "$OUT/$s.$F.vdb"
+    t0=$(date +%s.%N)
+    "$BIN/render" "$f" --field "$F=$OUT/$s.$F.vdb" --res "$RES" -q -o "$OUT/$s.post.exr"
+    t1=$(date +%s.%N)
+    "$BIN/render" "$f" --field "$F=$OUT/$s.$F.vdb" --res "$RES" -q --step "$h" --exact-shadows -o "$OUT/$s.post-reference.exr"
+    t2=$(date +%s.%N)
+    row "$s (--field $F)" "$(echo "$t1 - $t0" | bc)" "$(echo "$t2 - $t1" | bc)" "$OUT/$s.post.exr" "$OUT/$s.post-reference.exr"
+  done
 done
 DATA="$SRC/../shared/data/vdb"
 VDBS=${VDBS:-$(ls "$DATA"/*.vdb 2>/dev/null || true)}
