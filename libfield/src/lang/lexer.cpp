@@ -54,6 +54,9 @@ std::string describeToken(const Token& t) {
 std::vector<Token> lex(const std::shared_ptr<const SourceFile>& file) {
   const std::string& s = file->text;
   std::vector<Token> out;
+  // About a token per 3 bytes in expression-heavy scenes (100 000 blobs: 2.4 M tokens
+  // in 6 MB); reserved once instead of regrown by copying 72-byte tokens.
+  out.reserve(s.size() / 3 + 16);
   size_t i = 0;
   int line = 1;
   size_t lineStart = 0;
