@@ -1,6 +1,8 @@
 // The .cvg lexer (see lexer.h and docs/scene-language.md, "Lexical structure").
 #include "field/lexer.h"
 
+#include <algorithm>
+
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
@@ -55,8 +57,9 @@ std::vector<Token> lex(const std::shared_ptr<const SourceFile>& file) {
   const std::string& s = file->text;
   std::vector<Token> out;
   // About a token per 3 bytes in expression-heavy scenes (100 000 blobs: 2.4 M tokens
-  // in 6 MB); reserved once instead of regrown by copying 72-byte tokens.
-  out.reserve(s.size() / 3 + 16);
+  // in 6 MB); reserved once instead of regrown by copying 72-byte tokens, at most 4 M
+  // (a file of comments must not reserve gigabytes).
+  out.reserve(std::min<size_t>(s.size() / 3 + 16, size_t(1) << 22));
   size_t i = 0;
   int line = 1;
   size_t lineStart = 0;
