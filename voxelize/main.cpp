@@ -98,8 +98,9 @@ int main(int argc, char** argv) {
                  "active wherever it is not 0. `render SCENE --field "
                  "NAME=OUT.vdb` then classifies after reconstruction: a transfer function "
                  "of F (isobands, lut) sees a smooth F, not an interpolated step. With "
-                 "--tolerance, only the stored fields are measured (in their own units). Not "
-                 "with --brick or under mpirun");
+                 "--tolerance, only the stored fields are measured (in their own units). With "
+                 "--brick or under mpirun every part builds the whole field and keeps its "
+                 "bricks");
   app.add_flag("--half", half, "store float grids as half floats");
   app.add_flag("--scene-axes", sceneAxes,
                "keep the scene's own axes in the file. By default the scene's up axis (its "
@@ -207,8 +208,6 @@ int main(int argc, char** argv) {
   const bool sequence = app.count("--frames") > 0;
   if (!sequence && app.count("--jobs")) return fail("--jobs needs --frames");
   if (sequence && app.count("--brick")) return fail("--brick cannot be combined with --frames");
-  if (mpi && !opt.storedFields.empty())
-    return fail("--store-fields is not supported under mpirun yet (run it in one process)");
   if (jobs < 0 || jobs > cli::kMaxJobs)
     return fail("--jobs must be 0 (auto) to " + std::to_string(cli::kMaxJobs));
   if (half && fileio::isNanoVdbPath(outPath))

@@ -36,6 +36,14 @@ parts_vs_one() {
 parts_vs_one "fig1a in 3 parts" "$SCENES/fig1a.cvg" 3 --res 120
 parts_vs_one "fig1a --half --fields color in 2 parts" "$SCENES/fig1a.cvg" 2 --res 64 --half --fields color
 parts_vs_one "fig1a --scene-axes in 4 parts" "$SCENES/fig1a.cvg" 4 --res 100 --scene-axes
+parts_vs_one "fig1a --store-fields F,O in 3 parts" "$SCENES/fig1a.cvg" 3 --res 120 --store-fields F,O
+# ... each part holding its own bricks of F only: the parts' active voxels add up.
+F_of() { "$BIN/vdbtools" info "$1" --json | python3 -c "
+import json, sys
+print(sum(g['active_voxels'] for g in json.load(sys.stdin)['grids'] if g['name'] == 'F'))"; }
+sum=0
+for i in 0 1 2; do sum=$((sum + $(F_of "$TMP/part_$i.vdb"))); done
+[ "$sum" -eq "$(F_of "$TMP/one.vdb")" ] || fail "--store-fields parts: F's active voxels add up to $sum, not $(F_of "$TMP/one.vdb")"
 # smoke at --res 256: the index box starts on a brick's edge (-128), so the attribute
 # support's dilation reaches into bricks outside it (dealt too: part_plan.h).
 parts_vs_one "smoke --res 256 in 3 parts" "$SCENES/smoke.cvg" 3 --res 256

@@ -38,7 +38,7 @@ if ldd "$BIN/voxelize" 2>/dev/null | grep -q libasan || grep -q -a __asan_init "
 fi
 
 # voxelize: 1 process against 2 ranks.
-for case in "fig1a.cvg --res 96" "smoke.cvg --res 80"; do
+for case in "fig1a.cvg --res 96" "smoke.cvg --res 80" "fig1a.cvg --res 64 --store-fields F"; do
   set -- $case
   scene="$SCENES/$1"; shift
   rm -f "$TMP/one.vdb" "$TMP/two.vdb"

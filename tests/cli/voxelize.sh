@@ -287,7 +287,7 @@ for sig in INT TERM HUP QUIT; do
 done
 
 # --store-fields: the field's own values as a grid of its name, marked; errors for a field
-# the scene does not declare, a name another grid has, and parts.
+# the scene does not declare and a name another grid has (parts: bricks.sh).
 "$BIN" "$SCENE" -o "$TMP/sf.vdb" --res 32 --store-fields F -q || fail "--store-fields failed"
 "$1/vdbtools" info "$TMP/sf.vdb" >"$TMP/info" 2>&1 || fail "--store-fields: vdbtools info failed"
 grep -qE "^  F +float" "$TMP/info" || { fail "--store-fields: no grid F"; cat "$TMP/info"; }
@@ -296,7 +296,6 @@ expect_error "--store-fields unknown" "$TMP/sfu.vdb" "$SCENE" -o "$TMP/sfu.vdb" 
 grep -q "unknown field 'Q2' in --store-fields.*its fields: B, F, F1" "$TMP/stderr" || { fail "--store-fields unknown: message"; cat "$TMP/stderr"; }
 expect_error "--store-fields clash" "$TMP/sfc.vdb" "$SCENE" -o "$TMP/sfc.vdb" --store-fields F,F
 grep -q "a grid of that name is written already" "$TMP/stderr" || { fail "--store-fields clash: message"; cat "$TMP/stderr"; }
-expect_error "--store-fields --brick" "$TMP/sfb.vdb" "$SCENE" -o "$TMP/sfb.vdb" --store-fields F --brick 0/2
 
 # A slow parse is named before the progress bar (100 000 blobs: 4 s of silence otherwise).
 # The delay set to 0 makes every step slow; at the default (1 s) fig1a's parse prints

@@ -53,7 +53,8 @@ AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Pt
       grid = g;
     } else if (p.stored) {
       StoredFieldGrid r = buildStoredField(p.name, p.spec.progs[0], geo, maxLeaves, nans, opt);
-      auto g = openvdb::FloatGrid::create(r.tree);
+      // A part keeps its bricks' nodes (each part builds the whole field: not split yet).
+      auto g = openvdb::FloatGrid::create(part.active() ? copyOfBricks(*r.tree, own) : r.tree);
       gs.type = "float";
       gs.evaluations = r.evaluations;
       out.intervals += r.intervals;

@@ -53,6 +53,7 @@ std::string partKey(const field::Scene& scene, const Options& o) {
   f.add(o.hasBounds ? 1.0 : 0.0);
   for (int d = 0; d < 3; ++d) f.add(o.boundsMin[d]), f.add(o.boundsMax[d]);
   for (const std::string& field : o.fields) f.add(field);
+  for (const std::string& field : o.storedFields) f.add("stored " + field);
   f.add(o.half ? 1.0 : 0.0);
   f.add(o.sceneAxes ? 1.0 : 0.0);
   f.add(o.tileTolerance);

@@ -44,9 +44,6 @@ VoxelizeSettings settingsFor(const VoxelizeRequest& r) {
     if (s.byTolerance)
       throw VoxelizeError(opt("brick") + " cannot be combined with " + opt("tolerance") +
                           " (the search for the voxel size needs the whole; give --res)");
-    if (!r.storedFields.empty())
-      throw VoxelizeError(opt("brick") + " cannot be combined with " + opt("store-fields") +
-                          " (not supported in parts yet)");
     o.partIndex = r.partIndex;
     o.partCount = r.partCount;
     o.partPlanPath = r.partPlanPath;
