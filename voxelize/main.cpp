@@ -98,9 +98,7 @@ int main(int argc, char** argv) {
                  "active wherever it is not 0. `render SCENE --field "
                  "NAME=OUT.vdb` then classifies after reconstruction: a transfer function "
                  "of F (isobands, lut) sees a smooth F, not an interpolated step. With "
-                 "--tolerance, only the stored fields are measured (in their own units). With "
-                 "--brick or under mpirun every part builds the whole field and keeps its "
-                 "bricks");
+                 "--tolerance, only the stored fields are measured (in their own units)");
   app.add_flag("--half", half, "store float grids as half floats");
   app.add_flag("--scene-axes", sceneAxes,
                "keep the scene's own axes in the file. By default the scene's up axis (its "

@@ -52,8 +52,8 @@ AssembledGrids assembleGrids(const std::vector<Plan>& plans, const FloatTree::Pt
       gs.evaluations = densityEvals;
       grid = g;
     } else if (p.stored) {
-      StoredFieldGrid r = buildStoredField(p.name, p.spec.progs[0], geo, maxLeaves, nans, opt);
-      // A part keeps its bricks' nodes (each part builds the whole field: not split yet).
+      StoredFieldGrid r = buildStoredField(p.name, p.spec.progs[0], geo, maxLeaves, nans, opt, &part);
+      // A part keeps its bricks' nodes (it evaluated them and their halo only).
       auto g = openvdb::FloatGrid::create(part.active() ? copyOfBricks(*r.tree, own) : r.tree);
       gs.type = "float";
       gs.evaluations = r.evaluations;

@@ -10,13 +10,19 @@ namespace voxel {
 
 StoredFieldGrid buildStoredField(const std::string& name, const ProgPtr& field,
                                  const Geometry& geo, uint64_t maxLeaves, NanTracker& nans,
-                                 const Options& opt) {
+                                 const Options& opt, const PartPlan* part) {
   StoredFieldGrid out;
   // Tiles where the field is constant within the tile tolerance (in its own units);
   // delta is unused by the raw values.
   DensityBuilder db{geo, 1.0, opt.tileTolerance, maxLeaves};
   db.raw = true;
-  DensityCollect dc = db.run(field);
+  DensityCollect dc;
+  if (part && part->active()) {
+    dc = db.top(field);
+    db.runTasks(dc, part);
+  } else {
+    dc = db.run(field);
+  }
   if (db.aborted.load())
     throw MemoryLimitError("--store-fields " + name + ": the field needs more than " +
                            std::to_string(maxLeaves) + " leaves, over the memory limit "

@@ -7,6 +7,7 @@
 // applied after it (render --field) sees no false step there.
 #pragma once
 #include "lattice.h"
+#include "part_plan.h"
 #include "programs.h"
 #include "reporting.h"
 #include "voxel/voxelizer.h"
@@ -26,8 +27,10 @@ struct StoredFieldGrid {
 
 // `field` is the field compiled in the lattice's frame. Throws MemoryLimitError naming
 // `name` when it needs more than `maxLeaves` leaves; NaNs go to `nans` under `name`.
+// With an active `part`, only the boxes of its bricks and their halo are evaluated (the
+// caller keeps the part's own bricks: brick_copy.h).
 StoredFieldGrid buildStoredField(const std::string& name, const ProgPtr& field,
                                  const Geometry& geo, uint64_t maxLeaves, NanTracker& nans,
-                                 const Options& opt);
+                                 const Options& opt, const PartPlan* part = nullptr);
 
 }  // namespace voxel
