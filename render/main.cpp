@@ -254,7 +254,10 @@ int main(int argc, char** argv) {
         std::vector<std::string> inputs = scene.files;
         inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());
         fileio::checkNotAnInput(output, inputs);
-      } else if (!ov.empty()) throw std::runtime_error("--set needs a scene (.cvg) input");
+      } else if (!ov.empty()) {
+        const bool field = ov.begin()->first.rfind(field::kFieldOverridePrefix, 0) == 0;
+        throw std::runtime_error(std::string(field ? "--field" : "--set") + " needs a scene (.cvg) input");
+      }
       if (vdbInput && !volume.empty()) throw std::runtime_error("--volume needs a scene (.cvg) input");
       // The options' text into values; librender checks them (render/render_request.h).
       render::RenderRequest rq;

@@ -236,6 +236,8 @@ expect_error "--field no such grid" "--field O=.*no grid 'O' \(grids: 'F' \(floa
 expect_error "--field no file" "--field F=.*cannot read" "$TMP/nofile.png" \
   "$SCENE" --field F="$TMP/none.vdb" -o "$TMP/nofile.png"
 expect_error "--field syntax" "--field expects NAME=FILE.vdb" "$TMP/syn.png" "$SCENE" --field F -o "$TMP/syn.png"
+expect_error "--field with a .vdb input" "--field needs a scene \(.cvg\) input" "$TMP/vin.png" \
+  "$TMP/F.vdb" --field F="$TMP/F.vdb" -o "$TMP/vin.png"
 
 if [ $fails -ne 0 ]; then echo "$fails check(s) failed"; exit 1; fi
 echo "all render CLI checks passed"
