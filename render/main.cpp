@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
                  "grid NAME of FILE (written by voxelize --store-fields NAME) in place of "
                  "`field NAME`'s definition, reconstructed trilinearly; every expression that "
                  "uses NAME (transfer functions, isobands) stays live: post-classification "
-                 "(repeatable)");
+                 "(repeatable; with --frames, FILE_####.vdb is each frame's file)");
   app.add_flag("-q,--quiet", quiet, "No progress bar or summary");
   app.add_option("--frames", framesStr,
                  "A sequence: A-B, A-B:STEP or N; each frame rendered with the scene's param "
@@ -406,8 +406,16 @@ int main(int argc, char** argv) {
       throw std::runtime_error("--frames needs a scene (.cvg) input");
     if (ov.count("frame"))
       throw std::runtime_error("--frames sets the param 'frame' of each frame; drop --set frame=...");
+    // --field F=G_####.vdb: each frame reads its own file (as --volume G_####.vdb).
+    auto framedOverrides = [&](long f) {
+      field::ParamOverrides o = ov;
+      for (auto& [key, value] : o)
+        if (key.rfind(field::kFieldOverridePrefix, 0) == 0 && cli::hasFramePattern(value))
+          value = cli::framePath(value, f);
+      return o;
+    };
     fileio::checkInputFile(input);
-    const field::Scene scene = field::loadScene(input, ov);
+    const field::Scene scene = field::loadScene(input, framedOverrides(frames.frames().front()));
     if (!scene.params.count("frame")) {
       std::string names;
       for (const auto& [name, value] : scene.params) names += (names.empty() ? "" : ", ") + name;
@@ -423,7 +431,7 @@ int main(int argc, char** argv) {
     threads = 0;  // each frame: the runner holds the run to --threads
     // Frame f to its file; its summary, "render: wrote ..." as "render: frame N: wrote ...".
     auto renderFrame = [&](long f, bool spread) {
-      field::ParamOverrides frameOv = ov;
+      field::ParamOverrides frameOv = framedOverrides(f);
       frameOv["frame"] = std::to_string(f);
       const std::string summary =
           renderOne(frameOv, cli::framePath(outputArg, f),

@@ -6,7 +6,8 @@
 #    and metadata as each frame run alone, and as `--set frame=N` without --frames;
 #  - `#` patterns and steps name the files; render --frames gives the images of single
 #    renders with --set frame=N (byte for byte), from the live fields and, with
-#    --volume ball_####.vdb, from each frame's grids;
+#    --volume ball_####.vdb, from each frame's grids; --field ball=sf_####.vdb, from each
+#    frame's stored field;
 #  - a warning every frame gives (--set with --volume) is printed once;
 #  - a frame that fails stops the run with its number and leaves no file of it;
 #  - bad ranges, a scene without `frame`, and other misuses are refused.
@@ -96,6 +97,18 @@ for f in 1 2 3; do
   cmp -s "$TMP/grid1.png" "$TMP/img/grid_000$f.png" || fail "render --frames --volume: frame $f differs"
 done
 cmp -s "$TMP/img/live_0001.png" "$TMP/img/live_0003.png" && fail "frames 1 and 3 render the same image"
+# --field ball=ball_####.vdb: each frame reads its own stored field, as --set frame=f with
+# that frame's file does.
+"$BIN/voxelize" "$SCENE" "${V[@]}" --frames 1-3 --store-fields ball -o "$TMP/par/sf_####.vdb" ||
+  fail "voxelize --frames --store-fields failed"
+"$BIN/render" "$SCENE" "${R[@]}" --frames 1-3 --field ball="$TMP/par/sf_####.vdb" -o "$TMP/img/post.png" \
+  2>"$TMP/stderr" || { fail "render --frames --field failed"; cat "$TMP/stderr"; }
+for f in 1 3; do
+  "$BIN/render" "$SCENE" "${R[@]}" --set frame=$f --field ball="$TMP/par/sf_000$f.vdb" -o "$TMP/post1.png" ||
+    fail "render --field frame $f failed"
+  cmp -s "$TMP/post1.png" "$TMP/img/post_000$f.png" || fail "render --frames --field: frame $f differs"
+done
+cmp -s "$TMP/img/post_0001.png" "$TMP/img/post_0003.png" && fail "--field: frames 1 and 3 render the same image"
 
 # --- a frame that fails: sampling_distance 0 at frame 3 (and only there: frame 4 would
 # be written if the run went on)
