@@ -271,39 +271,75 @@ class VdbDataset final : public Dataset {
   // 128^3 (render --field): 1.85 M opacity and 12.6 M shadow samples, 4.9 s, with the
   // voxels' range; 0.50 M and 2.25 M, 2.0 s, with this (the live F: 0.50 M and 2.35 M).
   Interval trilinearRange(const Coord& a, const Coord& b, const double lo[3], const double hi[3]) const {
-    float v[kExactRangeVoxels];
-    const int nx = b[0] - a[0] + 1, ny = b[1] - a[1] + 1, nz = b[2] - a[2] + 1;
+    // The corners of the box's parts in all the cells are the tensor grid of, per axis,
+    // the box's two ends and the voxel planes between them; the interpolant on that grid
+    // is found axis by axis (x, then y, then z), one lerp per point. Against the 8
+    // corners of every cell (same images), 256^2 on one thread with F at 512^3: 7.8 ->
+    // 6.3 s, at 256^3 5.0 -> 4.8 s, at 128^3 3.9 -> 4.1 s (there most boxes are one cell,
+    // which keeps the 8-corner rule: cellRange).
+    float v[kExactRangeVoxels], w[kExactRangeVoxels];
+    const int n[3] = {b[0] - a[0] + 1, b[1] - a[1] + 1, b[2] - a[2] + 1};
     fetchBlock(a, b, v);
-    auto at = [&](int i, int j, int k) { return double(v[(i * ny + j) * nz + k]); };
-    double mn = INFINITY, mx = -INFINITY;
-    for (int ci = 0; ci + 1 < nx || (nx == 1 && ci == 0); ++ci)
-      for (int cj = 0; cj + 1 < ny || (ny == 1 && cj == 0); ++cj)
-        for (int ck = 0; ck + 1 < nz || (nz == 1 && ck == 0); ++ck) {
-          // the box's part in cell (a + c): fractions f0..f1 along each axis
-          const int c[3] = {ci, cj, ck};
-          double f0[3], f1[3];
-          bool empty = false;
-          for (int d = 0; d < 3; ++d) {
-            const double base = double(a[d] + c[d]);
-            f0[d] = std::clamp(lo[d] - base, 0.0, 1.0);
-            f1[d] = std::clamp(hi[d] - base, 0.0, 1.0);
-            if (f0[d] > f1[d]) empty = true;
-          }
-          if (empty) continue;
-          const int i1 = std::min(ci + 1, nx - 1), j1 = std::min(cj + 1, ny - 1), k1 = std::min(ck + 1, nz - 1);
-          const double c000 = at(ci, cj, ck), c001 = at(ci, cj, k1), c010 = at(ci, j1, ck),
-                       c011 = at(ci, j1, k1), c100 = at(i1, cj, ck), c101 = at(i1, cj, k1),
-                       c110 = at(i1, j1, ck), c111 = at(i1, j1, k1);
-          for (int q = 0; q < 8; ++q) {
-            const double fx = q & 4 ? f1[0] : f0[0], fy = q & 2 ? f1[1] : f0[1], fz = q & 1 ? f1[2] : f0[2];
-            const double x00 = c000 + fx * (c100 - c000), x01 = c001 + fx * (c101 - c001),
-                         x10 = c010 + fx * (c110 - c010), x11 = c011 + fx * (c111 - c011);
-            const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
-            const double r = y0 + fz * (y1 - y0);
-            mn = std::min(mn, r);
-            mx = std::max(mx, r);
-          }
+    if (n[0] == 2 && n[1] == 2 && n[2] == 2) return cellRange(v, a, lo, hi);  // one cell
+    // The grid's coordinates along each axis, relative to a (at most n[d] of them).
+    double pos[3][kExactRangeVoxels];
+    int m[3];
+    for (int d = 0; d < 3; ++d) {
+      if (n[d] == 1) {
+        pos[d][0] = 0;
+        m[d] = 1;
+        continue;
+      }
+      const double first = std::clamp(lo[d] - a[d], 0.0, double(n[d] - 1));
+      const double last = std::clamp(hi[d] - a[d], first, double(n[d] - 1));
+      int k = 0;
+      pos[d][k++] = first;
+      for (int q = int(std::floor(first)) + 1; q < last; ++q) pos[d][k++] = q;
+      pos[d][k++] = last;
+      m[d] = k;
+    }
+    // Along one axis: src holds s0 x len x s2 values (len along the axis), dst gets
+    // s0 x m x s2, the lerps at pos[].
+    auto along = [](const float* src, float* dst, int s0, int len, int s2, const double* p, int mm) {
+      for (int i0 = 0; i0 < s0; ++i0)
+        for (int q = 0; q < mm; ++q) {
+          const int c = len == 1 ? 0 : std::min(int(p[q]), len - 2);
+          const float t = len == 1 ? 0.f : float(p[q] - c);
+          const float* r0 = src + (i0 * len + c) * s2;
+          const float* r1 = len == 1 ? r0 : r0 + s2;
+          float* out = dst + (i0 * mm + q) * s2;
+          for (int i2 = 0; i2 < s2; ++i2) out[i2] = r0[i2] + t * (r1[i2] - r0[i2]);
         }
+    };
+    along(v, w, 1, n[0], n[1] * n[2], pos[0], m[0]);       // x: m0 x n1 x n2 in w
+    along(w, v, m[0], n[1], n[2], pos[1], m[1]);            // y: m0 x m1 x n2 in v
+    along(v, w, m[0] * m[1], n[2], 1, pos[2], m[2]);        // z: m0 x m1 x m2 in w
+    float mn = INFINITY, mx = -INFINITY;
+    for (int q = 0, e = m[0] * m[1] * m[2]; q < e; ++q) {
+      mn = std::min(mn, w[q]);
+      mx = std::max(mx, w[q]);
+    }
+    return reconstructionRange(interp_, mn, mx);
+  }
+
+  // trilinearRange inside one cell (the 8 voxels v, x-major, from index a): the
+  // interpolant at the 8 corners of the box clipped to the cell.
+  Interval cellRange(const float* v, const Coord& a, const double lo[3], const double hi[3]) const {
+    double f0[3], f1[3];
+    for (int d = 0; d < 3; ++d) {
+      f0[d] = std::clamp(lo[d] - a[d], 0.0, 1.0);
+      f1[d] = std::clamp(hi[d] - a[d], f0[d], 1.0);
+    }
+    double mn = INFINITY, mx = -INFINITY;
+    for (int q = 0; q < 8; ++q) {
+      const double fx = q & 4 ? f1[0] : f0[0], fy = q & 2 ? f1[1] : f0[1], fz = q & 1 ? f1[2] : f0[2];
+      const double x00 = v[0] + fx * (v[4] - v[0]), x01 = v[1] + fx * (v[5] - v[1]),
+                   x10 = v[2] + fx * (v[6] - v[2]), x11 = v[3] + fx * (v[7] - v[3]);
+      const double y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+      const double r = y0 + fz * (y1 - y0);
+      mn = std::min(mn, r);
+      mx = std::max(mx, r);
+    }
     return reconstructionRange(interp_, mn, mx);
   }
 
