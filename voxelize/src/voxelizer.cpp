@@ -37,6 +37,8 @@
 //     attribute but the geometry is set to the density-weighted mean of its neighbours
 //     in matter (attribute_apron.h), in parallel over the leaves, tiles over the apron
 //     split first: plain trilinear clients see no fringe of another object's attribute.
+//     A stored scene field (--store-fields) is built as steps 2 and 3 build the density,
+//     but on the field itself, unmapped: active where it is not 0 (stored_field.h).
 //  5. The grids are turned into the file's axes (the scene's up onto +Z, Blender's;
 //     fileio/scene_axes.h) and written atomically: temporary file in the output
 //     directory, rename (fileio/grid_file_write.h, shared with `vdbtools convert`: a
