@@ -407,15 +407,9 @@ int main(int argc, char** argv) {
     if (ov.count("frame"))
       throw std::runtime_error("--frames sets the param 'frame' of each frame; drop --set frame=...");
     // --field F=G_####.vdb: each frame reads its own file (as --volume G_####.vdb).
-    auto framedOverrides = [&](long f) {
-      field::ParamOverrides o = ov;
-      for (auto& [key, value] : o)
-        if (key.rfind(field::kFieldOverridePrefix, 0) == 0 && cli::hasFramePattern(value))
-          value = cli::framePath(value, f);
-      return o;
-    };
     fileio::checkInputFile(input);
-    const field::Scene scene = field::loadScene(input, framedOverrides(frames.frames().front()));
+    const field::Scene scene =
+        field::loadScene(input, cli::framedFieldOverrides(ov, frames.frames().front()));
     if (!scene.params.count("frame")) {
       std::string names;
       for (const auto& [name, value] : scene.params) names += (names.empty() ? "" : ", ") + name;
@@ -431,7 +425,7 @@ int main(int argc, char** argv) {
     threads = 0;  // each frame: the runner holds the run to --threads
     // Frame f to its file; its summary, "render: wrote ..." as "render: frame N: wrote ...".
     auto renderFrame = [&](long f, bool spread) {
-      field::ParamOverrides frameOv = framedOverrides(f);
+      field::ParamOverrides frameOv = cli::framedFieldOverrides(ov, f);
       frameOv["frame"] = std::to_string(f);
       const std::string summary =
           renderOne(frameOv, cli::framePath(outputArg, f),

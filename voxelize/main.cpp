@@ -292,7 +292,9 @@ int main(int argc, char** argv) {
     fileio::checkInputFile(scenePath);  // a FIFO or a device would block or never end
     field::Scene scene = [&] {
       cli::SlowStepNotice slow("voxelize: parsing " + scenePath, !quiet && !sequence);
-      return field::loadScene(scenePath, overrides);
+      // A sequence's --field G_####.vdb: its first frame's file, to check the scene.
+      return field::loadScene(scenePath, sequence ? cli::framedFieldOverrides(overrides, frames.frames().front())
+                                                  : overrides);
     }();
     if (!sequence) {
       for (const std::string& w : scene.warnings) std::fprintf(stderr, "voxelize: warning: %s\n", w.c_str());
@@ -314,7 +316,7 @@ int main(int argc, char** argv) {
       // voxelises its frames whole and writes them.
       const std::vector<long> list = frames.frames();
       cli::runFramesOnRanks(*mpi, list, [&](long f) {
-        field::ParamOverrides ov = overrides;
+        field::ParamOverrides ov = cli::framedFieldOverrides(overrides, f);
         ov["frame"] = std::to_string(f);
         const field::Scene frameScene = field::loadScene(scenePath, ov);
         const std::string summary = voxelizeOne(frameScene, settings, cli::framePath(outPath, f), nullptr);
@@ -331,7 +333,7 @@ int main(int argc, char** argv) {
     run.jobs = jobs;
     run.memoryBudget = opt.maxMemoryBytes;
     const cli::FrameRunStats rs = cli::runFrames(frames.frames(), run, [&](long f) {
-      field::ParamOverrides ov = overrides;
+      field::ParamOverrides ov = cli::framedFieldOverrides(overrides, f);
       ov["frame"] = std::to_string(f);
       auto frameScene = std::make_shared<field::Scene>(field::loadScene(scenePath, ov));
       return cli::FrameWork([&, f, frameScene] {

@@ -88,4 +88,12 @@ std::string framePath(const std::string& pattern, long frame) {
   return pattern.substr(0, dot) + "_" + padded(frame, 4) + pattern.substr(dot);
 }
 
+field::ParamOverrides framedFieldOverrides(const field::ParamOverrides& ov, long frame) {
+  field::ParamOverrides o = ov;
+  for (auto& [key, value] : o)
+    if (key.rfind(field::kFieldOverridePrefix, 0) == 0 && hasFramePattern(value))
+      value = framePath(value, frame);
+  return o;
+}
+
 }  // namespace cli

@@ -109,6 +109,14 @@ for f in 1 3; do
   cmp -s "$TMP/post1.png" "$TMP/img/post_000$f.png" || fail "render --frames --field: frame $f differs"
 done
 cmp -s "$TMP/img/post_0001.png" "$TMP/img/post_0003.png" && fail "--field: frames 1 and 3 render the same image"
+# ... and voxelize --frames reads them the same way.
+"$BIN/voxelize" "$SCENE" "${V[@]}" --frames 1-3 --field ball="$TMP/par/sf_####.vdb" -o "$TMP/par/vf_####.vdb" ||
+  fail "voxelize --frames --field failed"
+"$BIN/voxelize" "$SCENE" "${V[@]}" --set frame=3 --field ball="$TMP/par/sf_0003.vdb" -o "$TMP/vf3.vdb" ||
+  fail "voxelize --field frame 3 failed"
+same_file "$TMP/par/vf_0003.vdb" "$TMP/vf3.vdb"
+"$BIN/vdbtools" diff "$TMP/par/vf_0001.vdb" "$TMP/par/vf_0003.vdb" --tolerance 0 >/dev/null 2>&1 &&
+  fail "voxelize --frames --field: frames 1 and 3 are the same"
 
 # --- a frame that fails: sampling_distance 0 at frame 3 (and only there: frame 4 would
 # be written if the run went on)

@@ -11,7 +11,12 @@
 // the extension ("out.vdb": "out_0007.vdb"; "out": "out_0007"). Numbers wider than the
 // padding keep all their digits. This is the numbering Blender's volume import reads
 // as a sequence (a trailing number in the file name).
+//
+// A --field file named with a '#' (--field F=G_####.vdb) is each frame's own file, by
+// the same rule (framedFieldOverrides).
 #pragma once
+#include "field/scene.h"
+
 #include <string>
 #include <vector>
 
@@ -35,5 +40,8 @@ std::string framePath(const std::string& pattern, long frame);
 
 // Whether the file name (after the last '/') of `path` holds a '#'.
 bool hasFramePattern(const std::string& path);
+
+// `ov` with each --field file whose name holds a '#' replaced by frame `frame`'s file.
+field::ParamOverrides framedFieldOverrides(const field::ParamOverrides& ov, long frame);
 
 }  // namespace cli
