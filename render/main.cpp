@@ -255,8 +255,8 @@ int main(int argc, char** argv) {
         inputs.insert(inputs.end(), scene.dataFiles.begin(), scene.dataFiles.end());
         fileio::checkNotAnInput(output, inputs);
       } else if (!ov.empty()) {
-        const bool field = ov.begin()->first.rfind(field::kFieldOverridePrefix, 0) == 0;
-        throw std::runtime_error(std::string(field ? "--field" : "--set") + " needs a scene (.cvg) input");
+        const bool isField = ov.begin()->first.rfind(field::kFieldOverridePrefix, 0) == 0;
+        throw std::runtime_error(std::string(isField ? "--field" : "--set") + " needs a scene (.cvg) input");
       }
       if (vdbInput && !volume.empty()) throw std::runtime_error("--volume needs a scene (.cvg) input");
       // The options' text into values; librender checks them (render/render_request.h).

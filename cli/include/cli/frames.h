@@ -1,5 +1,5 @@
 // Frame sequences on the command line (`voxelize --frames`, `render --frames`): the
-// range of frames, and the file name of each frame. Plain C++.
+// range of frames, and the file name of each frame. No OpenVDB types.
 //
 // A range is "A-B" (frames A to B), "A-B:STEP" (every STEP-th frame from A, B included
 // when it is on the step), or "N" (the one frame N); frame numbers are integers from
