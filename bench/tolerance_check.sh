@@ -44,31 +44,28 @@ for s in $SCENES; do
     continue
   fi
   h=$(python3 -c "print($(step_of "$f") / 16)")
-  t0=$(date +%s.%N)
-  "$BIN/render" "$f" --res "$RES" -q -o "$OUT/$s.default.exr"
-  t1=$(date +%s.%N)
-  "$BIN/render" "$f" --res "$RES" -q --step "$h" --exact-shadows -o "$OUT/$s.reference.exr"
-  t2=$(date +%s.%N)
-  row "$s" "$(echo "$t1 - $t0" | bc)" "$(echo "$t2 - $t1" | bc)" "$OUT/$s.default.exr" "$OUT/$s.reference.exr"
+  # check LABEL TAG ARGS...: the scene with ARGS at the defaults against the brute force
+  # (step h, exact shadows) with the same ARGS, as one row.
+  check() {
+    local label=$1 tag=$2 t0 t1 t2
+    shift 2
+    t0=$(date +%s.%N)
+    "$BIN/render" "$f" "$@" --res "$RES" -q -o "$OUT/$s.$tag.exr"
+    t1=$(date +%s.%N)
+    "$BIN/render" "$f" "$@" --res "$RES" -q --step "$h" --exact-shadows -o "$OUT/$s.$tag-reference.exr"
+    t2=$(date +%s.%N)
+    row "$label" "$(echo "$t1 - $t0" | bc)" "$(echo "$t2 - $t1" | bc)" "$OUT/$s.$tag.exr" "$OUT/$s.$tag-reference.exr"
+  }
+  check "$s" default
   if [ "${INDIRECT:-0}" = 1 ]; then
     "$BIN/voxelize" "$f" -q -o "$OUT/$s.vdb"
-    t0=$(date +%s.%N)
-    "$BIN/render" "$f" --volume "$OUT/$s.vdb" --res "$RES" -q -o "$OUT/$s.indirect.exr"
-    t1=$(date +%s.%N)
-    "$BIN/render" "$f" --volume "$OUT/$s.vdb" --res "$RES" -q --step "$h" --exact-shadows -o "$OUT/$s.indirect-reference.exr"
-    t2=$(date +%s.%N)
-    row "$s (indirect)" "$(echo "$t1 - $t0" | bc)" "$(echo "$t2 - $t1" | bc)" "$OUT/$s.indirect.exr" "$OUT/$s.indirect-reference.exr"
+    check "$s (indirect)" indirect --volume "$OUT/$s.vdb"
   fi
   for pair in ${POST:-}; do
     [ "${pair%%:*}" = "$s" ] || continue
     F=${pair#*:}
     "$BIN/voxelize" "$f" -q --store-fields "$F" -o "$OUT/$s.$F.vdb"
-    t0=$(date +%s.%N)
-    "$BIN/render" "$f" --field "$F=$OUT/$s.$F.vdb" --res "$RES" -q -o "$OUT/$s.post.exr"
-    t1=$(date +%s.%N)
-    "$BIN/render" "$f" --field "$F=$OUT/$s.$F.vdb" --res "$RES" -q --step "$h" --exact-shadows -o "$OUT/$s.post-reference.exr"
-    t2=$(date +%s.%N)
-    row "$s (--field $F)" "$(echo "$t1 - $t0" | bc)" "$(echo "$t2 - $t1" | bc)" "$OUT/$s.post.exr" "$OUT/$s.post-reference.exr"
+    check "$s (--field $F)" post --field "$F=$OUT/$s.$F.vdb"
   done
 done
 DATA="$SRC/../shared/data/vdb"
