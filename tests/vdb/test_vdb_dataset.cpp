@@ -48,6 +48,27 @@ std::string writeSphereFile(const std::string& tag, const openvdb::Vec3d& voxel)
   return path;
 }
 
+// `boxes` random boxes in [-2, 2]^3 with sides in [minW, maxW): the dataset's range over
+// each encloses its samples at `samples` random points inside.
+void expectRangesEnclose(const Dataset& ds, std::mt19937& rng, double minW, double maxW,
+                         int boxes, int samples, const std::string& label) {
+  std::uniform_real_distribution<double> lo(-2, 2), w(minW, maxW), t(0, 1);
+  for (int n = 0; n < boxes; ++n) {
+    double a[3], b[3];
+    for (int k = 0; k < 3; ++k) {
+      a[k] = lo(rng);
+      b[k] = a[k] + w(rng);
+    }
+    Interval r = ds.range({a[0], b[0]}, {a[1], b[1]}, {a[2], b[2]});
+    for (int s = 0; s < samples; ++s) {
+      double v = ds.sample(a[0] + (b[0] - a[0]) * t(rng), a[1] + (b[1] - a[1]) * t(rng),
+                           a[2] + (b[2] - a[2]) * t(rng));
+      ASSERT_GE(v, r.lo) << label << ", box " << n;
+      ASSERT_LE(v, r.hi) << label << ", box " << n;
+    }
+  }
+}
+
 }  // namespace
 
 TEST(VdbDataset, MatchesOpenVdbSamplersInWorldSpaceWithNonCubicVoxels) {
@@ -91,21 +112,7 @@ TEST(VdbDataset, IntervalsEncloseAndEmptySpaceIsExactlyBackground) {
     Interval centre = ds->range({0.55, 0.65}, {-0.25, -0.15}, {0.25, 0.35});
     EXPECT_GT(centre.lo, 0.5) << interpolationName(in);  // inside: not widened to 0
     std::mt19937 rng(6);
-    std::uniform_real_distribution<double> lo(-2, 2), w(0.01, 1.0), t(0, 1);
-    for (int n = 0; n < 200; ++n) {
-      double a[3], b[3];
-      for (int k = 0; k < 3; ++k) {
-        a[k] = lo(rng);
-        b[k] = a[k] + w(rng);
-      }
-      Interval r = ds->range({a[0], b[0]}, {a[1], b[1]}, {a[2], b[2]});
-      for (int s = 0; s < 30; ++s) {
-        double v = ds->sample(a[0] + (b[0] - a[0]) * t(rng), a[1] + (b[1] - a[1]) * t(rng),
-                              a[2] + (b[2] - a[2]) * t(rng));
-        ASSERT_GE(v, r.lo) << interpolationName(in);
-        ASSERT_LE(v, r.hi) << interpolationName(in);
-      }
-    }
+    expectRangesEnclose(*ds, rng, 0.01, 1.0, 200, 30, interpolationName(in));
     // A box past the index range a grid can hold (the clamp at +-2^30) encloses the whole
     // grid. Found by fuzz_scene: the leaf count of such a box overflowed a long (UBSan).
     Interval huge = ds->range({-1e30, 1e30}, {-1e30, 1e30}, {-1e30, 1e30});
@@ -120,27 +127,14 @@ TEST(VdbDataset, IntervalsEncloseAndEmptySpaceIsExactlyBackground) {
 // enclosing in any transform, and exact inside one cell.
 TEST(VdbDataset, SmallBoxesGetTheInterpolantsExactRange) {
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> pos(-2, 2), w(0.0005, 0.12), t(0, 1);
+  std::uniform_real_distribution<double> pos(-2, 2), t(0, 1);
   for (const openvdb::Vec3d voxel : {openvdb::Vec3d(0.05, 0.04, 0.07), openvdb::Vec3d(0.05, 0.05, 0.05)}) {
     std::string path = writeSphereFile("c", voxel);
     DatasetOptions o;
     o.interp = Interpolation::Trilinear;
     auto ds = loadVdbDataset(path, o)[0];
     int varying = 0;
-    for (int n = 0; n < 3000; ++n) {
-      double a[3], b[3];
-      for (int k = 0; k < 3; ++k) {
-        a[k] = pos(rng);
-        b[k] = a[k] + w(rng);
-      }
-      Interval r = ds->range({a[0], b[0]}, {a[1], b[1]}, {a[2], b[2]});
-      for (int s = 0; s < 40; ++s) {
-        const double q = ds->sample(a[0] + (b[0] - a[0]) * t(rng), a[1] + (b[1] - a[1]) * t(rng),
-                                    a[2] + (b[2] - a[2]) * t(rng));
-        ASSERT_GE(q, r.lo) << "box " << n;
-        ASSERT_LE(q, r.hi) << "box " << n;
-      }
-    }
+    expectRangesEnclose(*ds, rng, 0.0005, 0.12, 3000, 40, "small boxes");
     // Inside one cell (cubic voxels, no rotation: the world box is the index box) the
     // range is that of the box's 8 corners.
     if (voxel[0] == voxel[1] && voxel[1] == voxel[2]) {
