@@ -46,6 +46,9 @@ class Program {
   // op saturates there (some operand is not one value: the exact function is v at every
   // point of the box) or when all its operands are constants after folding; then
   // x + 0, 0 + x, x - 0, x * 1, 1 * x and x / 1 become x.
+  Program shorten(const std::vector<Choice>& choices,
+                  const std::vector<Interval>* values = nullptr) const;
+
   // The same function with the values computed from x, y, z and constants alone, in at
   // most kRecomputeCost operations, computed again where they are used more than
   // `window` instructions after their last computation, instead of being kept for the
@@ -56,8 +59,6 @@ class Program {
   // used that far from where it is.
   static constexpr int kRecomputeCost = 3;
   std::optional<Program> recomputeDistantInputTerms(size_t window) const;
-  Program shorten(const std::vector<Choice>& choices,
-                  const std::vector<Interval>* values = nullptr) const;
 
   // Whether shorten(choices, &values) would fold instruction i because its op
   // saturates over the box (the interval evaluator counts these as decisions).
