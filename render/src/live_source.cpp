@@ -296,9 +296,15 @@ LiveSource::LiveSource(const field::Scene& scene, const Aabb& bounds)
   }
   auto g = o.get("geometry");
   const field::NodeId geo = g ? *g : o.opacity;
-  c->geometry = CompiledField::make(dag, local(geo), geo == o.view(RayClass::Primary) ? nullptr : box,
-                                    support, budget);
-  if (geo == o.view(RayClass::Primary)) c->geometry.regions = c->opacity[0].regions;
+  if (geo == o.view(RayClass::Primary) && c->opacity[0].regions) {
+    // The opacity's own octree: its regions' tapes are all the sampler evaluates (a
+    // whole tape of its own would go unused; 100 000 blobs: a second of set-up).
+    c->geometry.constant = false;
+    c->geometry.regions = c->opacity[0].regions;
+  } else {
+    c->geometry = CompiledField::make(dag, local(geo), geo == o.view(RayClass::Primary) ? nullptr : box,
+                                      support, budget);
+  }
   c->origin = origin_;
   compiled_ = c;
 }
