@@ -87,6 +87,14 @@ ErrorStats statsOf(const std::string& name, const std::vector<float>& err) {
   return s;
 }
 
+// Plan p (its grid g) into what `t` measures, unless the stored fields alone are measured
+// and p is not one (voxel/voxelizer.h, "voxelising to an error").
+void addToTarget(MeasureTarget& t, const Plan& p, openvdb::GridBase::ConstPtr g, const Options& opt) {
+  if (!opt.storedFields.empty() && !p.stored) return;
+  if (p.kind == Plan::Density) t.measureOpacity = true;
+  else t.attrs.push_back({&p, std::move(g)});
+}
+
 }  // namespace
 
 MeasureTarget measureTargetOf(const BuiltGrids& b, const Options& opt) {
@@ -97,12 +105,7 @@ MeasureTarget measureTargetOf(const BuiltGrids& b, const Options& opt) {
   t.opacity = b.opacity;
   t.half = opt.half;
   t.measureOpacity = false;
-  const bool storedOnly = !opt.storedFields.empty();
-  for (size_t i = 0; i < b.plans.size(); ++i) {
-    if (storedOnly && !b.plans[i].stored) continue;
-    if (b.plans[i].kind == Plan::Density) t.measureOpacity = true;
-    else t.attrs.push_back({&b.plans[i], b.grids[i]});
-  }
+  for (size_t i = 0; i < b.plans.size(); ++i) addToTarget(t, b.plans[i], b.grids[i], opt);
   return t;
 }
 
@@ -336,18 +339,12 @@ std::vector<ErrorStats> measureFileError(const field::Scene& scene, const Option
   for (auto& p : plans) {
     for (field::NodeId n : p.spec.nodes)
       p.spec.progs.push_back(n == field::kNoNode ? nullptr : compileInFrame(scene, geo, memo, n));
-    if (p.kind == Plan::Density) {
-      t.measureOpacity = true;
-      continue;
-    }
+    if (p.kind == Plan::Density) continue;
     openvdb::GridBase::Ptr g = find(p.name);
     bool ok = g && (p.kind == Plan::Color ? g->isType<openvdb::Vec3SGrid>() : g->isType<openvdb::FloatGrid>());
     if (!ok) throw VoxelizeError(vdbPath + " has no grid '" + p.name + "' of the expected type");
   }
-  const bool storedOnly = !opt.storedFields.empty();
-  if (storedOnly) t.measureOpacity = false;
-  for (auto& p : plans)
-    if (p.kind != Plan::Density && (!storedOnly || p.stored)) t.attrs.push_back({&p, find(p.name)});
+  for (auto& p : plans) addToTarget(t, p, p.kind == Plan::Density ? nullptr : find(p.name), opt);
   return measureReconstructionError(t, samples, seed);
 }
 
